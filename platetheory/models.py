@@ -1,0 +1,231 @@
+"""Model definitions shared by the whole toolkit: bath, gel layer, layered plate.
+
+All quantities are SI. Every constructor validates its input and raises
+:class:`~platetheory.errors.ParameterError` naming the parameter, the value and
+the valid range. Defaults are those of ``shared/notes/formulas.md`` §1, which
+reproduce the paper's free-swelling stretches (the paper states none).
+
+Examples
+--------
+>>> plate = bilayer(bottom_modulus=1e7, alpha=0.7, beta=0.6, thickness=7e-4,
+...                 length=1e-2, width=1e-2)
+>>> [layer.shear_modulus for layer in plate.layers]
+[10000000.0, 7000000.0]
+>>> round(plate.slenderness, 3)
+0.07
+"""
+
+from dataclasses import dataclass, field
+import math
+import numbers
+
+from .errors import ParameterError
+
+__all__ = ["Bath", "GelLayer", "LayeredPlate", "bilayer"]
+
+
+def check_real(name, value, lo=-math.inf, hi=math.inf, *, lo_open=False, hi_open=False, unit=""):
+    """Return ``float(value)`` if it is a finite real in the given interval, else raise.
+
+    Booleans and strings are rejected: a TOML ``true`` is not a modulus.
+    """
+    left, right = "(" if lo_open else "[", ")" if hi_open else "]"
+    valid = f"finite real in {left}{lo:g}, {hi:g}{right}" + (f" {unit}" if unit else "")
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(name, value, valid)
+    v = float(value)
+    if not math.isfinite(v):
+        raise ParameterError(name, value, valid)
+    if v < lo or v > hi or (lo_open and v == lo) or (hi_open and v == hi):
+        raise ParameterError(name, value, valid)
+    return v
+
+
+@dataclass(frozen=True)
+class Bath:
+    """Solvent bath and the constants of the Flory–Huggins mixing energy.
+
+    Parameters
+    ----------
+    temperature : float
+        Absolute temperature ``T`` (K), in (0, 1000].
+    chemical_potential : float
+        Bath chemical potential ``mu_e`` (J/mol), at most 1e5 in magnitude;
+        0 is pure solvent, negative values are a "drier" bath.
+    molar_volume : float
+        Solvent molar volume ``Omega`` (m^3/mol), in (0, 1e-2].
+    gas_constant : float
+        ``R`` (J/(mol K)).
+    """
+
+    temperature: float = 293.0
+    chemical_potential: float = 0.0
+    molar_volume: float = 1.8e-5
+    gas_constant: float = 8.314
+
+    def __post_init__(self):
+        object.__setattr__(self, "temperature",
+                           check_real("temperature", self.temperature, 0, 1000, lo_open=True, unit="K"))
+        object.__setattr__(self, "chemical_potential",
+                           check_real("chemical_potential", self.chemical_potential, -1e5, 1e5, unit="J/mol"))
+        object.__setattr__(self, "molar_volume",
+                           check_real("molar_volume", self.molar_volume, 0, 1e-2, lo_open=True, unit="m^3/mol"))
+        object.__setattr__(self, "gas_constant",
+                           check_real("gas_constant", self.gas_constant, 0, 100, lo_open=True, unit="J/(mol K)"))
+
+    @property
+    def stress_scale(self):
+        """``R T / Omega`` (Pa): the natural stress scale of the mixing energy."""
+        return self.gas_constant * self.temperature / self.molar_volume
+
+
+@dataclass(frozen=True)
+class GelLayer:
+    """One homogeneous gel layer: neo-Hookean network, Flory–Huggins mixing, optional fibres.
+
+    Parameters
+    ----------
+    shear_modulus : float
+        Dry shear modulus ``G`` (Pa), in [1, 1e10] (the range of the free-swelling solve).
+    chi : float
+        Flory–Huggins interaction parameter, in [0, 1.5].
+    thickness_fraction : float
+        Fraction of the plate's dry thickness occupied by this layer, in (0, 1].
+    fibre_direction : tuple of 3 floats or None
+        Fibre direction ``e`` in the dry reference (normalised on construction).
+    fibre_stiffness : float
+        Dimensionless fibre stiffness ``gamma`` of eq. (2.2), in [0, 1e4];
+        requires ``fibre_direction``.
+    """
+
+    shear_modulus: float
+    chi: float = 0.4
+    thickness_fraction: float = 1.0
+    fibre_direction: tuple = None
+    fibre_stiffness: float = 0.0
+
+    def __post_init__(self):
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731  (frozen dataclass)
+        set_("shear_modulus", check_real("shear_modulus", self.shear_modulus, 1.0, 1e10, unit="Pa"))
+        set_("chi", check_real("chi", self.chi, 0, 1.5))
+        set_("thickness_fraction",
+             check_real("thickness_fraction", self.thickness_fraction, 0, 1, lo_open=True))
+        set_("fibre_stiffness", check_real("fibre_stiffness", self.fibre_stiffness, 0, 1e4))
+        if self.fibre_direction is None:
+            if self.fibre_stiffness != 0.0:
+                raise ParameterError("fibre_stiffness", self.fibre_stiffness,
+                                     "0 unless fibre_direction is given")
+            return
+        e = self.fibre_direction
+        valid = "three finite reals, not all zero"
+        if isinstance(e, (str, bytes)) or not hasattr(e, "__len__") or len(e) != 3:
+            raise ParameterError("fibre_direction", e, valid)
+        try:
+            comps = [check_real("fibre_direction", c) for c in e]
+        except ParameterError:
+            raise ParameterError("fibre_direction", e, valid) from None
+        norm = math.sqrt(sum(c * c for c in comps))
+        if norm < 1e-12:
+            raise ParameterError("fibre_direction", e, valid)
+        set_("fibre_direction", tuple(c / norm for c in comps))
+
+    @property
+    def has_fibres(self):
+        """True when the layer carries a fibre term (direction given and ``gamma > 0``)."""
+        return self.fibre_direction is not None and self.fibre_stiffness > 0.0
+
+
+@dataclass(frozen=True)
+class LayeredPlate:
+    """A rectangular plate of bonded gel layers, in its dry reference state.
+
+    The plate occupies ``[0, L1] x [0, L2] x [0, h]``; layers are stacked
+    bottom first, each with its ``thickness_fraction`` of ``h``.
+
+    Parameters
+    ----------
+    layers : sequence of GelLayer
+        Bottom first; thickness fractions must sum to 1 (within 1e-9).
+    length : float
+        Dry side ``L1`` along x (m).
+    width : float
+        Dry side ``L2`` along y (m).
+    thickness : float
+        Dry thickness ``h`` (m), at most ``min(L1, L2)``.
+    """
+
+    layers: tuple
+    length: float = 1e-2
+    width: float = 1e-2
+    thickness: float = 7e-4
+
+    def __post_init__(self):
+        layers = self.layers
+        if isinstance(layers, GelLayer) or not hasattr(layers, "__iter__"):
+            raise ParameterError("layers", layers, "a non-empty sequence of GelLayer")
+        layers = tuple(layers)
+        if not layers or not all(isinstance(x, GelLayer) for x in layers):
+            raise ParameterError("layers", layers, "a non-empty sequence of GelLayer")
+        total = sum(x.thickness_fraction for x in layers)
+        if abs(total - 1.0) > 1e-9:
+            raise ParameterError("thickness_fraction", [x.thickness_fraction for x in layers],
+                                 "fractions summing to 1")
+        object.__setattr__(self, "layers", layers)
+        for name in ("length", "width", "thickness"):
+            object.__setattr__(self, name, check_real(name, getattr(self, name), 0, 10, lo_open=True, unit="m"))
+        if self.thickness > min(self.length, self.width):
+            raise ParameterError("thickness", self.thickness,
+                                 f"at most min(length, width) = {min(self.length, self.width):g} m")
+
+    @property
+    def aspect_ratio(self):
+        """``AR = L1 / L2``."""
+        return self.length / self.width
+
+    @property
+    def slenderness(self):
+        """``h / L2``, the paper's ``h/L``."""
+        return self.thickness / self.width
+
+    @property
+    def interfaces(self):
+        """Heights (m) of the layer boundaries, bottom face first: ``len(layers) + 1`` values."""
+        z, out = 0.0, [0.0]
+        for layer in self.layers:
+            z += layer.thickness_fraction * self.thickness
+            out.append(z)
+        out[-1] = self.thickness
+        return tuple(out)
+
+
+def bilayer(bottom_modulus, alpha, beta, thickness, length=1e-2, width=1e-2, *, chi=0.4,
+            top_fibres=None, bottom_fibres=None, fibre_stiffness=0.0):
+    """The paper's bilayer: bottom ``G_b``, top ``G_t = alpha G_b`` of thickness ``beta h``.
+
+    Parameters
+    ----------
+    bottom_modulus : float
+        ``G_b`` (Pa).
+    alpha : float
+        Modulus ratio ``G_t / G_b``, in (0, 1e3].
+    beta : float
+        Top-layer thickness fraction, in (0, 1).
+    thickness, length, width : float
+        ``h``, ``L1``, ``L2`` (m).
+    chi : float
+        Flory parameter of both layers.
+    top_fibres, bottom_fibres : tuple of 3 floats or None
+        Fibre directions of each layer (architectures T, B, TB of section 4).
+    fibre_stiffness : float
+        ``gamma`` of every reinforced layer.
+    """
+    alpha = check_real("alpha", alpha, 0, 1e3, lo_open=True)
+    beta = check_real("beta", beta, 0, 1, lo_open=True, hi_open=True)
+    g_b = check_real("bottom_modulus", bottom_modulus, 1.0, 1e10, unit="Pa")
+
+    def layer(modulus, fraction, fibres):
+        gamma = fibre_stiffness if fibres is not None else 0.0
+        return GelLayer(modulus, chi, fraction, fibres, gamma)
+
+    return LayeredPlate((layer(g_b, 1.0 - beta, bottom_fibres), layer(alpha * g_b, beta, top_fibres)),
+                        length, width, thickness)
