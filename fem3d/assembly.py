@@ -1,0 +1,203 @@
+"""Vectorised energy, residual and tangent of the steady-state gel problem.
+
+Everything is assembled with array operations over all elements and
+quadrature points at once: one Python callback per basis pair (scikit-fem's
+``BilinearForm``) is about 100x slower for a nonlinear tangent with 81 local
+DOFs (notes §6). The sparsity pattern is built once; each assembly is then a
+single ``np.bincount`` into the CSR data array.
+
+Unknowns are nondimensional displacements (divided by ``L2``), ordered
+node-major: DOF ``3 n + i`` is component ``i`` at node ``n``.
+"""
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import Basis, ElementHex2, ElementHexS2
+
+from .material import energy_density, fibre_energy, fibre_stress, fibre_tangent, first_piola, tangent_modulus
+
+__all__ = ["SwellingProblem"]
+
+_ELEMENTS = {"hex2": ElementHex2, "hexs2": ElementHexS2}
+# 3x3x3 Gauss points: exact for the triquadratic mass-like terms, and the
+# lowest order free of spurious zero-energy modes for both element families;
+# scikit-fem's default for Hex2 (intorder 6, 64 points) costs 2.4x more.
+INTORDER = 4
+
+
+class SwellingProblem:
+    """The discrete steady-state energy ``E(u)`` of a layered gel plate and its derivatives.
+
+    Parameters
+    ----------
+    plate_mesh : fem3d.mesh.PlateMesh
+    plate : platetheory.LayeredPlate
+    bath : platetheory.Bath
+    element : {"hex2", "hexs2"}
+
+    Attributes
+    ----------
+    ndofs : int
+        Number of displacement DOFs (before constraints).
+    free : ndarray of int
+        Unconstrained DOFs (rigid motions and symmetry planes removed).
+    """
+
+    def __init__(self, plate_mesh, plate, bath, element="hex2"):
+        mesh = plate_mesh.mesh
+        self.plate_mesh = plate_mesh
+        self.basis = Basis(mesh, _ELEMENTS[element](), intorder=INTORDER)
+        nb = self.basis.Nbfun
+        grad = np.stack([self.basis.basis[a][0].grad for a in range(nb)])  # (nb, 3, ne, nq)
+        self.grad = np.ascontiguousarray(grad.transpose(2, 3, 0, 1))  # (ne, nq, nb, 3)
+        self.dx = self.basis.dx  # (ne, nq)
+        self.gradw = self.grad * self.dx[:, :, None, None]
+        self._grad_qL_b = np.ascontiguousarray(self.grad.transpose(0, 1, 3, 2)).reshape(len(self.dx), -1, nb)
+        nodes = self.basis.element_dofs.T  # (ne, nb)
+        self.nnodes = self.basis.N
+        self.ndofs = 3 * self.nnodes
+        self.element_dofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(len(nodes), 3 * nb)
+
+        rt = bath.gas_constant * bath.temperature
+        layers = plate.layers
+        lay = plate_mesh.layer_of_element
+        self.g = np.array([x.shear_modulus for x in layers])[lay] * bath.molar_volume / rt
+        self.chi = np.array([x.chi for x in layers])[lay]
+        self.m = bath.chemical_potential / rt
+        fib = np.array([x.has_fibres for x in layers])[lay]
+        # Fibre terms are evaluated only on reinforced elements.
+        self.fibre_elements = np.flatnonzero(fib)
+        if len(self.fibre_elements):
+            e = np.array([x.fibre_direction if x.has_fibres else (0.0, 0.0, 0.0) for x in layers])[lay]
+            gam = np.array([x.fibre_stiffness for x in layers])[lay]
+            self.fibre_e = e[self.fibre_elements][:, None, :]
+            self.fibre_gamma = gam[self.fibre_elements][:, None]
+
+        self.free = np.setdiff1d(np.arange(self.ndofs), self._constrained_dofs())
+        self._build_pattern()
+
+    # -- continuation in the layer contrast ---------------------------------
+    def material_arrays(self):
+        """Copy of the per-element material data, for :meth:`set_contrast`."""
+        fib = (self.fibre_gamma.copy(),) if len(self.fibre_elements) else (None,)
+        return (self.g.copy(), self.chi.copy()) + fib
+
+    def set_contrast(self, s, target):
+        """Interpolate the materials between a homogeneous plate (``s = 0``) and ``target`` (``s = 1``).
+
+        At ``s = 0`` every element has the volume-weighted geometric mean of
+        ``g``, the mean ``chi`` and no fibres, so homogeneous free swelling is the
+        exact solution; moduli are interpolated geometrically because the
+        swelling depends on ``log G``.
+        """
+        g, chi, gamma = target
+        w = self.dx.sum(axis=1)
+        g_ref = np.exp(np.sum(w * np.log(g)) / w.sum())
+        self.g = g_ref ** (1.0 - s) * g**s
+        self.chi = (1.0 - s) * (np.sum(w * chi) / w.sum()) + s * chi
+        if gamma is not None:
+            self.fibre_gamma = s * gamma
+
+    # -- constraints -------------------------------------------------------
+    def _constrained_dofs(self):
+        """Symmetry planes (quarter) and an isostatic set removing rigid motions.
+
+        A statically determinate support of a self-equilibrated body carries no
+        reaction, so these constraints do not perturb the solution.
+        """
+        X = self.basis.doflocs
+        tol = 1e-9
+        at = lambda cond: np.flatnonzero(cond)  # noqa: E731
+        origin = at((np.abs(X[0]) < tol) & (np.abs(X[1]) < tol) & (np.abs(X[2]) < tol))[0]
+        if self.plate_mesh.quarter:
+            return np.unique(np.concatenate([3 * at(np.abs(X[0]) < tol), 3 * at(np.abs(X[1]) < tol) + 1,
+                                             [3 * origin + 2]]))
+        top = at((np.abs(X[0]) < tol) & (np.abs(X[1]) < tol) & (np.abs(X[2] - X[2].max()) < tol))[0]
+        on_x = at((np.abs(X[1]) < tol) & (np.abs(X[2]) < tol) & (X[0] > tol))
+        side = on_x[np.argmin(X[0, on_x])]
+        return np.array(sorted([3 * origin, 3 * origin + 1, 3 * origin + 2, 3 * top, 3 * top + 1, 3 * side + 1]))
+
+    def _build_pattern(self):
+        reduced = -np.ones(self.ndofs, dtype=np.int64)
+        reduced[self.free] = np.arange(len(self.free))
+        ed = reduced[self.element_dofs]
+        rows = np.broadcast_to(ed[:, :, None], ed.shape + ed.shape[1:]).ravel()
+        cols = np.broadcast_to(ed[:, None, :], ed.shape + ed.shape[1:]).ravel()
+        keep = (rows >= 0) & (cols >= 0)
+        n = len(self.free)
+        keys, self._scatter = np.unique(rows[keep] * n + cols[keep], return_inverse=True)
+        self._keep = keep
+        r, c = keys // n, keys % n
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=n))])
+        self._csr = (c.astype(np.int32), indptr.astype(np.int32), (n, n))
+        self._nnz = len(keys)
+
+    # -- kinematics --------------------------------------------------------
+    def deformation_gradient(self, u):
+        """``F`` at every quadrature point, shape (nelems, nq, 3, 3), for full DOF vector ``u``."""
+        ue = u[self.element_dofs].reshape(len(self.element_dofs), -1, 3)  # (ne, nb, 3)
+        F = np.einsum("eai,eqaJ->eqiJ", ue, self.grad)
+        F += np.eye(3)
+        return F
+
+    def _fibre_data(self, F):
+        idx = self.fibre_elements
+        Ff = F[idx]
+        return idx, (Ff, self.g[idx, None], self.fibre_gamma, np.broadcast_to(self.fibre_e, Ff.shape[:-1]))
+
+    # -- energy and derivatives -------------------------------------------
+    def energy(self, u):
+        """Total nondimensional energy ``E(u) / (R T L2^3 / Omega)``; ``+inf`` if ``J <= 1`` anywhere."""
+        F = self.deformation_gradient(u)
+        w = energy_density(F, self.g[:, None], self.chi[:, None], self.m)
+        if not np.all(np.isfinite(w)):
+            return np.inf
+        if len(self.fibre_elements):
+            idx, args = self._fibre_data(F)
+            w[idx] += fibre_energy(*args)
+        return float(np.sum(w * self.dx))
+
+    def _stress_and_tangent(self, F, with_tangent):
+        g, chi = self.g[:, None], self.chi[:, None]
+        P = first_piola(F, g, chi, self.m)
+        A = tangent_modulus(F, g, chi, self.m) if with_tangent else None
+        if len(self.fibre_elements):
+            idx, args = self._fibre_data(F)
+            P[idx] += fibre_stress(*args)
+            if with_tangent:
+                A[idx] += fibre_tangent(*args)
+        return P, A
+
+    def residual(self, u):
+        """Gradient of the energy with respect to the free DOFs."""
+        P, _ = self._stress_and_tangent(self.deformation_gradient(u), False)
+        return self._assemble_vector(P)
+
+    def residual_and_tangent(self, u):
+        """``(r, K)``: gradient and Hessian of the energy on the free DOFs (CSR)."""
+        P, A = self._stress_and_tangent(self.deformation_gradient(u), True)
+        return self._assemble_vector(P), self._assemble_matrix(A)
+
+    def _assemble_vector(self, P):
+        re = np.einsum("eqiJ,eqaJ->eai", P, self.gradw).reshape(len(self.element_dofs), -1)
+        r = np.bincount(self.element_dofs.ravel(), weights=re.ravel(), minlength=self.ndofs)
+        return r[self.free]
+
+    def _assemble_matrix(self, A):
+        ne, nq, nb, _ = self.grad.shape
+        # T[e,q,a,(i,k,L)] = sum_J gradw[e,q,a,J] A[e,q,i,J,k,L]
+        A2 = A.transpose(0, 1, 3, 2, 4, 5).reshape(ne, nq, 3, 27)
+        T = np.matmul(self.gradw, A2).reshape(ne, nq, nb, 3, 3, 3)
+        # K[e,(a,i,k),b] = sum_{q,L} T[e,q,a,i,k,L] grad[e,q,b,L]
+        T = T.transpose(0, 2, 3, 4, 1, 5).reshape(ne, nb * 9, nq * 3)
+        Ke = np.matmul(T, self._grad_qL_b)
+        Ke = Ke.reshape(ne, nb, 3, 3, nb).transpose(0, 1, 2, 4, 3).reshape(-1)
+        data = np.bincount(self._scatter, weights=Ke[self._keep], minlength=self._nnz)
+        return sp.csr_matrix((data, *self._csr[:2]), shape=self._csr[2])
+
+    def full_vector(self, u_free):
+        """Embed free-DOF values into a full DOF vector (constrained DOFs zero)."""
+        u = np.zeros(self.ndofs)
+        u[self.free] = u_free
+        return u
+

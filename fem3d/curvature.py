@@ -1,0 +1,119 @@
+"""Principal curvatures of the deformed middle surface, by local least-squares fits.
+
+The middle surface is the material surface ``Z = h/2``; its deformed image
+``r(X, Y)`` is sampled on a patch around a point, each component is fitted by
+a polynomial in ``(X, Y)``, and the curvatures follow from the first and second
+fundamental forms of the fitted parametrisation at the point. Parametric
+fitting needs no height function and no choice of frame, so it is unaffected
+by the plate's rigid rotation.
+
+Sign convention (notes §1): with the upward normal ``r_X x r_Y``, a curvature
+is positive where the surface is concave towards +z (centre lower than edges).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["SurfaceCurvature", "mid_surface_points", "fit_curvature"]
+
+
+@dataclass(frozen=True)
+class SurfaceCurvature:
+    """Curvatures at one point (nondimensional: multiply by ``1/L2``).
+
+    ``kappa_1`` belongs to the principal direction closer to x, ``kappa_2``
+    to the one closer to y.
+    """
+
+    kappa_1: float
+    kappa_2: float
+    gaussian: float
+    mean: float
+
+
+def mid_surface_points(problem, u, X, Y):
+    """Deformed positions of the middle-surface material points ``(X, Y, h/2)``.
+
+    For a quarter model, points with ``X < 0`` or ``Y < 0`` are obtained by
+    the reflections that make the quarter exact.
+
+    Parameters
+    ----------
+    problem : fem3d.assembly.SwellingProblem
+    u : ndarray, shape (ndofs,)
+    X, Y : ndarray, shape (n,)
+        Nondimensional material coordinates.
+
+    Returns
+    -------
+    ndarray, shape (n, 3)
+    """
+    pm = problem.plate_mesh
+    sx = np.where(X < 0, -1.0, 1.0) if pm.quarter else np.ones_like(X)
+    sy = np.where(Y < 0, -1.0, 1.0) if pm.quarter else np.ones_like(Y)
+    pts = np.vstack([X * sx, Y * sy, np.full_like(X, pm.mid_height)])
+    disp = problem.basis.probes(pts) @ u.reshape(-1, 3)
+    disp[:, 0] *= sx
+    disp[:, 1] *= sy
+    return np.column_stack([X, Y, pts[2]]) + disp
+
+
+def _exponents(degree):
+    return [(i, j) for d in range(degree + 1) for i in range(d + 1) for j in [d - i]]
+
+
+def fit_curvature(problem, u, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13):
+    """Principal curvatures of the deformed middle surface at material point ``(X0, Y0)``.
+
+    Parameters
+    ----------
+    problem : fem3d.assembly.SwellingProblem
+    u : ndarray, shape (ndofs,)
+    X0, Y0 : float
+        Nondimensional material coordinates of the point.
+    radius : float, optional
+        Half-width of the square sampling patch (nondimensional), clipped to
+        the plate. Default: half the smaller half-side.
+    degree : int
+        Total degree of the fitted polynomials (>= 2).
+
+    The defaults were chosen on the appendix B case: the curvature of a
+    sphere-like bilayer varies by a factor 1.5 across the plate, so a
+    quadratic fit is biased by its patch; degree 6 over half the
+    half-side agrees with an independent high-order value (K = 1456.35 1/m^2)
+    to 0.05 % on a fine mesh.
+    samples : int
+        Sample points per patch side.
+
+    Returns
+    -------
+    SurfaceCurvature
+        In 1/L2 units.
+    """
+    a, b = problem.plate_mesh.half_extent
+    rho = 0.5 * min(a, b) if radius is None else radius
+    xs = np.linspace(max(X0 - rho, -a), min(X0 + rho, a), samples)
+    ys = np.linspace(max(Y0 - rho, -b), min(Y0 + rho, b), samples)
+    X, Y = (v.ravel() for v in np.meshgrid(xs, ys, indexing="ij"))
+    r = mid_surface_points(problem, u, X, Y)
+    dx, dy = X - X0, Y - Y0
+    exps = _exponents(degree)
+    V = np.column_stack([dx**i * dy**j for i, j in exps])
+    coef, *_ = np.linalg.lstsq(V, r, rcond=None)
+    c = {e: coef[k] for k, e in enumerate(exps)}
+    rX, rY = c[(1, 0)], c[(0, 1)]
+    rXX, rXY, rYY = 2.0 * c[(2, 0)], c[(1, 1)], 2.0 * c[(0, 2)]
+    n = np.cross(rX, rY)
+    n /= np.linalg.norm(n)
+    first = np.array([[rX @ rX, rX @ rY], [rX @ rY, rY @ rY]])
+    second = np.array([[rXX @ n, rXY @ n], [rXY @ n, rYY @ n]])
+    shape_op = np.linalg.solve(first, second)
+    k, vec = np.linalg.eig(shape_op)
+    k, vec = k.real, vec.real
+    # Principal directions as tangent vectors: which is closer to the deformed x axis?
+    tx = np.abs([(vec[0, i] * rX + vec[1, i] * rY) @ rX / np.linalg.norm(vec[0, i] * rX + vec[1, i] * rY)
+                 / np.linalg.norm(rX) for i in range(2)])
+    i1 = int(np.argmax(tx))
+    k1, k2 = float(k[i1]), float(k[1 - i1])
+    return SurfaceCurvature(k1, k2, k1 * k2, 0.5 * (k1 + k2))

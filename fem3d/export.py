@@ -1,0 +1,68 @@
+"""VTU export for ParaView, on a linear sub-mesh.
+
+Quadratic hexahedra do not export cleanly to every reader, so each element is
+split into 2x2x2 trilinear cells whose corners are the points where the
+quadratic field is evaluated: vertices, edge and face midpoints and the centre.
+"""
+
+import os
+import tempfile
+
+import numpy as np
+from skfem import MeshHex
+
+__all__ = ["write_vtu"]
+
+
+def _refined_axis(v):
+    v = np.unique(v)
+    return np.sort(np.concatenate([v, 0.5 * (v[:-1] + v[1:])]))
+
+
+def write_vtu(path, problem, displacement):
+    """Write the deformed plate to ``path``.
+
+    Point data: ``displacement`` (m). Cell data: ``J`` (volume ratio of the
+    deformed trilinear cell) and ``layer`` (0 = bottom). Coordinates are the
+    dry reference, in metres. The file appears atomically (temporary file +
+    rename); on error nothing is left behind.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    problem : fem3d.assembly.SwellingProblem
+    displacement : ndarray, shape (ndofs,)
+        Displacement in metres, node-major.
+    """
+    import meshio
+
+    pm = problem.plate_mesh
+    ell = pm.length_scale
+    p = pm.mesh.p
+    sub = MeshHex.init_tensor(*(_refined_axis(p[i]) for i in range(3)))
+    u = (problem.basis.probes(sub.p) @ (displacement / ell).reshape(-1, 3))
+    corners = sub.p[:, sub.t]  # (3, 8, ncells)
+    moved = corners + u.T[:, sub.t]
+    lo, hi = corners.min(axis=1), corners.max(axis=1)
+    F = np.empty((sub.t.shape[1], 3, 3))
+    for j in range(3):
+        upper = np.isclose(corners[j], hi[j][None, :])
+        mean_hi = np.where(upper[None], moved, 0.0).sum(axis=1) / upper.sum(axis=0)
+        mean_lo = np.where(~upper[None], moved, 0.0).sum(axis=1) / (~upper).sum(axis=0)
+        F[:, :, j] = ((mean_hi - mean_lo) / (hi[j] - lo[j])).T
+    layer = np.searchsorted(pm.interfaces[1:-1], corners[2].mean(axis=0))
+    # scikit-fem and VTK number the corners of a hexahedron differently.
+    cells = sub.t[[0, 2, 4, 1, 3, 6, 7, 5]].T
+    out = meshio.Mesh((sub.p * ell).T, [("hexahedron", cells)],
+                      point_data={"displacement": u * ell},
+                      cell_data={"J": [np.linalg.det(F)], "layer": [layer.astype(np.int32)]})
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(suffix=".vtu", dir=folder)
+    os.close(fd)
+    try:
+        meshio.write(tmp, out, file_format="vtu")
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise

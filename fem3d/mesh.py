@@ -1,0 +1,133 @@
+"""Structured hexahedral meshes of a layered plate, with element faces on every interface.
+
+Coordinates are nondimensional: lengths are divided by the plate width ``L2``.
+The plate's centre is the origin in-plane, its bottom face is ``z = 0``.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from skfem import MeshHex
+
+from platetheory.errors import ParameterError
+
+__all__ = ["MeshOptions", "PlateMesh", "plate_mesh", "quarter_is_exact"]
+
+ELEMENTS = ("hex2", "hexs2")
+
+
+@dataclass(frozen=True)
+class MeshOptions:
+    """Mesh density and element family of a solve.
+
+    Parameters
+    ----------
+    elements_per_side : int or None
+        Elements along each in-plane side of the *full* plate; a quarter model
+        uses half of them (rounded up). ``None``: the default, 12.
+    elements_per_layer : int or None
+        Elements through the thickness of each layer. ``None``: the default, 1.
+    element : {"hex2", "hexs2"}
+        27-node triquadratic (``ElementHex2``) or 20-node serendipity (``ElementHexS2``).
+    symmetry : {"auto", "quarter", "full"}
+        ``"auto"`` uses a quarter model exactly when it is exact (every fibre
+        along x or y, or no fibres); ``"quarter"`` raises if it is not exact.
+
+    Defaults were chosen on the appendix B case (see ``benchmarks/``): with 12
+    elements per side and one quadratic element per layer, the centre Gaussian
+    curvature is within 0.5 % of the converged value.
+    """
+
+    elements_per_side: int = None
+    elements_per_layer: int = None
+    element: str = "hex2"
+    symmetry: str = "auto"
+
+    def __post_init__(self):
+        for name, default in (("elements_per_side", 12), ("elements_per_layer", 1)):
+            v = getattr(self, name)
+            if v is None:
+                object.__setattr__(self, name, default)
+            elif isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 1 <= v <= 512:
+                raise ParameterError(name, v, "an integer in [1, 512]")
+            else:
+                object.__setattr__(self, name, int(v))
+        if self.element not in ELEMENTS:
+            raise ParameterError("element", self.element, " or ".join(ELEMENTS))
+        if self.symmetry not in ("auto", "quarter", "full"):
+            raise ParameterError("symmetry", self.symmetry, "auto, quarter or full")
+
+
+@dataclass(frozen=True)
+class PlateMesh:
+    """A hexahedral mesh of the plate (or of its quarter ``x, y >= 0``).
+
+    Attributes
+    ----------
+    mesh : skfem.MeshHex
+        Nondimensional coordinates (divided by ``length_scale``).
+    layer_of_element : ndarray of int, shape (nelems,)
+        Index into ``plate.layers`` (bottom first).
+    quarter : bool
+        True when symmetry planes ``x = 0`` and ``y = 0`` bound the mesh.
+    length_scale : float
+        ``L2`` (m).
+    mid_height : float
+        Nondimensional height of the middle surface ``Z = h/2``.
+    half_extent : tuple of float
+        Nondimensional half-sides ``(L1/2, L2/2) / L2``.
+    interfaces : ndarray
+        Nondimensional heights of the layer boundaries, bottom face first.
+    """
+
+    mesh: MeshHex
+    layer_of_element: np.ndarray
+    quarter: bool
+    length_scale: float
+    mid_height: float
+    half_extent: tuple
+    interfaces: np.ndarray
+
+
+def quarter_is_exact(plate):
+    """True when the plate is symmetric about ``x = 0`` and ``y = 0``.
+
+    Reflections in those planes map the problem onto itself iff every fibre
+    direction lies along x, y or z (or there are no fibres).
+    """
+    for layer in plate.layers:
+        if layer.has_fibres and sum(abs(c) > 1e-12 for c in layer.fibre_direction) > 1:
+            return False
+    return True
+
+
+def plate_mesh(plate, options=MeshOptions()):
+    """Build the structured mesh of ``plate`` for ``options``.
+
+    Examples
+    --------
+    >>> from platetheory import bilayer
+    >>> m = plate_mesh(bilayer(1e7, 0.7, 0.6, 7e-4), MeshOptions(elements_per_side=4))
+    >>> m.quarter, m.mesh.t.shape[1], m.layer_of_element.tolist()[:2]
+    (True, 8, [0, 1])
+    """
+    exact = quarter_is_exact(plate)
+    if options.symmetry == "quarter" and not exact:
+        raise ParameterError("symmetry", "quarter", "full or auto: a fibre is oblique to x and y")
+    quarter = exact and options.symmetry != "full"
+    ell = plate.width
+    a, b = 0.5 * plate.length / ell, 0.5 * plate.width / ell
+    n = options.elements_per_side
+    if quarter:
+        k = -(-n // 2)
+        x, y = np.linspace(0.0, a, k + 1), np.linspace(0.0, b, k + 1)
+    else:
+        x, y = np.linspace(-a, a, n + 1), np.linspace(-b, b, n + 1)
+    interfaces = np.asarray(plate.interfaces) / ell
+    nz = options.elements_per_layer
+    z = np.concatenate([np.linspace(z0, z1, nz + 1)[:-1] for z0, z1 in zip(interfaces[:-1], interfaces[1:])]
+                       + [interfaces[-1:]])
+    mesh = MeshHex.init_tensor(x, y, z)
+    zc = mesh.p[2, mesh.t].mean(axis=0)
+    layer = np.searchsorted(interfaces[1:-1], zc)
+    return PlateMesh(mesh, layer, quarter, ell, 0.5 * plate.thickness / ell, (a, b), interfaces)

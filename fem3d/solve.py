@@ -1,0 +1,350 @@
+"""The steady swollen state of a layered gel plate: ``solve_steady_state``.
+
+Pipeline: mesh (quarter where exact) -> start from per-layer free swelling,
+bent by a linear multilayer estimate of the curvature -> Newton on the energy
+(continuation in the layer contrast if the direct solve fails) -> stability
+from the smallest eigenvalues of the constrained tangent -> curvatures, volume
+ratios, timings in a :class:`SteadyState`.
+"""
+
+from dataclasses import dataclass, field
+import time
+
+import numpy as np
+
+from platetheory.errors import ParameterError
+from platetheory.models import Bath, check_real
+from platetheory.swelling import fibre_free_swelling, free_swelling_stretch
+
+from .assembly import SwellingProblem
+from .curvature import fit_curvature, mid_surface_points
+from .linsolve import LINEAR_SOLVERS, default_linear_solver
+from .mesh import MeshOptions, plate_mesh
+from .newton import ConvergenceError, minimize_energy
+from .stability import smallest_eigenvalues
+
+__all__ = ["SteadyState", "solve_steady_state"]
+
+
+@dataclass
+class SteadyState:
+    """A converged steady swollen state and what was measured on it.
+
+    Curvatures are of the deformed middle surface at the plate centre, in 1/m
+    (sign convention of notes §1: positive where concave towards +z).
+
+    Attributes
+    ----------
+    kappa_1, kappa_2 : float
+        Principal curvatures along (closest to) x and y (1/m).
+    gaussian_curvature : float
+        ``kappa_1 kappa_2`` (1/m^2).
+    converged : bool
+        Always True for a returned state (non-convergence raises).
+    stable : bool or None
+        No negative eigenvalue of the constrained tangent (None: not checked).
+    negative_directions : int or None
+        Number of negative eigenvalues found among the smallest computed.
+    smallest_eigenvalues : list of float
+        Smallest eigenvalues of the constrained tangent (nondimensional).
+    newton_iterations : int
+        Newton iterations summed over all continuation steps.
+    residual_history : list of float
+    continuation_steps : int
+        0 for a direct solve.
+    dofs : int
+        Free displacement DOFs.
+    symmetry : str
+        "quarter" or "full".
+    volume_ratio_top, volume_ratio_bottom : float
+        ``J`` at the centre of the top and bottom layers.
+    volume_ratio_layers : list of float
+        ``J`` at the centre of every layer, bottom first.
+    deformed_aspect_ratio : float
+        Chord of the deformed x mid-line over chord of the y mid-line.
+    profile_x, profile_y : dict
+        Curvatures along the mid-lines: ``{"s": dry coordinate (m), "kappa_1": ..., "kappa_2": ...}``.
+    curvature_fit_spread : float
+        Relative change of ``gaussian_curvature`` between the default fit and a
+        quartic fit on half the patch: an estimate of the extraction error.
+    assembly_time_s, linear_solve_time_s, stability_time_s, wall_time_s : float
+    """
+
+    kappa_1: float
+    kappa_2: float
+    gaussian_curvature: float
+    converged: bool
+    stable: object
+    negative_directions: object
+    smallest_eigenvalues: list
+    newton_iterations: int
+    residual_history: list
+    continuation_steps: int
+    dofs: int
+    symmetry: str
+    element: str
+    volume_ratio_top: float
+    volume_ratio_bottom: float
+    volume_ratio_layers: list
+    deformed_aspect_ratio: float
+    profile_x: dict
+    profile_y: dict
+    curvature_fit_spread: float
+    assembly_time_s: float
+    linear_solve_time_s: float
+    stability_time_s: float
+    wall_time_s: float
+    problem: object = field(default=None, repr=False)
+    displacement: np.ndarray = field(default=None, repr=False)
+
+    def to_dict(self):
+        """JSON-ready dictionary of every measured quantity (SI units)."""
+        skip = {"problem", "displacement"}
+        out = {}
+        for k, v in self.__dict__.items():
+            if k in skip:
+                continue
+            out[k] = _plain(v)
+        return out
+
+    def write_vtu(self, path):
+        """Write displacement (m), ``J`` and layer id on a linear sub-mesh to ``path`` (VTU).
+
+        The file is written to a temporary name beside ``path`` and renamed, so
+        an interrupted export never leaves a partial file.
+        """
+        from .export import write_vtu
+
+        write_vtu(path, self.problem, self.displacement)
+
+
+def _plain(v):
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return [_plain(x) for x in v]
+    if isinstance(v, (np.floating, np.integer, np.bool_)):
+        return v.item()
+    return v
+
+
+def _layer_free_swelling(plate, bath):
+    """Free-swelling deformation gradient of every layer alone, shape (nlayers, 3, 3)."""
+    out = []
+    for layer in plate.layers:
+        if layer.has_fibres:
+            lp, lt = fibre_free_swelling(layer.shear_modulus, layer.fibre_stiffness, layer.chi, bath)
+            e = np.asarray(layer.fibre_direction)
+            out.append(lp * np.outer(e, e) + lt * (np.eye(3) - np.outer(e, e)))
+        else:
+            out.append(free_swelling_stretch(layer.shear_modulus, layer.chi, bath) * np.eye(3))
+    return np.array(out)
+
+
+def _strip_curvature(Fo, thickness, moduli):
+    """Linear multilayer strip estimate of the curvature in one direction.
+
+    Minimises ``sum_i E_i int (e0 + k z - e_i)^2 dz`` over the swollen stack,
+    ``e_i`` the layer's free in-plane swelling strain; returns ``-k`` so that
+    the sign follows notes §1 (a top that swells more bends the plate into a
+    dome, centre above the edges: negative).
+    """
+    z = np.concatenate([[0.0], np.cumsum(thickness)])
+    z0, z1 = z[:-1], z[1:]
+    s0, s1, s2 = z1 - z0, (z1**2 - z0**2) / 2, (z1**3 - z0**3) / 3
+    M = np.array([[moduli @ s0, moduli @ s1], [moduli @ s1, moduli @ s2]])
+    rhs = np.array([moduli @ (Fo * s0), moduli @ (Fo * s1)])
+    _, k = np.linalg.solve(M, rhs)
+    return -k
+
+
+def _bent_start(problem, plate, bath, bend, imperfection):
+    """Per-layer free swelling, bent into the strip estimate's shape (free DOFs)."""
+    Fo = _layer_free_swelling(plate, bath)
+    frac = np.array([x.thickness_fraction for x in plate.layers])
+    inplane = np.einsum("l,lij->ij", frac, Fo[:, :2, :2])
+    X = problem.basis.doflocs
+    interfaces = problem.plate_mesh.interfaces
+    lay = np.clip(np.searchsorted(interfaces, X[2], side="right") - 1, 0, len(plate.layers) - 1)
+    zeta_nodes = np.concatenate([[0.0], np.cumsum(Fo[:, 2, 2] * np.diff(interfaces))])
+    zeta = zeta_nodes[lay] + Fo[lay, 2, 2] * (X[2] - interfaces[lay])
+    xs, ys = inplane @ X[:2]
+    hz = np.diff(interfaces) * Fo[:, 2, 2]
+    zeta_mid = np.interp(problem.plate_mesh.mid_height, interfaces, zeta_nodes)
+    if bend:
+        moduli = np.array([x.shear_modulus for x in plate.layers]) / np.cbrt(np.linalg.det(Fo))
+        k1 = _strip_curvature(Fo[:, 0, 0] / inplane[0, 0] - 1.0, hz, moduli)
+        k2 = _strip_curvature(Fo[:, 1, 1] / inplane[1, 1] - 1.0, hz, moduli)
+    else:
+        k1 = k2 = 0.0
+    # Mid-surface r = (sin(k1 x)/k1, sin(k2 y)/k2, zeta_m + (1-cos k1 x)/k1 + (1-cos k2 y)/k2),
+    # written with sinc so that k -> 0 is the flat plate.
+    sx, sy = np.sinc(k1 * xs / np.pi), np.sinc(k2 * ys / np.pi)
+    hx, hy = np.sinc(k1 * xs / (2 * np.pi)) ** 2, np.sinc(k2 * ys / (2 * np.pi)) ** 2
+    r = np.vstack([xs * sx, ys * sy, zeta_mid + 0.5 * k1 * xs**2 * hx + 0.5 * k2 * ys**2 * hy])
+    n = np.vstack([-np.sin(k1 * xs) * np.cos(k2 * ys), -np.cos(k1 * xs) * np.sin(k2 * ys),
+                   np.cos(k1 * xs) * np.cos(k2 * ys)])
+    n /= np.linalg.norm(n, axis=0)
+    pos = r + (zeta - zeta_mid) * n
+    a, _ = problem.plate_mesh.half_extent
+    pos[2] += imperfection * (X[0] / a) ** 2
+    # Constrained DOFs take the start's values, which vanish by construction
+    # (no in-plane shear of the start, origin fixed): only free DOFs are kept.
+    return (pos - X).T.ravel()[problem.free]
+
+
+def _layer_centre_volume_ratios(problem, u, plate):
+    """``J`` at the centre of each layer, from the exact FE gradient at that point."""
+    interfaces = problem.plate_mesh.interfaces
+    zc = 0.5 * (interfaces[:-1] + interfaces[1:])
+    eps = 1e-7
+    out = []
+    for z in zc:
+        # Central differences of the FE field within the element containing the point
+        # (one-sided in x, y on a quarter model's symmetry planes).
+        P0 = np.array([[0.0, 0.0, z]]).T
+        F = np.empty((3, 3))
+        for j in range(3):
+            d = np.zeros((3, 1))
+            d[j] = eps
+            lo = P0 - d if (j == 2 or not problem.plate_mesh.quarter) else P0
+            hi = P0 + d
+            ul = problem.basis.probes(lo) @ u.reshape(-1, 3)
+            uh = problem.basis.probes(hi) @ u.reshape(-1, 3)
+            F[:, j] = ((uh - ul)[0] / (hi - lo)[j, 0])
+        out.append(float(np.linalg.det(np.eye(3) + F)))
+    return out
+
+
+def _profiles(problem, u, ell, stations=9):
+    a, b = problem.plate_mesh.half_extent
+    out = []
+    for along_x in (True, False):
+        half = a if along_x else b
+        s = np.linspace(0.0, 0.9 * half, stations)
+        k1, k2 = [], []
+        for si in s:
+            c = fit_curvature(problem, u, si if along_x else 0.0, 0.0 if along_x else si,
+                              radius=0.1 * min(a, b), degree=2, samples=5)
+            k1.append(c.kappa_1 / ell)
+            k2.append(c.kappa_2 / ell)
+        out.append({"s": (s * ell).tolist(), "kappa_1": k1, "kappa_2": k2})
+    return out
+
+
+def _deformed_aspect_ratio(problem, u):
+    a, b = problem.plate_mesh.half_extent
+    r = mid_surface_points(problem, u, np.array([-a, a, 0.0, 0.0]), np.array([0.0, 0.0, -b, b]))
+    return float(np.linalg.norm(r[1] - r[0]) / np.linalg.norm(r[3] - r[2]))
+
+
+def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0.0, linear_solver=None,
+                       bent_start=True, continuation=True, stability=True, maxiter=60):
+    """Steady swollen state of ``plate`` in ``bath`` by 3D finite elements.
+
+    Parameters
+    ----------
+    plate : platetheory.LayeredPlate
+    bath : platetheory.Bath
+    mesh : MeshOptions
+    imperfection : float
+        Amplitude (in units of ``L2``) of a cylindrical perturbation
+        ``u_z += eps L2 (x / (L1/2))^2`` added to the start, to reach the
+        branch past the sphere-to-cylinder bifurcation. In [0, 1].
+    linear_solver : str or callable, optional
+        ``"pardiso"``, ``"superlu"`` or a ``factorize(K) -> solve`` callable
+        (contract in :mod:`fem3d.linsolve`). Default: the fastest available.
+    bent_start : bool
+        Start from free swelling bent by the linear strip estimate (fewer
+        Newton iterations); False: the flat homogeneous start.
+    continuation : bool
+        On failure of the direct solve, ramp the layer contrast from a
+        homogeneous plate (exact free swelling) to the requested one.
+    stability : bool
+        Compute the smallest eigenvalues of the constrained tangent.
+    maxiter : int
+        Newton iterations per solve.
+
+    Returns
+    -------
+    SteadyState
+
+    Raises
+    ------
+    ParameterError
+        Bad options.
+    ConvergenceError
+        Newton (and continuation) failed; carries the residual history.
+    """
+    t_start = time.perf_counter()
+    imperfection = check_real("imperfection", imperfection, 0.0, 1.0)
+    if isinstance(linear_solver, str):
+        if linear_solver not in LINEAR_SOLVERS:
+            raise ParameterError("linear_solver", linear_solver, " or ".join(LINEAR_SOLVERS))
+        linear_solver = LINEAR_SOLVERS[linear_solver]
+    linear_solver = linear_solver or default_linear_solver()
+    pm = plate_mesh(plate, mesh)
+    problem = SwellingProblem(pm, plate, bath, mesh.element)
+    x0 = _bent_start(problem, plate, bath, bent_start, imperfection)
+    try:
+        res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter)
+        newton_its, history, steps = res.iterations, res.residual_history, 0
+    except ConvergenceError as direct_failure:
+        if not continuation:
+            raise
+        res, newton_its, history, steps = _continuation(problem, plate, bath, linear_solver, maxiter,
+                                                        imperfection, direct_failure)
+    u = problem.full_vector(res.x)
+    t_solved = time.perf_counter()
+    if stability:
+        eigs = smallest_eigenvalues(res.tangent)
+        neg = int(np.sum(eigs < 0))
+        stable = neg == 0
+    else:
+        eigs, neg, stable = [], None, None
+    t_stab = time.perf_counter()
+    ell = pm.length_scale
+    c = fit_curvature(problem, u)
+    a, b = pm.half_extent
+    c_check = fit_curvature(problem, u, radius=0.25 * min(a, b), degree=4)
+    spread = abs(c_check.gaussian - c.gaussian) / max(abs(c.gaussian), 1e-300)
+    J_layers = _layer_centre_volume_ratios(problem, u, plate)
+    px, py = _profiles(problem, u, ell)
+    return SteadyState(
+        kappa_1=c.kappa_1 / ell, kappa_2=c.kappa_2 / ell, gaussian_curvature=c.gaussian / ell**2,
+        converged=True, stable=stable, negative_directions=neg, smallest_eigenvalues=list(eigs),
+        newton_iterations=newton_its, residual_history=history, continuation_steps=steps,
+        dofs=len(problem.free), symmetry="quarter" if pm.quarter else "full", element=mesh.element,
+        volume_ratio_top=J_layers[-1], volume_ratio_bottom=J_layers[0], volume_ratio_layers=J_layers,
+        deformed_aspect_ratio=_deformed_aspect_ratio(problem, u), profile_x=px, profile_y=py,
+        curvature_fit_spread=spread, assembly_time_s=res.assembly_time, linear_solve_time_s=res.solve_time,
+        stability_time_s=t_stab - t_solved, wall_time_s=time.perf_counter() - t_start,
+        problem=problem, displacement=u * ell)
+
+
+def _continuation(problem, plate, bath, linear_solver, maxiter, imperfection, direct_failure):
+    """Ramp the contrast ``s`` from 0 (homogeneous plate) to 1, adapting the step."""
+    target = problem.material_arrays()
+    s, ds, x = 0.0, 0.25, None
+    problem.set_contrast(0.0, target)
+    x = _bent_start(problem, plate, bath, False, imperfection)
+    its, history, steps = 0, list(direct_failure.residual_history), 0
+    res = None
+    while s < 1.0:
+        trial = min(1.0, s + ds)
+        problem.set_contrast(trial, target)
+        try:
+            res = minimize_energy(problem, x, linear_solver, maxiter=maxiter)
+        except ConvergenceError as err:
+            its += err.iterations
+            history += err.residual_history
+            ds *= 0.5
+            if ds < 1.0 / 256:
+                problem.set_contrast(1.0, target)
+                raise ConvergenceError(f"continuation stalled at contrast {s:.4f}", its, history) from err
+            continue
+        its += res.iterations
+        history += res.residual_history
+        steps += 1
+        s, x, ds = trial, res.x, min(2.0 * ds, 1.0 - trial if trial < 1 else ds)
+    return res, its, history, steps
