@@ -140,6 +140,16 @@ class SwellingProblem:
         F += np.eye(3)
         return F
 
+    def deformation_gradient_at(self, u, point):
+        """``F`` (3, 3) at one nondimensional material point, exactly from the FE field."""
+        mesh = self.basis.mesh
+        elem = mesh.element_finder()(*point[:, None])
+        local = self.basis.mapping.invF(point[:, None, None], tind=elem)[:, 0, :]
+        at = Basis(mesh, self.basis.elem, quadrature=(local, np.ones(1)), elements=elem)
+        grad = np.stack([at.basis[a][0].grad[:, 0, 0] for a in range(at.Nbfun)])  # (nb, 3)
+        ue = u[self.element_dofs[elem[0]]].reshape(-1, 3)
+        return np.eye(3) + ue.T @ grad
+
     def _fibre_data(self, F):
         idx = self.fibre_elements
         Ff = F[idx]

@@ -193,27 +193,11 @@ def _bent_start(problem, plate, bath, bend, imperfection):
     return (pos - X).T.ravel()[problem.free]
 
 
-def _layer_centre_volume_ratios(problem, u, plate):
-    """``J`` at the centre of each layer, from the exact FE gradient at that point."""
+def _layer_centre_volume_ratios(problem, u):
+    """``J`` at the centre of each layer, from the FE gradient at that point."""
     interfaces = problem.plate_mesh.interfaces
     zc = 0.5 * (interfaces[:-1] + interfaces[1:])
-    eps = 1e-7
-    out = []
-    for z in zc:
-        # Central differences of the FE field within the element containing the point
-        # (one-sided in x, y on a quarter model's symmetry planes).
-        P0 = np.array([[0.0, 0.0, z]]).T
-        F = np.empty((3, 3))
-        for j in range(3):
-            d = np.zeros((3, 1))
-            d[j] = eps
-            lo = P0 - d if (j == 2 or not problem.plate_mesh.quarter) else P0
-            hi = P0 + d
-            ul = problem.basis.probes(lo) @ u.reshape(-1, 3)
-            uh = problem.basis.probes(hi) @ u.reshape(-1, 3)
-            F[:, j] = ((uh - ul)[0] / (hi - lo)[j, 0])
-        out.append(float(np.linalg.det(np.eye(3) + F)))
-    return out
+    return [float(np.linalg.det(problem.deformation_gradient_at(u, np.array([0.0, 0.0, z])))) for z in zc]
 
 
 def _profiles(problem, u, ell, stations=9):
@@ -308,7 +292,7 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
     a, b = pm.half_extent
     c_check = fit_curvature(problem, u, radius=0.25 * min(a, b), degree=4)
     spread = abs(c_check.gaussian - c.gaussian) / max(abs(c.gaussian), 1e-300)
-    J_layers = _layer_centre_volume_ratios(problem, u, plate)
+    J_layers = _layer_centre_volume_ratios(problem, u)
     px, py = _profiles(problem, u, ell)
     return SteadyState(
         kappa_1=c.kappa_1 / ell, kappa_2=c.kappa_2 / ell, gaussian_curvature=c.gaussian / ell**2,

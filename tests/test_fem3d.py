@@ -1,0 +1,196 @@
+"""Physics tests of the 3D finite-element model (small meshes; the full studies are `slow`)."""
+
+import os
+
+import numpy as np
+import pytest
+
+from platetheory import Bath, GelLayer, LayeredPlate, ParameterError, bilayer
+from platetheory.swelling import fibre_free_swelling, free_swelling_stretch
+from fem3d import ConvergenceError, MeshOptions, solve_steady_state
+from fem3d.assembly import SwellingProblem
+from fem3d.material import energy_density, first_piola, tangent_modulus
+from fem3d.mesh import plate_mesh
+
+APPENDIX_B = bilayer(1e7, 0.7, 0.6, 7e-4)
+#: Independent high-order value of the appendix B centre Gaussian curvature (1/m^2), +- 0.05.
+K_REFERENCE = 1456.35
+SMALL = MeshOptions(elements_per_side=4, elements_per_layer=1)
+
+
+def _homogeneous(fibres=None, gamma=0.0):
+    return LayeredPlate((GelLayer(1e6, 0.4, 1.0, fibres, gamma),), 1e-2, 1e-2, 1e-3)
+
+
+@pytest.mark.parametrize("fibres", [False, True])
+def test_material_derivatives_match_finite_differences(fibres):
+    rng = np.random.default_rng(1)
+    F = 1.4 * np.eye(3) + 0.1 * rng.standard_normal((6, 3, 3))
+    args = (np.full(6, 0.05), 0.45, -0.02)
+    if fibres:
+        e = np.broadcast_to(np.array([0.6, 0.8, 0.0]), (6, 3))
+        args += (np.full(6, 4.0), e)
+    P, A = first_piola(F, *args), tangent_modulus(F, *args)
+    h = 1e-6
+    for k in range(3):
+        for L in range(3):
+            dF = np.zeros((3, 3))
+            dF[k, L] = h
+            dW = (energy_density(F + dF, *args) - energy_density(F - dF, *args)) / (2 * h)
+            dP = (first_piola(F + dF, *args) - first_piola(F - dF, *args)) / (2 * h)
+            # Central differences: truncation O(h^2) ~ 1e-12, roundoff ~ eps/h ~ 1e-10.
+            np.testing.assert_allclose(P[..., k, L], dW, rtol=1e-7, atol=1e-9)
+            np.testing.assert_allclose(A[..., k, L], dP, rtol=1e-7, atol=1e-9)
+
+
+def test_energy_is_infinite_below_the_dry_state():
+    F = np.diag([0.9, 1.0, 1.0])
+    assert energy_density(F, 0.1, 0.4, 0.0) == np.inf
+
+
+@pytest.mark.parametrize("element", ["hex2", "hexs2"])
+def test_assembled_residual_and_tangent_match_finite_differences(element):
+    plate = LayeredPlate((GelLayer(1e7, 0.4, 0.4), GelLayer(7e6, 0.4, 0.6, (0.0, 1.0, 0.0), 2.0)),
+                         1e-2, 1e-2, 7e-4)
+    problem = SwellingProblem(plate_mesh(plate, SMALL), plate, Bath(), element)
+    rng = np.random.default_rng(0)
+    u = 0.3 * problem.basis.doflocs.T.ravel() + 1e-3 * rng.standard_normal(problem.ndofs)
+    x = u[problem.free]
+    r, K = problem.residual_and_tangent(problem.full_vector(x))
+    d = rng.standard_normal(len(x))
+    h = 1e-6
+    E = lambda v: problem.energy(problem.full_vector(v))  # noqa: E731
+    R = lambda v: problem.residual(problem.full_vector(v))  # noqa: E731
+    assert (E(x + h * d) - E(x - h * d)) / (2 * h) == pytest.approx(r @ d, rel=1e-6)
+    dr = (R(x + h * d) - R(x - h * d)) / (2 * h)
+    assert np.abs(dr - K @ d).max() <= 1e-6 * np.abs(K @ d).max()
+    assert abs(K - K.T).max() <= 1e-12 * abs(K).max()
+
+
+def test_homogeneous_plate_swells_freely_and_stays_flat():
+    plate = _homogeneous()
+    res = solve_steady_state(plate, mesh=SMALL)
+    l = free_swelling_stretch(1e6)
+    F = res.problem.deformation_gradient(res.displacement / plate.width)
+    np.testing.assert_allclose(F, np.broadcast_to(l * np.eye(3), F.shape), atol=1e-9)
+    assert res.volume_ratio_top == pytest.approx(l**3, rel=1e-9)
+    assert abs(res.kappa_1) < 1e-6 and abs(res.kappa_2) < 1e-6
+    assert res.stable and res.newton_iterations <= 2
+
+
+def test_fibre_reinforced_block_reproduces_eq_2_9():
+    plate = _homogeneous((0.0, 1.0, 0.0), 1.0)
+    res = solve_steady_state(plate, mesh=SMALL)
+    l_par, l_perp = fibre_free_swelling(1e6, 1.0)
+    F = res.problem.deformation_gradient(res.displacement / plate.width)
+    expected = np.diag([l_perp, l_par, l_perp])
+    np.testing.assert_allclose(F, np.broadcast_to(expected, F.shape), atol=1e-9)
+
+
+def test_quarter_and_full_plate_agree():
+    quarter = solve_steady_state(APPENDIX_B, mesh=SMALL, stability=False)
+    full = solve_steady_state(APPENDIX_B, mesh=MeshOptions(4, 1, symmetry="full"), stability=False)
+    assert quarter.symmetry == "quarter" and full.symmetry == "full"
+    assert full.dofs > 3 * quarter.dofs
+    # Same discrete problem restricted by exact symmetry: agreement to the Newton tolerance.
+    assert full.gaussian_curvature == pytest.approx(quarter.gaussian_curvature, rel=1e-6)
+    assert full.volume_ratio_top == pytest.approx(quarter.volume_ratio_top, rel=1e-8)
+
+
+def test_interchanging_x_and_y_swaps_the_principal_curvatures():
+    a = LayeredPlate((GelLayer(1e7, 0.4, 0.4), GelLayer(7e6, 0.4, 0.6, (0.0, 1.0, 0.0), 1.0)),
+                     0.6e-2, 1e-2, 7e-4)
+    b = LayeredPlate((GelLayer(1e7, 0.4, 0.4), GelLayer(7e6, 0.4, 0.6, (1.0, 0.0, 0.0), 1.0)),
+                     1e-2, 0.6e-2, 7e-4)
+    ra = solve_steady_state(a, mesh=SMALL, stability=False)
+    rb = solve_steady_state(b, mesh=SMALL, stability=False)
+    assert abs(ra.kappa_1 - ra.kappa_2) > 0.05 * abs(ra.kappa_1)  # a genuinely anisotropic state
+    assert rb.kappa_1 == pytest.approx(ra.kappa_2, rel=1e-6)
+    assert rb.kappa_2 == pytest.approx(ra.kappa_1, rel=1e-6)
+
+
+def test_appendix_b_default_mesh_is_converged_and_matches_the_reference():
+    default = solve_steady_state(APPENDIX_B)
+    finer = solve_steady_state(APPENDIX_B, mesh=MeshOptions(16, 1), stability=False)
+    assert default.stable and default.negative_directions == 0
+    assert default.kappa_1 == pytest.approx(default.kappa_2, rel=1e-8)  # sphere-like on a square
+    assert default.kappa_1 < 0  # the softer, more swollen top ends up convex
+    # The issue's tolerance: 0.5 % between the default and a finer mesh, and to the reference.
+    assert default.gaussian_curvature == pytest.approx(finer.gaussian_curvature, rel=5e-3)
+    assert default.gaussian_curvature == pytest.approx(K_REFERENCE, rel=5e-3)
+    assert default.curvature_fit_spread < 5e-3
+
+
+@pytest.mark.parametrize("modulus", [1e4, 1e8])
+def test_soft_and_stiff_bilayers_converge(modulus):
+    res = solve_steady_state(bilayer(modulus, 0.7, 0.6, 7e-4), mesh=MeshOptions(8, 1))
+    assert res.converged and res.newton_iterations < 30
+    assert res.residual_history[-1] < 1e-6 * res.residual_history[0]
+    # The more swollen top layer is convex whatever the modulus.
+    assert res.kappa_1 < 0 and res.kappa_2 < 0
+    lb, lt = free_swelling_stretch([modulus, 0.7 * modulus])
+    assert lb**3 < res.volume_ratio_bottom < res.volume_ratio_top < lt**3
+
+
+def test_imperfection_finds_the_stable_branch_past_the_bifurcation():
+    thin = bilayer(1e7, 0.3, 0.6, 2e-4)
+    symmetric = solve_steady_state(thin, mesh=MeshOptions(8, 1))
+    assert not symmetric.stable and symmetric.negative_directions >= 1
+    assert symmetric.deformed_aspect_ratio == pytest.approx(1.0, abs=1e-9)
+    seeded = solve_steady_state(thin, mesh=MeshOptions(8, 1), imperfection=0.02)
+    assert seeded.stable
+    assert abs(seeded.deformed_aspect_ratio - 1.0) > 0.5  # rolled: one mid-line much shorter
+    assert abs(seeded.kappa_1 * seeded.kappa_2) < 0.1 * max(seeded.kappa_1**2, seeded.kappa_2**2)
+
+
+def test_vtu_export_round_trips(tmp_path):
+    meshio = pytest.importorskip("meshio")
+    res = solve_steady_state(APPENDIX_B, mesh=SMALL, stability=False)
+    path = tmp_path / "plate.vtu"
+    res.write_vtu(path)
+    assert sorted(os.listdir(tmp_path)) == ["plate.vtu"]
+    mesh = meshio.read(path)
+    assert mesh.points.shape[0] == 5 * 5 * 5  # 2x2x2 elements split into 4x4x4 cells
+    J = mesh.cell_data["J"][0]
+    assert J.min() > 1.0 and set(np.unique(mesh.cell_data["layer"][0])) == {0, 1}
+    # Cell-averaged J spans the layer-centre values.
+    assert J.min() < res.volume_ratio_bottom * 1.05 and J.max() > res.volume_ratio_top * 0.95
+    assert np.abs(mesh.point_data["displacement"]).max() < 1e-2
+
+
+def test_non_convergence_raises_with_diagnostics():
+    with pytest.raises(ConvergenceError) as info:
+        solve_steady_state(APPENDIX_B, mesh=SMALL, maxiter=1, continuation=False)
+    assert info.value.iterations == 1 and len(info.value.residual_history) == 1
+    assert "try" in str(info.value)
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"imperfection": -0.1}, "imperfection"),
+    ({"imperfection": float("nan")}, "imperfection"),
+    ({"linear_solver": "cg"}, "linear_solver"),
+])
+def test_bad_solver_options_are_rejected(kwargs, name):
+    with pytest.raises(ParameterError) as info:
+        solve_steady_state(APPENDIX_B, mesh=SMALL, **kwargs)
+    assert info.value.name == name
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"elements_per_side": 0}, "elements_per_side"),
+    ({"elements_per_layer": 2.5}, "elements_per_layer"),
+    ({"element": "tet4"}, "element"),
+    ({"symmetry": "half"}, "symmetry"),
+])
+def test_bad_mesh_options_are_rejected(kwargs, name):
+    with pytest.raises(ParameterError) as info:
+        MeshOptions(**kwargs)
+    assert info.value.name == name
+
+
+def test_quarter_model_refused_for_oblique_fibres():
+    plate = LayeredPlate((GelLayer(1e7, 0.4, 0.5), GelLayer(7e6, 0.4, 0.5, (1.0, 1.0, 0.0), 1.0)),
+                         1e-2, 1e-2, 7e-4)
+    with pytest.raises(ParameterError):
+        plate_mesh(plate, MeshOptions(4, 1, symmetry="quarter"))
+    assert not plate_mesh(plate, MeshOptions(4, 1)).quarter
