@@ -140,10 +140,14 @@ class SwellingProblem:
         F += np.eye(3)
         return F
 
-    def deformation_gradient_at(self, u, point):
-        """``F`` (3, 3) at one nondimensional material point, exactly from the FE field."""
+    def deformation_gradient_at(self, u, point, inside=None):
+        """``F`` (3, 3) at one nondimensional material point, exactly from the FE field.
+
+        ``F`` jumps across element faces; ``inside`` (a point) selects the
+        element whose polynomial is used, for a ``point`` on its boundary.
+        """
         mesh = self.basis.mesh
-        elem = mesh.element_finder()(*point[:, None])
+        elem = mesh.element_finder()(*(point if inside is None else inside)[:, None])
         local = self.basis.mapping.invF(point[:, None, None], tind=elem)[:, 0, :]
         at = Basis(mesh, self.basis.elem, quadrature=(local, np.ones(1)), elements=elem)
         grad = np.stack([at.basis[a][0].grad[:, 0, 0] for a in range(at.Nbfun)])  # (nb, 3)

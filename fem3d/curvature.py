@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SurfaceCurvature", "mid_surface_points", "fit_curvature"]
+__all__ = ["SurfaceCurvature", "mid_surface_points", "fit_curvature", "fe_curvature"]
 
 
 @dataclass(frozen=True)
@@ -102,8 +102,40 @@ def fit_curvature(problem, u, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13)
     V = np.column_stack([dx**i * dy**j for i, j in exps])
     coef, *_ = np.linalg.lstsq(V, r, rcond=None)
     c = {e: coef[k] for k, e in enumerate(exps)}
-    rX, rY = c[(1, 0)], c[(0, 1)]
-    rXX, rXY, rYY = 2.0 * c[(2, 0)], c[(1, 1)], 2.0 * c[(0, 2)]
+    return _from_fundamental_forms(c[(1, 0)], c[(0, 1)], 2.0 * c[(2, 0)], c[(1, 1)], 2.0 * c[(0, 2)])
+
+
+def fe_curvature(problem, u, X0=0.0, Y0=0.0):
+    """Principal curvatures from the finite-element field's own derivatives at ``(X0, Y0)``.
+
+    ``r_X`` and ``r_Y`` are the exact FE gradients; their derivatives come from
+    three-point one-sided differences inside the element at the +x, +y side of
+    the point, exact for the element's polynomial (quadratic in each
+    direction). Second derivatives of a quadratic FE field converge only
+    linearly with the mesh size: this is a cross-check of :func:`fit_curvature`,
+    not a replacement.
+    """
+    mesh = problem.basis.mesh
+    p = mesh.p
+    hx = np.min(np.diff(np.unique(p[0])))
+    hy = np.min(np.diff(np.unique(p[1])))
+    z = problem.plate_mesh.mid_height
+    inside = np.array([X0 + 0.5 * hx, Y0 + 0.5 * hy, z])
+    d = 0.25 * min(hx, hy)
+
+    def tangents(dx, dy):
+        F = problem.deformation_gradient_at(u, np.array([X0 + dx, Y0 + dy, z]), inside)
+        return F[:, 0], F[:, 1]
+
+    (rX, rY), (rX1, _), (rX2, _) = tangents(0, 0), tangents(d, 0), tangents(2 * d, 0)
+    (rXy1, rY1), (rXy2, rY2) = tangents(0, d), tangents(0, 2 * d)
+    one_sided = lambda f0, f1, f2: (-3.0 * f0 + 4.0 * f1 - f2) / (2.0 * d)  # noqa: E731
+    return _from_fundamental_forms(rX, rY, one_sided(rX, rX1, rX2), one_sided(rX, rXy1, rXy2),
+                                   one_sided(rY, rY1, rY2))
+
+
+def _from_fundamental_forms(rX, rY, rXX, rXY, rYY):
+    """Curvatures from the derivatives of a parametrisation ``r(X, Y)`` at a point."""
     n = np.cross(rX, rY)
     n /= np.linalg.norm(n)
     first = np.array([[rX @ rX, rX @ rY], [rX @ rY, rY @ rY]])

@@ -125,7 +125,7 @@ def fibre_tangent(F, g, gamma, e):
     """Fibre part of ``A``: ``c [2 (Fe (x) e) (x) (Fe (x) e) + (I4 - 1) delta_ik e_J e_L]``, ``c = 2 g gamma``."""
     Fe, I4 = _fibre_invariant(F, e)
     N = Fe[..., :, None] * e[..., None, :]
-    c = (2.0 * g * gamma)[..., None, None, None, None]
+    c = np.asarray(2.0 * g * gamma)[..., None, None, None, None]
     eye = np.eye(3)
     return 2.0 * c * N[..., :, :, None, None] * N[..., None, None, :, :] \
         + c * (I4 - 1.0)[..., None, None, None, None] * eye[:, None, :, None] \

@@ -17,7 +17,7 @@ from platetheory.models import Bath, check_real
 from platetheory.swelling import fibre_free_swelling, free_swelling_stretch
 
 from .assembly import SwellingProblem
-from .curvature import fit_curvature, mid_surface_points
+from .curvature import fe_curvature, fit_curvature, mid_surface_points
 from .linsolve import LINEAR_SOLVERS, default_linear_solver
 from .mesh import MeshOptions, plate_mesh
 from .newton import ConvergenceError, minimize_energy
@@ -67,6 +67,9 @@ class SteadyState:
     curvature_fit_spread : float
         Relative change of ``gaussian_curvature`` between the default fit and a
         quartic fit on half the patch: an estimate of the extraction error.
+    kappa_fe : list of float
+        ``[kappa_1, kappa_2]`` (1/m) from the FE field's own second derivatives
+        at the centre (first-order accurate; a cross-check of the fit).
     assembly_time_s, linear_solve_time_s, stability_time_s, wall_time_s : float
     """
 
@@ -90,6 +93,7 @@ class SteadyState:
     profile_x: dict
     profile_y: dict
     curvature_fit_spread: float
+    kappa_fe: list
     assembly_time_s: float
     linear_solve_time_s: float
     stability_time_s: float
@@ -270,6 +274,9 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
     pm = plate_mesh(plate, mesh)
     problem = SwellingProblem(pm, plate, bath, mesh.element)
     x0 = _bent_start(problem, plate, bath, bent_start, imperfection)
+    if bent_start and not np.isfinite(problem.energy(problem.full_vector(x0))):
+        # The linear estimate over-bends strongly mismatched stacks until J < 1 inside.
+        x0 = _bent_start(problem, plate, bath, False, imperfection)
     try:
         res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter)
         newton_its, history, steps = res.iterations, res.residual_history, 0
@@ -292,6 +299,7 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
     a, b = pm.half_extent
     c_check = fit_curvature(problem, u, radius=0.25 * min(a, b), degree=4)
     spread = abs(c_check.gaussian - c.gaussian) / max(abs(c.gaussian), 1e-300)
+    c_fe = fe_curvature(problem, u)
     J_layers = _layer_centre_volume_ratios(problem, u)
     px, py = _profiles(problem, u, ell)
     return SteadyState(
@@ -301,7 +309,7 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         dofs=len(problem.free), symmetry="quarter" if pm.quarter else "full", element=mesh.element,
         volume_ratio_top=J_layers[-1], volume_ratio_bottom=J_layers[0], volume_ratio_layers=J_layers,
         deformed_aspect_ratio=_deformed_aspect_ratio(problem, u), profile_x=px, profile_y=py,
-        curvature_fit_spread=spread, assembly_time_s=res.assembly_time, linear_solve_time_s=res.solve_time,
+        curvature_fit_spread=spread, kappa_fe=[c_fe.kappa_1 / ell, c_fe.kappa_2 / ell], assembly_time_s=res.assembly_time, linear_solve_time_s=res.solve_time,
         stability_time_s=t_stab - t_solved, wall_time_s=time.perf_counter() - t_start,
         problem=problem, displacement=u * ell)
 

@@ -15,7 +15,7 @@ Examples
 0.07
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 import math
 import numbers
 

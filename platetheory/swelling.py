@@ -12,7 +12,7 @@ from .errors import NoSolutionError, ParameterError
 from .models import Bath
 
 __all__ = ["chemical_potential", "free_swelling_stretch", "fibre_free_swelling",
-           "MODULUS_RANGE", "CHI_RANGE"]
+           "reduced_chemical_potential", "bracketed_newton", "MODULUS_RANGE", "CHI_RANGE"]
 
 #: Shear moduli (Pa) for which the free-swelling solve is validated.
 MODULUS_RANGE = (1.0, 1e10)
@@ -58,7 +58,7 @@ def _check_array(name, value, lo, hi, unit=""):
     return a
 
 
-def _mixing(s, chi):
+def reduced_chemical_potential(s, chi):
     """``mu_hat / (R T)`` and its derivative in ``s = ln(J - 1)``, free of cancellation near ``J = 1``.
 
     Also returns ``1/J`` and ``(J - 1)/J`` for the caller's elastic term.
@@ -74,7 +74,7 @@ def _mixing(s, chi):
     return value, slope, size, inv_J, excess_over_J
 
 
-def _safeguarded_newton(fun, lo, hi, x0, args, xtol=1e-14, maxiter=200):
+def bracketed_newton(fun, lo, hi, x0, args, xtol=1e-14, maxiter=200):
     """Vectorised Newton for ``fun(x, *args) = (f, df/dx, size) = 0`` kept inside ``[lo, hi]``.
 
     ``size`` is the sum of the magnitudes of the terms of ``f``: once ``|f|`` is
@@ -124,7 +124,7 @@ def _no_root(f_max, bath):
 
 def _isotropic_residual(s, g, chi, m):
     """(2.7) divided by ``R T`` and its derivative, as functions of ``s = ln(J - 1)``."""
-    mix, dmix, size, inv_J, excess_over_J = _mixing(s, chi)
+    mix, dmix, size, inv_J, excess_over_J = reduced_chemical_potential(s, chi)
     elastic = g * np.cbrt(inv_J)
     return mix + elastic - m, dmix - excess_over_J * elastic / 3.0, size + elastic + np.abs(m)
 
@@ -142,7 +142,7 @@ def _isotropic_log_excess(g, chi, m):
     args = (g, chi, m)
     x0 = np.where(np.abs(_isotropic_residual(stiff, *args)[0]) < np.abs(_isotropic_residual(soft, *args)[0]),
                   stiff, soft)
-    return _safeguarded_newton(_isotropic_residual, s_lo, s_hi, x0, args)
+    return bracketed_newton(_isotropic_residual, s_lo, s_hi, x0, args)
 
 
 def free_swelling_stretch(shear_modulus, chi=0.4, bath=Bath()):
@@ -236,7 +236,7 @@ def fibre_free_swelling(shear_modulus, fibre_stiffness, chi=0.4, bath=Bath()):
     if np.any(solve):
         args = tuple(a[solve] for a in (g, chi_b, m, gamma))
         lo, hi = sigma_lo[solve], sigma_hi[solve]
-        sigma[solve] = _safeguarded_newton(_fibre_residual, lo, hi, hi, args)
+        sigma[solve] = bracketed_newton(_fibre_residual, lo, hi, hi, args)
     e = np.exp(sigma)
     l_par = np.sqrt(1.0 + e).reshape(shape)
     l_perp = l_par * np.sqrt(1.0 + 2.0 * gamma * e).reshape(shape)
@@ -255,7 +255,7 @@ def _fibre_residual(sigma, g, chi, m, gamma):
     root = np.sqrt(1.0 + e)
     excess = np.expm1(1.5 * np.log1p(e)) + 2.0 * gamma * e * root**3
     d_excess = 1.5 * root + 2.0 * gamma * root**3 + 3.0 * gamma * e * root
-    mix, dmix, size, _, _ = _mixing(np.log(excess), chi)
+    mix, dmix, size, _, _ = reduced_chemical_potential(np.log(excess), chi)
     f = mix + g / root - m
     df = dmix * e * d_excess / excess - 0.5 * g * e / root**3
     return f, df, size + g / root + np.abs(m)

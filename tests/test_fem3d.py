@@ -119,6 +119,9 @@ def test_appendix_b_default_mesh_is_converged_and_matches_the_reference():
     assert default.gaussian_curvature == pytest.approx(finer.gaussian_curvature, rel=5e-3)
     assert default.gaussian_curvature == pytest.approx(K_REFERENCE, rel=5e-3)
     assert default.curvature_fit_spread < 5e-3
+    # The FE field's own second derivatives (first order in h) agree to 2 %, and better when finer.
+    assert default.kappa_fe[0] == pytest.approx(default.kappa_1, rel=2e-2)
+    assert abs(finer.kappa_fe[0] - finer.kappa_1) < abs(default.kappa_fe[0] - default.kappa_1)
 
 
 @pytest.mark.parametrize("modulus", [1e4, 1e8])
@@ -194,3 +197,13 @@ def test_quarter_model_refused_for_oblique_fibres():
     with pytest.raises(ParameterError):
         plate_mesh(plate, MeshOptions(4, 1, symmetry="quarter"))
     assert not plate_mesh(plate, MeshOptions(4, 1)).quarter
+
+
+def test_continuation_rescues_a_solve_the_direct_newton_cannot_do():
+    stiff_contrast = bilayer(1e9, 0.05, 0.5, 7e-4)
+    with pytest.raises(ConvergenceError):
+        solve_steady_state(stiff_contrast, mesh=MeshOptions(6, 1), continuation=False, stability=False)
+    res = solve_steady_state(stiff_contrast, mesh=MeshOptions(6, 1), stability=False)
+    assert res.continuation_steps >= 1
+    assert res.residual_history[-1] < 1e-8 * max(res.residual_history)
+    assert res.kappa_1 == pytest.approx(res.kappa_2, rel=1e-8) and res.kappa_1 < 0

@@ -1,0 +1,78 @@
+"""Mesh ladder on the paper's appendix B case: DOFs, Newton iterations, timings, K.
+
+Square plate, L = 1 cm, h/L = 0.07, beta = 0.6, G_b = 1e7 Pa, alpha = 0.7.
+Times are the solver's own (no interpreter start-up), the median of
+``--repeat`` runs; the stability analysis is timed separately. Run on a quiet
+machine:
+
+    python benchmarks/bench_appendix_b.py [--repeat 3] [--json out.json]
+"""
+
+import argparse
+import json
+import statistics
+
+from platetheory import bilayer
+from fem3d import MeshOptions, solve_steady_state
+
+K_REFERENCE = 1456.35  # independent high-order value, +- 0.05 1/m^2
+LADDER = [(4, 1, "hex2"), (6, 1, "hex2"), (8, 1, "hex2"), (10, 1, "hex2"), (12, 1, "hex2"),
+          (16, 1, "hex2"), (20, 1, "hex2"), (24, 1, "hex2"), (12, 2, "hex2"),
+          (8, 1, "hexs2"), (12, 1, "hexs2"), (16, 1, "hexs2"), (24, 1, "hexs2")]
+
+
+def run(n, nz, element, linear_solver, repeat, stability):
+    plate = bilayer(1e7, 0.7, 0.6, 7e-4)
+    runs = [solve_steady_state(plate, mesh=MeshOptions(n, nz, element), linear_solver=linear_solver,
+                               stability=stability) for _ in range(repeat)]
+    med = lambda key: statistics.median(getattr(r, key) for r in runs)  # noqa: E731
+    r = runs[0]
+    return {"elements_per_side": n, "elements_per_layer": nz, "element": element,
+            "linear_solver": linear_solver, "dofs": r.dofs, "newton_iterations": r.newton_iterations,
+            "assembly_s": med("assembly_time_s"), "linear_solve_s": med("linear_solve_time_s"),
+            "stability_s": med("stability_time_s"),
+            "total_s": med("wall_time_s") - med("stability_time_s"),
+            "K": r.gaussian_curvature, "stable": r.stable}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--json", help="also write the rows to this file")
+    ap.add_argument("--solvers", default="superlu,pardiso", help="comma-separated linear solvers to compare")
+    args = ap.parse_args()
+    solvers = args.solvers.split(",")
+    rows = [run(n, nz, el, "superlu", args.repeat, True) for n, nz, el in LADDER]
+    for s in solvers:
+        if s != "superlu":
+            try:
+                rows += [run(n, nz, "hex2", s, args.repeat, False) for n, nz in [(8, 1), (16, 1), (24, 1), (32, 1)]]
+            except ImportError:
+                print(f"({s} not installed: skipped)")
+    rows += [run(32, 1, "hex2", "superlu", 1, False)]
+    finest = max((r for r in rows if r["element"] == "hex2"), key=lambda r: r["dofs"])["K"]
+    print(f"finest K = {finest:.3f} 1/m^2 (reference {K_REFERENCE} +- 0.05)\n")
+    print("| n | per layer | element | solver | DOFs | Newton | assembly s | solve s | total s | stab. s "
+          "| K 1/m^2 | vs finest | vs ref |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        r["error_vs_finest"] = abs(r["K"] / finest - 1.0)
+        r["error_vs_reference"] = abs(r["K"] / K_REFERENCE - 1.0)
+        print(f"| {r['elements_per_side']} | {r['elements_per_layer']} | {r['element']} | {r['linear_solver']} "
+              f"| {r['dofs']} | {r['newton_iterations']} | {r['assembly_s']:.3f} | {r['linear_solve_s']:.3f} "
+              f"| {r['total_s']:.3f} | {r['stability_s']:.3f} | {r['K']:.2f} | {100 * r['error_vs_finest']:.3f} % "
+              f"| {100 * r['error_vs_reference']:.3f} % |")
+    for key, what in (("error_vs_finest", "the finest value"), ("error_vs_reference", "the reference")):
+        for tol in (1e-2, 1e-3):
+            ok = [r for r in rows if r[key] <= tol]
+            if ok:
+                best = min(ok, key=lambda r: r["total_s"])
+                print(f"K within {100 * tol:g} % of {what}: {best['total_s']:.3f} s (n = {best['elements_per_side']}, "
+                      f"{best['element']}, {best['linear_solver']}, {best['dofs']} DOFs)")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(rows, fh, indent=2)
+
+
+if __name__ == "__main__":
+    main()

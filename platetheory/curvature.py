@@ -1,0 +1,334 @@
+"""Natural curvature of a swollen bilayer by several reduced models (notes §4).
+
+The natural curvature ``kappa_o`` is the curvature a narrow strip cut out of
+the bilayer takes in the bath, the input of the bifurcation threshold (3.14).
+Models, selectable by name (see :data:`CURVATURE_MODELS`):
+
+``"nonlinear-drained-beam"``
+    Exact large-stretch drained strip, narrow-beam variant (notes §4). The
+    swollen strip is bent into a circular arc; the in-plane stretch from dry at
+    current height ``y`` above the bottom face is ``l0 (1 + k y)``; every fibre
+    is in uniaxial stress, its lateral and thickness stretches set by zero
+    normal Cauchy stress at the bath's chemical potential (drained: ``mu_hat(J)
+    + p Omega = mu_e``). The current thickness follows from ``dy/dY = l3``;
+    zero axial force and zero bending moment fix ``l0`` and ``k``; the result is
+    the mid-surface curvature ``k / (1 + k h_s/2)``. Assumes plane sections,
+    no shear, no edge effects. 69.71 1/m for the reference case below (notes §4:
+    69.69; the paper: 69.5).
+``"nonlinear-drained-plate"``
+    Same, plate-strip variant: every fibre is in equibiaxial in-plane stress
+    (both in-plane stretches ``l0 (1 + k y)``, as in a plate bent into a
+    sphere), its thickness stretch set by zero normal stress. 69.65 1/m (notes: 69.62).
+``"drained-timoshenko"``
+    Timoshenko's bimaterial formula (small strain about the free-swollen
+    layers) with swollen thicknesses ``l_o h_i``, misfit ``delta - 1`` (exact
+    ``delta``) and the drained Young moduli about each swollen state:
+    ``G_s = G/l_o``, ``K_s = (l_o/3) d sigma_m/dl``,
+    ``sigma_m(l) = G/l - (mu_e - mu_hat(l^3))/Omega``,
+    ``E_s = 9 K_s G_s / (3 K_s + G_s)``. Linear in the misfit. 71.65 1/m.
+``"non-euclidean-plate"``
+    Non-Euclidean plate theory for a top layer growing in-plane by ``l``
+    relative to the bottom (Pezzulla et al. 2016, notes §4):
+    ``kappa_o = 3 beta (1-beta)(l^2-1) / (h [1 + beta (l^2-1)])``, equal
+    layer moduli. Applied here in the bottom layer's free-swollen metric:
+    ``l = delta`` (exact), ``h = l_ob h_dry``. Ignores the modulus contrast
+    and the extra thickness growth of the top layer.
+``"classical-timoshenko-dry"``
+    Timoshenko's formula with dry data: dry thicknesses, Young-modulus ratio
+    ``alpha``, misfit ``delta - 1`` (exact ``delta``). 98.3 1/m: shows how
+    much the reading of the inputs matters.
+
+Sign: positive when the top layer lies on the convex side (``alpha < 1``: the
+softer top swells more). In the FEM convention of notes §1 (positive where the
+surface is concave towards +z) such a dome has negative curvature.
+
+Reference case (notes §4): ``G_b = 1e7`` Pa, ``alpha = 0.7``, ``beta = 0.6``,
+``h = 0.7`` mm, default bath; the paper (section 3.3) quotes 69.5 1/m.
+
+>>> from platetheory.models import bilayer
+>>> plate = bilayer(1e7, 0.7, 0.6, 7e-4)
+>>> round(natural_curvature(plate), 2)
+69.71
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import root
+
+from .errors import NoSolutionError, ParameterError
+from .models import Bath, LayeredPlate
+from .swelling import reduced_chemical_potential, bracketed_newton, free_swelling_stretch
+
+__all__ = ["natural_curvature", "CURVATURE_MODELS", "DEFAULT_MODEL", "timoshenko_curvature",
+           "non_euclidean_curvature", "drained_moduli", "DrainedModuli"]
+
+DEFAULT_MODEL = "nonlinear-drained-beam"
+
+
+@dataclass(frozen=True)
+class _Layer:
+    modulus: float
+    chi: float
+    thickness: float  # dry (m)
+
+
+def _two_layers(plate, model):
+    if not isinstance(plate, LayeredPlate):
+        raise ParameterError("plate", plate, "a LayeredPlate")
+    if len(plate.layers) != 2:
+        raise ParameterError("layers", len(plate.layers), f"exactly 2 layers for model {model!r}")
+    if any(layer.has_fibres for layer in plate.layers):
+        raise ParameterError("layers", "fibre-reinforced", f"isotropic layers for model {model!r}")
+    return tuple(_Layer(x.shear_modulus, x.chi, x.thickness_fraction * plate.thickness)
+                 for x in plate.layers)
+
+
+def _log_excess(stretch, shear_modulus, chi, bath):
+    """``s = ln(J - 1)`` of a free-swollen gel, accurate even when ``J - 1`` underflows ``J``.
+
+    Near ``J = 1`` (stiff gels) ``ln(J - 1)`` is read off (2.7) itself:
+    ``ln(J-1) = ln J + mu_e/RT - G Omega/(RT l) - 1/J - chi/J^2``.
+    """
+    rt = bath.gas_constant * bath.temperature
+    J = stretch**3
+    if J - 1.0 > 0.5:
+        return float(np.log(np.expm1(3.0 * np.log(stretch))))
+    g = shear_modulus * bath.molar_volume / rt
+    return float(np.log(J) + bath.chemical_potential / rt - g / stretch - 1.0 / J - chi / J**2)
+
+
+@dataclass(frozen=True)
+class DrainedModuli:
+    """Drained small-strain moduli (Pa) of a gel about its free-swollen state, per swollen area."""
+
+    stretch: float
+    shear_modulus: float
+    bulk_modulus: float
+    young_modulus: float
+
+
+def drained_moduli(shear_modulus, chi=0.4, bath=Bath()):
+    """Drained moduli about free swelling: ``G_s = G/l_o``, ``K_s = (l_o/3) d sigma_m/dl``, ``E_s`` (notes §4).
+
+    ``sigma_m(l) = G/l - (mu_e - mu_hat(l^3))/Omega`` is the mean Cauchy stress
+    of a homogeneous stretch ``l`` at fixed ``mu_e``; it vanishes at ``l_o``.
+
+    >>> m = drained_moduli(1e7)
+    >>> round(m.stretch, 4), bool(m.bulk_modulus > 0)
+    (1.3318, True)
+    """
+    l_o = float(free_swelling_stretch(shear_modulus, chi, bath))
+    s = _log_excess(l_o, shear_modulus, chi, bath)
+    # d mu_hat/dJ = R T (d mix/ds) / (J - 1), with mix = mu_hat/(R T) as a function of s
+    dmu_dj = bath.gas_constant * bath.temperature * reduced_chemical_potential(s, chi)[1] / np.exp(s)
+    dsigma = -shear_modulus / l_o**2 + 3.0 * l_o**2 * dmu_dj / bath.molar_volume
+    g_s = shear_modulus / l_o
+    k_s = l_o * dsigma / 3.0
+    if k_s <= 0:
+        raise NoSolutionError(f"free-swollen state of G = {shear_modulus:g} Pa is unstable (K_s <= 0)")
+    return DrainedModuli(l_o, g_s, k_s, 9.0 * k_s * g_s / (3.0 * k_s + g_s))
+
+
+def timoshenko_curvature(e1, h1, e2, h2, misfit):
+    """Timoshenko's bimaterial curvature (1/m), vectorised.
+
+    ``k = 6 E1 E2 h1 h2 (h1+h2) m / (E1^2 h1^4 + 4 E1 E2 h1^3 h2 + 6 E1 E2 h1^2 h2^2
+    + 4 E1 E2 h1 h2^3 + E2^2 h2^4)`` for layer 2 (on top) with eigenstrain
+    ``m`` relative to layer 1; small strains, linear elasticity, thin layers.
+
+    >>> round(float(timoshenko_curvature(1.0, 1.0, 1.0, 1.0, 0.01)), 6)
+    0.0075
+    """
+    e1, h1, e2, h2, m = (np.asarray(x, dtype=float) for x in (e1, h1, e2, h2, misfit))
+    num = 6.0 * e1 * e2 * h1 * h2 * (h1 + h2) * m
+    den = (e1**2 * h1**4 + 4 * e1 * e2 * h1**3 * h2 + 6 * e1 * e2 * h1**2 * h2**2
+           + 4 * e1 * e2 * h1 * h2**3 + e2**2 * h2**4)
+    out = num / den
+    return float(out) if out.ndim == 0 else out
+
+
+def non_euclidean_curvature(growth, beta, thickness):
+    """Natural curvature ``3 beta (1-beta)(l^2-1) / (h [1 + beta (l^2-1)])`` (1/m) of a growing bilayer.
+
+    Non-Euclidean plate theory (notes §4): top layer of thickness fraction
+    ``beta`` grows in-plane by ``l`` relative to the bottom; equal moduli.
+
+    >>> round(float(non_euclidean_curvature(1.1, 0.5, 1.0)), 5)
+    0.14253
+    """
+    g2 = np.asarray(growth, dtype=float) ** 2 - 1.0
+    beta = np.asarray(beta, dtype=float)
+    out = 3.0 * beta * (1.0 - beta) * g2 / (np.asarray(thickness, dtype=float) * (1.0 + beta * g2))
+    return float(out) if out.ndim == 0 else out
+
+
+def _drained_timoshenko(plate, bath):
+    bottom, top = _two_layers(plate, "drained-timoshenko")
+    mb = drained_moduli(bottom.modulus, bottom.chi, bath)
+    mt = drained_moduli(top.modulus, top.chi, bath)
+    return timoshenko_curvature(mb.young_modulus, mb.stretch * bottom.thickness,
+                                mt.young_modulus, mt.stretch * top.thickness, mt.stretch / mb.stretch - 1.0)
+
+
+def _classical_timoshenko_dry(plate, bath):
+    bottom, top = _two_layers(plate, "classical-timoshenko-dry")
+    l_ob = free_swelling_stretch(bottom.modulus, bottom.chi, bath)
+    l_ot = free_swelling_stretch(top.modulus, top.chi, bath)
+    return timoshenko_curvature(bottom.modulus, bottom.thickness, top.modulus, top.thickness, l_ot / l_ob - 1.0)
+
+
+def _non_euclidean(plate, bath):
+    bottom, top = _two_layers(plate, "non-euclidean-plate")
+    l_ob = free_swelling_stretch(bottom.modulus, bottom.chi, bath)
+    l_ot = free_swelling_stretch(top.modulus, top.chi, bath)
+    return non_euclidean_curvature(l_ot / l_ob, top.thickness / plate.thickness, l_ob * plate.thickness)
+
+
+# ---------------------------------------------------------------- nonlinear drained strip
+_XI, _W = np.polynomial.legendre.leggauss(24)
+
+
+def _transverse_residual(s, lam1, g, chi, m, plate_strip):
+    """Zero normal stress at fixed ``mu_e``, divided by ``R T``, in ``s = ln(J - 1)``."""
+    mix, dmix, size, _, _ = reduced_chemical_potential(s, chi)
+    if plate_strip:
+        elastic = g * (1.0 + np.exp(s)) / lam1**4
+        return mix + elastic - m, dmix + g * np.exp(s) / lam1**4, size + elastic + np.abs(m)
+    elastic = g / lam1
+    return mix + elastic - m, dmix, size + elastic + np.abs(m)
+
+
+def _transverse_state(lam1, layer, bath, plate_strip, s_start):
+    """``s = ln(J - 1)`` and thickness stretch ``l3`` of fibres with in-plane stretch ``lam1``.
+
+    Zero normal Cauchy stress with ``p = (mu_e - mu_hat(J))/Omega`` gives
+    ``mu_hat(J) + G Omega/lam1 = mu_e`` (beam, ``l3 = sqrt(J/lam1)``) or
+    ``mu_hat(J) + G Omega J/lam1^4 = mu_e`` (plate strip, ``l3 = J/lam1^2``),
+    solved by a bracketed, safeguarded Newton iteration in ``s``.
+    """
+    rt = bath.gas_constant * bath.temperature
+    g = layer.modulus * bath.molar_volume / rt
+    m = bath.chemical_potential / rt
+    args = (lam1, g, layer.chi, m, plate_strip)
+    # mix(s) <= s + 1 + chi, and the plate's elastic term is <= 2 g/lam1^4 for s <= 0
+    lo = np.minimum(m - 2.0 - layer.chi - 2.0 * g / np.minimum(lam1, 1.0) ** 4, -1.0)
+    hi = np.full_like(lam1, 30.0)
+    if np.any(_transverse_residual(lo, *args)[0] >= 0) or np.any(_transverse_residual(hi, *args)[0] <= 0):
+        raise NoSolutionError("no drained transverse state for a fibre of the bent strip")
+    s = bracketed_newton(_transverse_residual, lo, hi, np.clip(s_start, lo, hi), args)
+    J = 1.0 + np.exp(s)
+    l3 = J / lam1**2 if plate_strip else np.sqrt(J / lam1)
+    return s, l3
+
+
+def _layer_resultants(l0, k, y0, layer, bath, plate_strip, s_start):
+    """Current thickness, axial force and moment (per dry width) of one layer starting at ``y0``."""
+    def state(t):
+        y = y0 + 0.5 * t * (1.0 + _XI)
+        lam1 = l0 * (1.0 + k * y)
+        if np.any(lam1 <= 0):
+            raise NoSolutionError("bent strip folds over (non-positive stretch)")
+        s, l3 = _transverse_state(lam1, layer, bath, plate_strip, np.full_like(lam1, s_start))
+        return y, lam1, s, l3
+
+    l3_0 = _transverse_state(np.array([l0 * (1.0 + k * y0)]), layer, bath, plate_strip, np.array([s_start]))[1][0]
+    t = l3_0 * layer.thickness
+    for _ in range(50):
+        y, lam1, s, l3 = state(t)
+        resid = 0.5 * t * np.dot(_W, 1.0 / l3) - layer.thickness
+        l3_end = _transverse_state(np.array([l0 * (1.0 + k * (y0 + t))]), layer, bath, plate_strip, s[-1:])[1][0]
+        t_new = t - resid * l3_end
+        if abs(t_new - t) < 1e-12 * t:
+            t = t_new
+            break
+        t = t_new
+    else:
+        raise NoSolutionError("layer thickness of the bent strip did not converge")
+    y, lam1, s, l3 = state(t)
+    s1_dy = layer.modulus * (lam1 - l3**2 / lam1) / l3 * 0.5 * t * _W
+    return t, float(np.sum(s1_dy)), float(np.sum(s1_dy * y))
+
+
+def _nonlinear_drained(plate, bath, plate_strip):
+    name = "nonlinear-drained-plate" if plate_strip else "nonlinear-drained-beam"
+    layers = _two_layers(plate, name)
+    h = plate.thickness
+    g_ref = layers[0].modulus
+    l_free = [float(free_swelling_stretch(x.modulus, x.chi, bath)) for x in layers]
+    s_free = [_log_excess(lo, x.modulus, x.chi, bath) for lo, x in zip(l_free, layers)]
+
+    def resultants(x):
+        l0, k = x[0], x[1] / h
+        y0, force, moment = 0.0, 0.0, 0.0
+        for layer, s0 in zip(layers, s_free):
+            t, n, m = _layer_resultants(l0, k, y0, layer, bath, plate_strip, s0)
+            force, moment, y0 = force + n, moment + m, y0 + t
+        return force, moment, y0
+
+    def residual(x):
+        force, moment, _ = resultants(x)
+        return [force / (g_ref * h), moment / (g_ref * h**2)]
+
+    x0 = [l_free[0], _drained_timoshenko(plate, bath) * h]
+    # The residuals carry a noise floor of ~1e-12 (inner iterations): ask for 1e-11 in x, and
+    # judge success by the residual itself rather than by the solver's progress test.
+    sol = root(residual, x0, method="hybr", options={"xtol": 1e-11})
+    if np.max(np.abs(sol.fun)) > 1e-9:
+        sol = root(residual, sol.x if np.all(np.isfinite(sol.x)) else x0, method="lm", options={"xtol": 1e-12})
+    if np.max(np.abs(sol.fun)) > 1e-9:
+        raise NoSolutionError(f"{name}: force/moment balance not solved ({sol.message})")
+    k = sol.x[1] / h
+    h_s = resultants(sol.x)[2]
+    return k / (1.0 + 0.5 * k * h_s)
+
+
+_MODELS = {
+    "nonlinear-drained-beam": lambda plate, bath: _nonlinear_drained(plate, bath, plate_strip=False),
+    "nonlinear-drained-plate": lambda plate, bath: _nonlinear_drained(plate, bath, plate_strip=True),
+    "drained-timoshenko": _drained_timoshenko,
+    "non-euclidean-plate": _non_euclidean,
+    "classical-timoshenko-dry": _classical_timoshenko_dry,
+}
+
+CURVATURE_MODELS = tuple(_MODELS)
+"""Names accepted by :func:`natural_curvature`, the default first."""
+
+
+def natural_curvature(plate, bath=Bath(), model=DEFAULT_MODEL):
+    """Natural curvature (1/m) of a two-layer plate by the named model.
+
+    Parameters
+    ----------
+    plate : LayeredPlate
+        Exactly two isotropic layers, bottom first (see :func:`platetheory.models.bilayer`).
+    bath : Bath
+        Solvent bath.
+    model : str
+        One of :data:`CURVATURE_MODELS` (module docstring: assumptions of each).
+
+    Returns
+    -------
+    float
+        Curvature of the middle surface (1/m); positive when the top layer is
+        on the convex side.
+
+    Raises
+    ------
+    ParameterError
+        Unknown model, or a plate that is not a two-layer isotropic bilayer.
+    NoSolutionError
+        The model's equations have no solution for these data.
+
+    Examples
+    --------
+    >>> from platetheory.models import bilayer
+    >>> plate = bilayer(1e7, 0.7, 0.6, 7e-4)
+    >>> round(natural_curvature(plate, model="classical-timoshenko-dry"), 1)
+    98.3
+    """
+    if model not in _MODELS:
+        raise ParameterError("model", model, f"one of {', '.join(CURVATURE_MODELS)}")
+    if not isinstance(bath, Bath):
+        raise ParameterError("bath", bath, "a Bath")
+    return float(_MODELS[model](plate, bath))

@@ -1,0 +1,218 @@
+"""Uniform-curvature (Ritz) plate model of the sphere → cylinder transition (notes §5).
+
+The plate is given a uniform curvature (principal curvatures ``kappa_1``,
+``kappa_2``) and its energy per unit area is the bending energy about the
+natural curvature ``kappa_o`` plus the stretching energy forced by the
+Gaussian curvature ``K = kappa_1 kappa_2``:
+
+    e = D/2 [(k1-ko)^2 + (k2-ko)^2 + 2 nu (k1-ko)(k2-ko)] + Q E h K^2,
+    D = E h^3 / (12 (1 - nu^2)).
+
+The stretching coefficient ``Q`` (m^4) comes from the in-plane problem of a
+free plate with uniform ``K``: Airy function ``Phi`` with ``lap^2 Phi = -E h K``,
+``Phi = dPhi/dn = 0`` on the edge (traction free), ``U_s = (1/(2Eh)) ∫ (lap Phi)^2``.
+
+* Disk of radius ``R``: ``Phi = -E h K (R^2 - r^2)^2/64`` is exact and
+  ``U_s = pi E h K^2 R^6/384``: ``Q = R^4/384 = (9/256) S^4``.
+* Rectangle ``L1 x L2``: no closed form. ``Q`` is computed by the Ritz method
+  on the complementary energy ``∫ (lap Phi)^2/(2Eh) + K Phi`` with
+  ``Phi = (x^2-a^2)^2 (y^2-b^2)^2 sum c_mn P_2m(x/a) P_2n(y/b)`` (Legendre
+  polynomials, 12 x 12 terms), a lower bound converged to better than 1e-5
+  for ``0.05 <= AR <= 20`` (checked against a displacement Ritz upper bound
+  in the tests). It is **not** ``(9/256) S^4``: the square has 0.6404 of that,
+  ``AR = 0.1`` only 6.5e-4, since a narrow strip's stretching scales with its
+  width (``Q -> w^4/1440``), whereas ``S`` is set by the long side.
+
+Equilibria (``dE/dk1 = dE/dk2 = 0``), with ``q = 24 Q (1 - nu)/h^2``:
+
+* sphere branch ``kappa_1 = kappa_2 = kappa``, ``kappa_o = kappa + q kappa^3``
+  (disk: ``kappa_o = kappa + E h R^4 kappa^3/(192 D (1+nu))``); stable up to the
+  pitchfork ``K = K_c = h^2/(24 Q (1+nu))``, ``kappa_o,c = 2 sqrt(K_c)/(1+nu)``,
+  i.e. ``kappa_bar_o = (32/27)(h/S)^2`` for the disk with ``nu = 1/2``
+  (2.4 % below the ``C`` of (3.14));
+* beyond it, the asymmetric branch ``kappa_1 kappa_2 = K_c``,
+  ``kappa_1 + kappa_2 = (1 + nu) kappa_o``; isometric limit
+  ``kappa_1 -> (1+nu) kappa_o = 1.5 kappa_o``, ``kappa_2 -> 0``.
+
+The stretching energy depends on ``K`` only, so the model cannot tell along
+which side the plate rolls: ``kappa_1`` is the larger principal curvature.
+
+>>> q = stretching_coefficient_disk(1.0)
+>>> round(pitchfork_curvature(0.01, q) * 0.01 / (0.01 / 0.52169)**2, 4)   # (32/27)
+1.1852
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from numpy.polynomial import Polynomial, legendre
+
+from ._validate import check_array
+from .models import check_real
+
+__all__ = ["RitzState", "stretching_coefficient_disk", "stretching_coefficient_rectangle",
+           "pitchfork_curvature", "ritz_equilibria", "ritz_curvatures", "ritz_energy"]
+
+_TERMS = 12
+_AR_RANGE = (0.05, 20.0)
+
+
+@dataclass(frozen=True)
+class RitzState:
+    """An equilibrium of the uniform-curvature model: curvatures (1/m), branch and stability."""
+
+    kappa_1: float
+    kappa_2: float
+    branch: str  # "sphere" or "asymmetric"
+    stable: bool
+
+
+def stretching_coefficient_disk(radius):
+    """``Q = R^4/384`` (m^4): ``U_s = Q E h K^2 A`` for a disk (exact; notes §5).
+
+    >>> stretching_coefficient_disk(2.0) == 16 / 384
+    True
+    """
+    r = check_array("radius", radius, 0, np.inf, lo_open=True, unit="m")
+    return r**4 / 384.0
+
+
+def _legendre_basis():
+    bubble = Polynomial([1.0, 0.0, -1.0]) ** 2
+    return [bubble * Polynomial(legendre.leg2poly(np.eye(2 * m + 1)[2 * m])) for m in range(_TERMS)]
+
+
+def _integral(p):
+    q = p.integ()
+    return q(1.0) - q(-1.0)
+
+
+_BASIS = _legendre_basis()
+_M00 = np.array([[_integral(p * q) for q in _BASIS] for p in _BASIS])
+_M20 = np.array([[_integral(p.deriv(2) * q) for q in _BASIS] for p in _BASIS])
+_M22 = np.array([[_integral(p.deriv(2) * q.deriv(2)) for q in _BASIS] for p in _BASIS])
+_F = np.array([_integral(p) for p in _BASIS])
+
+
+def stretching_coefficient_rectangle(length, width):
+    """``Q`` (m^4) with ``U_s = Q E h K^2 A`` for an ``L1 x L2`` rectangle of uniform Gaussian curvature.
+
+    Ritz solution of the traction-free Airy problem (module docstring), a
+    converged lower bound. Valid for ``0.05 <= L1/L2 <= 20``.
+
+    >>> from platetheory.shape import shape_factor_rectangle
+    >>> round(stretching_coefficient_rectangle(1.0, 1.0) / (9 / 256 * shape_factor_rectangle(1.0, 1.0)**4), 4)
+    0.6404
+    """
+    l1 = check_real("length", length, 0, math.inf, lo_open=True, unit="m")
+    l2 = check_real("width", width, 0, math.inf, lo_open=True, unit="m")
+    check_real("aspect_ratio", l1 / l2, *_AR_RANGE)
+    a, b = l1 / 2.0, l2 / 2.0
+    # lap(P(x/a) Q(y/b)) = P'' Q / a^2 + P Q'' / b^2; the complementary energy is stationary at
+    # Phi = -E h K  K^-1 f, where U_s = (E h K^2 / 2) f^T K^-1 f.
+    stiffness = (np.kron(_M22, _M00) / a**4 + (np.kron(_M20, _M20.T) + np.kron(_M20.T, _M20)) / (a * b) ** 2
+                 + np.kron(_M00, _M22) / b**4) * a * b
+    load = np.kron(_F, _F) * a * b
+    return float(0.5 * load @ np.linalg.solve(stiffness, load) / (l1 * l2))
+
+
+def _inputs(natural_curvature, thickness, stretching_coefficient, poisson_ratio):
+    ko = check_real("natural_curvature", natural_curvature, 0, math.inf, unit="1/m")
+    h = check_real("thickness", thickness, 0, math.inf, lo_open=True, unit="m")
+    q = check_real("stretching_coefficient", stretching_coefficient, 0, math.inf, lo_open=True, unit="m^4")
+    nu = check_real("poisson_ratio", poisson_ratio, -1, 0.5, lo_open=True)
+    return ko, h, q, nu
+
+
+def ritz_energy(kappa_1, kappa_2, natural_curvature, thickness, stretching_coefficient, poisson_ratio=0.5):
+    """Energy per unit area divided by Young's modulus, ``e/E`` (m), vectorised.
+
+    ``e/E = h^3/(24 (1-nu^2)) [(k1-ko)^2 + (k2-ko)^2 + 2 nu (k1-ko)(k2-ko)] + Q h (k1 k2)^2``.
+
+    >>> float(ritz_energy(1.0, 1.0, 1.0, 0.1, 1.0)) == 0.1
+    True
+    """
+    k1, k2 = np.asarray(kappa_1, dtype=float), np.asarray(kappa_2, dtype=float)
+    ko, h, q, nu = _inputs(natural_curvature, thickness, stretching_coefficient, poisson_ratio)
+    d1, d2 = k1 - ko, k2 - ko
+    return h**3 / (24.0 * (1.0 - nu**2)) * (d1**2 + d2**2 + 2.0 * nu * d1 * d2) + q * h * (k1 * k2) ** 2
+
+
+def pitchfork_curvature(thickness, stretching_coefficient, poisson_ratio=0.5):
+    """Natural curvature (1/m) at which the sphere branch loses stability: ``2 sqrt(K_c)/(1+nu)``.
+
+    ``K_c = h^2 / (24 Q (1 + nu))``. For a disk with ``nu = 1/2`` this is
+    ``kappa_bar_o = (32/27)(h/S)^2``.
+
+    >>> from platetheory.shape import shape_factor_disk
+    >>> h, r = 1e-3, 1e-2
+    >>> s = float(shape_factor_disk(r))
+    >>> round(pitchfork_curvature(h, stretching_coefficient_disk(r)) * h / (h / s)**2 * 27, 6)
+    32.0
+    """
+    _, h, q, nu = _inputs(0.0, thickness, stretching_coefficient, poisson_ratio)
+    return 2.0 * math.sqrt(h**2 / (24.0 * q * (1.0 + nu))) / (1.0 + nu)
+
+
+def _sphere_curvature(ko, h, q, nu):
+    """Root of ``q' k^3 + k = ko`` (``q' = 24 Q (1-nu)/h^2``): Newton from ``k = ko``, monotone."""
+    c = 24.0 * q * (1.0 - nu) / h**2
+    k = ko
+    for _ in range(200):
+        step = (c * k**3 + k - ko) / (3.0 * c * k**2 + 1.0)
+        k -= step
+        if abs(step) <= 1e-15 * max(k, 1e-300):
+            break
+    return k
+
+
+def ritz_equilibria(natural_curvature, thickness, stretching_coefficient, poisson_ratio=0.5):
+    """All equilibria of the uniform-curvature model with ``kappa_1 >= kappa_2``.
+
+    Returns the sphere branch (stable below the pitchfork) and, beyond the
+    pitchfork, the asymmetric branch (stable).
+
+    >>> states = ritz_equilibria(100.0, 1e-3, stretching_coefficient_disk(1e-2))
+    >>> [(s.branch, s.stable) for s in states]
+    [('sphere', False), ('asymmetric', True)]
+    """
+    ko, h, q, nu = _inputs(natural_curvature, thickness, stretching_coefficient, poisson_ratio)
+    k = _sphere_curvature(ko, h, q, nu)
+    k_c2 = h**2 / (24.0 * q * (1.0 + nu))
+    # antisymmetric mode of the Hessian at the sphere: D(1-nu) - 2 Q E h k^2 > 0
+    sphere = RitzState(k, k, "sphere", bool(k**2 < k_c2))
+    if ko <= pitchfork_curvature(h, q, nu):
+        return (sphere,)
+    mean = 0.5 * (1.0 + nu) * ko
+    half_gap = math.sqrt(max(mean**2 - k_c2, 0.0))
+    k1 = mean + half_gap
+    return sphere, RitzState(k1, k_c2 / k1, "asymmetric", True)
+
+
+def ritz_curvatures(natural_curvature, thickness, stretching_coefficient, poisson_ratio=0.5):
+    """Minimum-energy state of the uniform-curvature model (the stable equilibrium).
+
+    Parameters
+    ----------
+    natural_curvature : float
+        ``kappa_o`` (1/m), >= 0.
+    thickness : float
+        ``h`` (m).
+    stretching_coefficient : float
+        ``Q`` (m^4): :func:`stretching_coefficient_disk` or :func:`stretching_coefficient_rectangle`.
+    poisson_ratio : float
+        ``nu`` in (-1, 1/2]; 1/2 for the incompressible dry network.
+
+    Returns
+    -------
+    RitzState
+
+    Examples
+    --------
+    >>> s = ritz_curvatures(1e4, 1e-3, stretching_coefficient_disk(1e-2))
+    >>> s.branch, round(s.kappa_1 / 1e4, 3), round(s.kappa_2, 4)
+    ('asymmetric', 1.5, 0.0711)
+    """
+    return next(s for s in ritz_equilibria(natural_curvature, thickness, stretching_coefficient, poisson_ratio)
+                if s.stable)

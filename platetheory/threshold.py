@@ -1,0 +1,269 @@
+"""Sphere → cylinder bifurcation threshold of a bilayer plate (paper section 3.3).
+
+Threshold (3.14), from Pezzulla et al. (2016): the dimensionless natural
+curvature at which a spherical cap and an isometric (cylindrical) state have
+equal energy is ``kappa_bar_ob = kappa_ob h = C eps^2`` with ``eps = h/S``,
+``S`` the shape factor (:mod:`platetheory.shape`) and
+``C = sqrt((20 + 14 sqrt 2)/27) = ((2 + sqrt 2)/3)^(3/2) = 1.21410``.
+Revised form (3.15): ``eps^2 -> l_ob f(alpha, beta) eps^2`` with
+``f = 1 - beta + beta alpha^(-1/5)``; ``l_ob f h`` is the swollen thickness
+under the asymptotic mismatch (notes §5).
+
+The paper does not say whether ``h`` and ``S`` are dry or swollen lengths,
+and its numbers (55.71 → 22.85 1/m) are reproduced by no single reading
+(notes §5). The reading is therefore an explicit argument, one of
+:data:`READINGS`:
+
+``"dry"``             (3.14) with dry ``h`` and dry ``S``: ``C h/S^2``.
+``"dry-revised"``     (3.15) with dry ``h`` and ``S``: ``C l_ob f h/S^2``; the
+                      literal reading, the default (127.15 1/m for the
+                      reference square, 223.0 at AR = 0.1).
+``"swollen"``         (3.14) with swollen lengths: ``C h_s/S_s^2``.
+``"swollen-revised"`` (3.15) with swollen lengths: ``C l_ob f h_s/S_s^2``.
+
+Swollen lengths: in-plane lengths scale with the bottom layer's stretch,
+``S_s = l_ob S``; the thickness is the free-swollen one,
+``h_s = h [(1-beta) l_ob + beta l_ot]`` (exact stretches of (2.7)).
+
+In every reading the threshold scales as ``1/S^2`` at fixed materials and
+thickness, so the aspect ratio enters only through ``S``; plates larger than
+the critical size (in ``S``) are nearly developable.
+
+>>> from platetheory.models import bilayer
+>>> plate = bilayer(1e7, 0.7, 0.6, 7e-4, 1e-2, 1e-2)
+>>> round(bifurcation_curvature(plate, "dry-revised"), 2)
+127.15
+>>> regime(plate).verdict
+'spherical'
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ._validate import check_array
+from .curvature import DEFAULT_MODEL, natural_curvature
+from .errors import NoSolutionError, ParameterError
+from .models import Bath, GelLayer, LayeredPlate, check_real
+from .shape import shape_factor_rectangle
+from .swelling import free_swelling_stretch
+
+__all__ = ["BIFURCATION_CONSTANT", "READINGS", "DEFAULT_READING", "revision_factor",
+           "dimensionless_threshold", "bifurcation_curvature", "Regime", "regime",
+           "critical_alpha", "critical_aspect_ratio"]
+
+BIFURCATION_CONSTANT = ((2.0 + math.sqrt(2.0)) / 3.0) ** 1.5
+"""``C = sqrt((20 + 14 sqrt 2)/27) = 1.21410`` of (3.14)."""
+
+READINGS = ("dry", "dry-revised", "swollen", "swollen-revised")
+"""Readings of (3.14)/(3.15): which lengths, and whether the (3.15) revision is applied."""
+
+DEFAULT_READING = "dry-revised"
+
+
+def revision_factor(alpha, beta):
+    """``f(alpha, beta) = 1 - beta + beta alpha^(-1/5)`` of (3.15), vectorised.
+
+    >>> round(float(revision_factor(0.7, 0.6)), 5)
+    1.04436
+    """
+    a = check_array("alpha", alpha, 0, 1e3, lo_open=True)
+    b = check_array("beta", beta, 0, 1)
+    return 1.0 - b + b * a**-0.2
+
+
+def dimensionless_threshold(eps):
+    """``kappa_bar_ob = C eps^2`` of (3.14), ``eps = h/S``, vectorised.
+
+    >>> round(float(dimensionless_threshold(1.0)), 5)
+    1.2141
+    """
+    return BIFURCATION_CONSTANT * check_array("eps", eps, 0, np.inf, lo_open=True) ** 2
+
+
+def _bilayer_parts(plate):
+    if not isinstance(plate, LayeredPlate):
+        raise ParameterError("plate", plate, "a LayeredPlate")
+    if len(plate.layers) != 2:
+        raise ParameterError("layers", len(plate.layers), "exactly 2 layers (a bilayer)")
+    return plate.layers
+
+
+def _check_reading(reading):
+    if reading not in READINGS:
+        raise ParameterError("reading", reading, f"one of {', '.join(READINGS)}")
+
+
+def bifurcation_curvature(plate, reading=DEFAULT_READING, bath=Bath()):
+    """Natural curvature ``kappa_ob`` (1/m) at the sphere → cylinder bifurcation, (3.14)/(3.15).
+
+    Parameters
+    ----------
+    plate : LayeredPlate
+        Rectangular ``L1 x L2`` bilayer (two layers, bottom first).
+    reading : str
+        One of :data:`READINGS` (module docstring).
+    bath : Bath
+        Solvent bath (for the stretches of the revised and swollen readings).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> from platetheory.models import bilayer
+    >>> round(bifurcation_curvature(bilayer(1e7, 0.7, 0.6, 7e-4, 1e-3, 1e-2)), 1)
+    223.0
+    """
+    _check_reading(reading)
+    bottom, top = _bilayer_parts(plate)
+    h = plate.thickness
+    s = shape_factor_rectangle(plate.length, plate.width)
+    if reading == "dry":
+        return float(BIFURCATION_CONSTANT * h / s**2)
+    l_ob = free_swelling_stretch(bottom.shear_modulus, bottom.chi, bath)
+    alpha = top.shear_modulus / bottom.shear_modulus
+    beta = top.thickness_fraction
+    revised = l_ob * revision_factor(alpha, beta) if reading.endswith("-revised") else 1.0
+    if reading.startswith("dry"):
+        return float(BIFURCATION_CONSTANT * revised * h / s**2)
+    l_ot = free_swelling_stretch(top.shear_modulus, top.chi, bath)
+    h_s = h * ((1.0 - beta) * l_ob + beta * l_ot)
+    return float(BIFURCATION_CONSTANT * revised * h_s / (l_ob * s) ** 2)
+
+
+@dataclass(frozen=True)
+class Regime:
+    """Verdict of :func:`regime`: natural vs bifurcation curvature (1/m), and how they were read."""
+
+    natural_curvature: float
+    bifurcation_curvature: float
+    verdict: str
+    model: str
+    reading: str
+
+
+def regime(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bath()):
+    """Spherical or nearly developable: compare ``|kappa_o|`` with ``kappa_ob`` (section 3.3).
+
+    ``"spherical"`` when the natural curvature (model ``model``) is below the
+    threshold (reading ``reading``), else ``"nearly developable"``.
+
+    >>> from platetheory.models import bilayer
+    >>> regime(bilayer(1e7, 0.3, 0.6, 7e-4)).verdict
+    'nearly developable'
+    """
+    kappa_o = natural_curvature(plate, bath, model)
+    kappa_ob = bifurcation_curvature(plate, reading, bath)
+    verdict = "spherical" if abs(kappa_o) < kappa_ob else "nearly developable"
+    return Regime(kappa_o, kappa_ob, verdict, model, reading)
+
+
+def _with_alpha(plate, alpha):
+    bottom, top = plate.layers
+    new_top = GelLayer(alpha * bottom.shear_modulus, top.chi, top.thickness_fraction)
+    return LayeredPlate((bottom, new_top), plate.length, plate.width, plate.thickness)
+
+
+def critical_alpha(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bath(), bracket=(0.01, 1.0)):
+    """Modulus ratio ``alpha = G_t/G_b`` at which the natural curvature reaches the threshold.
+
+    The top layer of ``plate`` is replaced by one of modulus ``alpha G_b``
+    (same ``chi`` and thickness fraction); ``alpha`` is found by Brent's
+    method on ``kappa_o(alpha) - kappa_ob(alpha)`` in ``bracket``. At
+    ``alpha = 1`` the plate does not bend, so the upper end is spherical; the
+    lower end must be nearly developable.
+
+    Parameters
+    ----------
+    plate : LayeredPlate
+        Template bilayer (its own top modulus is ignored).
+    reading, model : str
+        See :data:`READINGS` and :data:`platetheory.curvature.CURVATURE_MODELS`.
+    bath : Bath
+        Solvent bath.
+    bracket : (float, float)
+        Search interval ``0 < lo < hi <= 1``.
+
+    Returns
+    -------
+    float
+        Critical ``alpha``: softer top layers (smaller ``alpha``) give nearly developable shapes.
+
+    Raises
+    ------
+    NoSolutionError
+        The plate stays on one side of the threshold over the whole bracket.
+
+    Examples
+    --------
+    >>> from platetheory.models import bilayer
+    >>> round(critical_alpha(bilayer(1e7, 0.7, 0.6, 7e-4)), 3)
+    0.509
+    """
+    _check_reading(reading)
+    _bilayer_parts(plate)
+    try:
+        lo, hi = bracket
+    except (TypeError, ValueError):
+        raise ParameterError("bracket", bracket, "a pair (lo, hi) with 0 < lo < hi <= 1") from None
+    lo = check_real("bracket", lo, 0, 1, lo_open=True, hi_open=True)
+    hi = check_real("bracket", hi, lo, 1, lo_open=True)
+    g_b = plate.layers[0].shear_modulus
+    if lo * g_b < 1.0:
+        raise ParameterError("bracket", bracket, f"lo * G_b >= 1 Pa (G_b = {g_b:g} Pa)")
+
+    def excess(alpha):
+        r = regime(_with_alpha(plate, alpha), reading, model, bath)
+        return abs(r.natural_curvature) - r.bifurcation_curvature
+
+    f_lo, f_hi = excess(lo), excess(hi)
+    if f_lo <= 0 or f_hi >= 0:
+        raise NoSolutionError(
+            f"no critical alpha in [{lo:g}, {hi:g}] for reading {reading!r}, model {model!r}: "
+            f"curvature minus threshold is {f_lo:.4g} 1/m at alpha = {lo:g} and {f_hi:.4g} at {hi:g}")
+    return float(brentq(excess, lo, hi, xtol=1e-10))
+
+
+def critical_aspect_ratio(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bath()):
+    """Aspect ratio ``AR = L1/L2`` (at fixed ``L2``) at which the threshold equals the natural curvature.
+
+    The natural curvature does not depend on ``L1``, and in every reading the
+    threshold is ``A/S^2`` with ``A`` independent of ``L1``; so the critical
+    ``S_c = sqrt(A/kappa_o)`` and ``L1`` follows in closed form from
+    ``(L1^4 + L2^4)/80 + L1^2 L2^2/72 = (9/2) S_c^4``. Plates with a larger
+    aspect ratio are nearly developable, smaller ones spherical.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    NoSolutionError
+        The plate does not bend (``kappa_o = 0``), or it exceeds the
+        threshold at every aspect ratio (even ``L1 -> 0``).
+
+    Examples
+    --------
+    >>> from platetheory.models import bilayer
+    >>> round(critical_aspect_ratio(bilayer(1e7, 0.7, 0.6, 7e-4)), 3)
+    1.598
+    """
+    _check_reading(reading)
+    _bilayer_parts(plate)
+    kappa_o = abs(natural_curvature(plate, bath, model))
+    if kappa_o == 0:
+        raise NoSolutionError("the plate does not bend (natural curvature 0): no critical aspect ratio")
+    a = bifurcation_curvature(plate, reading, bath) * float(shape_factor_rectangle(plate.length, plate.width)) ** 2
+    m_c = 4.5 * (a / kappa_o) ** 2  # <r^4> at the critical S: (9/2) S_c^4 with S_c^2 = a/kappa_o
+    l2 = plate.width
+    c0 = l2**4 / 80.0 - m_c
+    if c0 >= 0:
+        raise NoSolutionError(
+            f"natural curvature {kappa_o:.4g} 1/m exceeds the threshold ({reading!r}) at every aspect ratio")
+    x = 40.0 * (-l2**2 / 72.0 + math.sqrt(l2**4 / 72.0**2 - c0 / 20.0))
+    return math.sqrt(x) / l2
