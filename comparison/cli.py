@@ -15,6 +15,8 @@ import argparse
 import json
 import sys
 
+from .solve_cmd import add_solve
+
 __all__ = ["main", "build_parser", "SUBCOMMANDS", "CliError"]
 
 PROG = "gelsheets"
@@ -159,7 +161,7 @@ def _threshold_text(r):
     return "\n".join(lines)
 
 
-SUBCOMMANDS = [add_swell, add_threshold]
+SUBCOMMANDS = [add_swell, add_threshold, add_solve]
 """Registration functions, one per subcommand (``add_<name>(subparsers)``)."""
 
 

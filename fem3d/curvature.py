@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SurfaceCurvature", "mid_surface_points", "fit_curvature", "fe_curvature"]
+__all__ = ["SurfaceCurvature", "deformed_points", "mid_surface_points", "fit_curvature", "fe_curvature"]
 
 
 @dataclass(frozen=True)
@@ -32,8 +32,8 @@ class SurfaceCurvature:
     mean: float
 
 
-def mid_surface_points(problem, u, X, Y):
-    """Deformed positions of the middle-surface material points ``(X, Y, h/2)``.
+def deformed_points(problem, u, X, Y, Z):
+    """Deformed positions of the material points ``(X, Y, Z)`` (nondimensional).
 
     For a quarter model, points with ``X < 0`` or ``Y < 0`` are obtained by
     the reflections that make the quarter exact.
@@ -42,8 +42,7 @@ def mid_surface_points(problem, u, X, Y):
     ----------
     problem : fem3d.assembly.SwellingProblem
     u : ndarray, shape (ndofs,)
-    X, Y : ndarray, shape (n,)
-        Nondimensional material coordinates.
+    X, Y, Z : ndarray, shape (n,)
 
     Returns
     -------
@@ -52,11 +51,16 @@ def mid_surface_points(problem, u, X, Y):
     pm = problem.plate_mesh
     sx = np.where(X < 0, -1.0, 1.0) if pm.quarter else np.ones_like(X)
     sy = np.where(Y < 0, -1.0, 1.0) if pm.quarter else np.ones_like(Y)
-    pts = np.vstack([X * sx, Y * sy, np.full_like(X, pm.mid_height)])
+    pts = np.vstack([X * sx, Y * sy, Z])
     disp = problem.basis.probes(pts) @ u.reshape(-1, 3)
     disp[:, 0] *= sx
     disp[:, 1] *= sy
-    return np.column_stack([X, Y, pts[2]]) + disp
+    return np.column_stack([X, Y, Z]) + disp
+
+
+def mid_surface_points(problem, u, X, Y):
+    """Deformed positions of the middle-surface material points ``(X, Y, h/2)``, shape (n, 3)."""
+    return deformed_points(problem, u, X, Y, np.full_like(X, problem.plate_mesh.mid_height))
 
 
 def _exponents(degree):

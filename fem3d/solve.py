@@ -101,15 +101,51 @@ class SteadyState:
     problem: object = field(default=None, repr=False)
     displacement: np.ndarray = field(default=None, repr=False)
 
-    def to_dict(self):
-        """JSON-ready dictionary of every measured quantity (SI units)."""
-        skip = {"problem", "displacement"}
-        out = {}
-        for k, v in self.__dict__.items():
-            if k in skip:
-                continue
-            out[k] = _plain(v)
+    def to_dict(self, surface=False):
+        """JSON-ready dictionary of every measured quantity (SI units).
+
+        With ``surface=True`` it also holds ``"surface"``: :meth:`surface`'s arrays as lists.
+        """
+        out = {k: _plain(v) for k, v in self.__dict__.items() if k not in ("problem", "displacement")}
+        if surface:
+            out["surface"] = _plain(self.surface())
         return out
+
+    def surface(self, resolution=17):
+        """The deformed top face of the whole plate, for renderings coloured by ``J``.
+
+        Parameters
+        ----------
+        resolution : int
+            Grid points per side of the material grid on the top face.
+
+        Returns
+        -------
+        dict
+            ``"points"``: deformed positions (m), shape (resolution**2, 3), row-major in
+            ``(X, Y)``; ``"volume_ratio"``: ``J`` at those points, shape (resolution**2,);
+            ``"shape"``: ``(resolution, resolution)``.
+        """
+        from .curvature import deformed_points
+
+        pm = self.problem.plate_mesh
+        a, b = pm.half_extent
+        top = pm.interfaces[-1]
+        X, Y = (v.ravel() for v in np.meshgrid(np.linspace(-a, a, resolution), np.linspace(-b, b, resolution),
+                                               indexing="ij"))
+        u = self.displacement / pm.length_scale
+        # F by differences of the deformed positions: central in-plane (one-sided at the
+        # edges), one-sided downwards through the thickness.
+        d = 1e-4 * min(a, b)
+        pos = lambda dx, dy, dz: deformed_points(self.problem, u, np.clip(X + dx, -a, a),  # noqa: E731
+                                                 np.clip(Y + dy, -b, b), np.full_like(X, top + dz))
+        span_x = np.clip(X + d, -a, a) - np.clip(X - d, -a, a)
+        span_y = np.clip(Y + d, -b, b) - np.clip(Y - d, -b, b)
+        F = np.stack([(pos(d, 0, 0) - pos(-d, 0, 0)) / span_x[:, None],
+                      (pos(0, d, 0) - pos(0, -d, 0)) / span_y[:, None],
+                      (pos(0, 0, 0) - pos(0, 0, -d)) / d], axis=-1)
+        return {"points": pos(0, 0, 0) * pm.length_scale, "volume_ratio": np.linalg.det(F),
+                "shape": (resolution, resolution)}
 
     def write_vtu(self, path):
         """Write displacement (m), ``J`` and layer id on a linear sub-mesh to ``path`` (VTU).
