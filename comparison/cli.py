@@ -161,7 +161,41 @@ def _threshold_text(r):
     return "\n".join(lines)
 
 
-SUBCOMMANDS = [add_swell, add_threshold, add_solve]
+# ---------------------------------------------------------------- report
+def add_report(subparsers):
+    """Register ``gelsheets report``: every study, the disagreement tables, the audit, the figures."""
+    from .sweep import add_sweep_arguments
+
+    p = subparsers.add_parser(
+        "report", help="solve the paper's studies and write the HTML report of reduced-vs-FEM disagreement",
+        description="Solve (or read from the cache) the paper's FEM studies, compare each point with every "
+                    "reduced model, audit the paper's claims and write DIR/index.html, DIR/figures/*.png, "
+                    "DIR/tables/*.csv and DIR/results.json.")
+    p.add_argument("--quick", action="store_true", help="coarse meshes and fewer points (a few minutes)")
+    p.add_argument("--out", default="gelsheets-report", metavar="DIR", help="output directory (default gelsheets-report)")
+    p.add_argument("--study", action="append", default=None, metavar="NAME", dest="studies",
+                   help="restrict to this study (repeatable): fig1, fig2, fig3, fig45, figB6")
+    add_sweep_arguments(p)
+    p.add_argument("--json", action="store_true", help="machine-readable summary")
+    p.set_defaults(run=run_report, text=_report_text)
+
+
+def run_report(args):
+    """Result of ``gelsheets report`` as a dict (the report itself is on disk)."""
+    from .report import build_report
+
+    r = build_report(args.out, quick=args.quick, jobs=args.jobs, scheduler=args.scheduler,
+                     cache_dir=args.cache_dir, studies=args.studies)
+    return {"index": r.index, "files": r.files, "solves": r.solves, "sweep_time_s": r.sweep_time_s,
+            "wall_time_s": r.wall_time_s}
+
+
+def _report_text(r):
+    return (f"report written to {r['index']}\n{len(r['files'])} files; {r['solves']} FEM points; "
+            f"{r['wall_time_s']:.1f} s")
+
+
+SUBCOMMANDS = [add_swell, add_threshold, add_solve, add_report]
 """Registration functions, one per subcommand (``add_<name>(subparsers)``)."""
 
 

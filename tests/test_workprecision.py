@@ -1,0 +1,80 @@
+"""Work-precision data: Richardson extrapolation on a mesh ladder and reduced-model points."""
+
+import pytest
+
+from comparison.scene import MeshSpec, Scene, scene_to_dict
+from comparison.workprecision import (fem_error_estimates, reduced_model_points, richardson,
+                                      work_precision_table)
+from platetheory import bilayer, natural_curvature
+from platetheory.errors import ParameterError
+
+PLATE = bilayer(1e7, 0.7, 0.6, 7e-4)
+
+
+def _level(n, K, element="hex2", per_layer=1):
+    scene = Scene(PLATE, mesh=MeshSpec(elements_per_side=n, elements_per_layer=per_layer, element=element))
+    fem = {"kappa_1": -K ** 0.5, "kappa_2": -K ** 0.5, "gaussian_curvature": K, "stable": True,
+           "dofs": 27 * n * n * per_layer, "wall_time_s": 1e-3 * n**3, "element": element}
+    return {"study": "ladder", "params": {"n": n}, "scene": scene_to_dict(scene), "options": {}, "fem": fem,
+            "error": None}
+
+
+def test_richardson_recovers_limit_and_order():
+    k_star, c, p = 1500.0, -800.0, 1.7
+    ns = (3, 5, 8)
+    order, limit = richardson(ns, [k_star + c * n**-p for n in ns])
+    assert order == pytest.approx(p, rel=1e-9) and limit == pytest.approx(k_star, rel=1e-12)
+    assert richardson((3, 5, 8), [1.0, 2.0, 1.5]) is None
+
+
+def test_fem_error_estimates_richardson():
+    k_star, c, p = 1500.0, 900.0, 2.0
+    ladder = [_level(n, k_star + c * n**-p) for n in (8, 4, 6, 12)]
+    rows = fem_error_estimates(ladder)
+    assert [r["elements_per_side"] for r in rows] == [4, 6, 8, 12]
+    assert all(r["method"] == "richardson" for r in rows)
+    assert rows[-1]["observed_order"] == pytest.approx(2.0) and rows[-1]["K_extrapolated"] == pytest.approx(k_star)
+    for r in rows:
+        assert r["rel_error"] == pytest.approx(c * r["elements_per_side"] ** -p / k_star)
+        assert r["wall_time_s"] > 0
+
+
+def test_fem_error_estimates_fallback_and_errors():
+    rows = fem_error_estimates([_level(4, 1000.0), _level(6, 1100.0), _level(8, 1050.0)])
+    assert all(r["method"] == "finest-level" for r in rows)
+    assert rows[0]["rel_error"] == pytest.approx(50 / 1050)
+    assert rows[-1]["rel_error"] == pytest.approx(50 / 1050)
+    assert fem_error_estimates([_level(4, 1000.0)])[0]["rel_error"] is None
+    with pytest.raises(ParameterError):
+        fem_error_estimates([_level(4, 1.0), _level(6, 1.0, element="hexs2")])
+
+
+def test_reduced_model_points_have_positive_run_time():
+    K = 1600.0
+    points = reduced_model_points(Scene(PLATE), K, repeats=1)
+    assert {p["model"] for p in points} >= {"natural/nonlinear-drained-beam", "ritz-rectangle/swollen"}
+    assert all(p["wall_time_s"] > 0 for p in points)
+    (timo,) = [p for p in points if p["model"] == "natural/drained-timoshenko"]
+    kappa = natural_curvature(PLATE, model="drained-timoshenko")
+    assert timo["rel_error"] == pytest.approx(abs(kappa**2 - K) / K)
+    assert reduced_model_points(scene_to_dict(Scene(PLATE)), -K, repeats=1)[2]["rel_error"] == timo["rel_error"]
+
+
+def test_work_precision_table_families():
+    k_star = 1500.0
+    results = [_level(n, k_star + 900.0 * n**-2.0) for n in (4, 6, 8)]
+    results += [_level(n, k_star + 300.0 * n**-2.0, element="hexs2", per_layer=2) for n in (4, 8)]
+    table = work_precision_table(results, repeats=1)
+    fem = [r for r in table if r["kind"] == "fem"]
+    assert {r["family"] for r in fem} == {"hex2, 1 el/layer", "hexs2, 2 el/layer"}
+    assert all(r["K_reference"] == pytest.approx(k_star) for r in table)
+    (finest,) = [r for r in fem if r["family"] == "hexs2, 2 el/layer" and r["elements_per_side"] == 8]
+    assert finest["rel_error"] == pytest.approx(300.0 / 64 / k_star) and finest["method"] == "finest-level"
+    assert all(r["wall_time_s"] > 0 for r in table if r["kind"] == "reduced")
+    plain = work_precision_table(results[3:], reduced=False)
+    assert plain[-1]["rel_error"] is None and plain[-1]["rel_error_estimate"] == pytest.approx(
+        (300.0 / 16 - 300.0 / 64) / (k_star + 300.0 / 64))
+    other = _level(4, 1.0)
+    other["scene"]["plate"]["length"] = 5e-3
+    with pytest.raises(ParameterError):
+        work_precision_table(results + [other], reduced=False)
