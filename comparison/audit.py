@@ -256,6 +256,9 @@ class _Record:
         self.p = plate_parameters(plate)
         self.shape = classify_state(self.fem["kappa_1"], self.fem["kappa_2"], self.fem.get("gaussian_curvature"),
                                     plate.width)
+        # A saddle of the energy is not a shape anyone observes: say so wherever the shape is quoted.
+        if self.fem.get("stable") is False:
+            self.shape += " (unstable)"
         self.mesh = mesh_of(result)
         scene = {k: v for k, v in result["scene"].items() if k != "mesh"}
         self.key = repr(sorted((k, repr(v)) for k, v in scene.items()))

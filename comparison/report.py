@@ -84,19 +84,38 @@ def _model_curve(plates, model):
     return xs, ks
 
 
-def _k_panel(results, x_key, xlabel, plates_for, title):
+def _branch_series(results, x_key, y, label, **style):
+    """FEM series of each branch present in ``results`` (symmetric: circles, seeded: triangles)."""
+    out = []
+    for branch, marker, line in (("symmetric", "o", "-"), ("seeded", "^", ":")):
+        sub = [r for r in results if r["params"].get("branch", "symmetric") == branch]
+        if sub:
+            xs, ys, st = _series_fem(sub, x_key, y)
+            out.append({"label": f"{label} ({branch})", "x": xs, "y": ys, "stable": st, "kind": "fem",
+                        "marker": marker, "line": line, **style})
+    return out
+
+
+def _preferred(results):
+    """One state per point: the first stable one (symmetric before seeded), else the first."""
+    by_point = {}
+    for r in results:
+        key = json.dumps({k: v for k, v in r["params"].items() if k != "branch"}, sort_keys=True)
+        by_point.setdefault(key, []).append(r)
+    return [next((r for r in group if r["fem"].get("stable") is not False), group[0]) for group in by_point.values()]
+
+
+def _k_panel(results, x_key, xlabel, plates, title):
     """Panel of K at the centre vs a parameter: FEM markers and ``kappa_o^2`` of every reduced model."""
-    xs, ys, stable = _series_fem(results, x_key, lambda f: f["gaussian_curvature"])
-    series = [{"label": "3D FEM", "x": xs, "y": ys, "stable": stable, "kind": "fem", "color": "k"}]
-    grid = plates_for()
+    series = _branch_series(results, x_key, lambda f: f["gaussian_curvature"], "3D FEM", color="k")
     for k, model in enumerate(CURVATURE_MODELS):
-        mx, mk = _model_curve(grid, model)
+        mx, mk = _model_curve(plates, model)
         series.append({"label": f"{model} $\\kappa_o^2$", "x": mx, "y": np.square(mk), "kind": "model",
                        "color": f"C{k}"})
+    ys = [y for s in series if s["kind"] == "fem" for y in s["y"]]
     # Reduced models can overshoot the FEM by orders of magnitude: keep the FEM readable.
-    top = 3.0 * max(abs(y) for y in ys) if ys else None
     return {"xlabel": xlabel, "ylabel": "Gaussian curvature K at the centre (1/m$^2$)", "series": series,
-            "title": title, "ylim": (min(0.0, min(ys)), top) if top else None}
+            "title": title, "ylim": (min(0.0, min(ys)), 3.0 * max(abs(y) for y in ys)) if ys else None}
 
 
 def _fig1(results, figdir, figures):
@@ -105,15 +124,15 @@ def _fig1(results, figdir, figures):
         sub = _solved(results, bottom_modulus=g_b)
         if not sub:
             continue
-        alphas = np.linspace(0.3, 0.95, 10)
-        panels.append(_k_panel(sub, "alpha", r"modulus ratio $\alpha = G_t/G_b$",
-                               lambda: [(a, paper_plate(g_b, a)) for a in alphas], f"$G_b$ = {g_b:.0e} Pa, square, h/L = 0.07"))
+        plates = [(a, paper_plate(g_b, a)) for a in np.linspace(0.3, 0.95, 10)]
+        panels.append(_k_panel(sub, "alpha", r"modulus ratio $\alpha = G_t/G_b$", plates,
+                               f"$G_b$ = {g_b:.0e} Pa, square, h/L = 0.07"))
     if panels:
         figures.curve_figure(os.path.join(figdir, "fig1_K_vs_alpha.png"), panels,
                              "Fig. 1: K at the centre vs alpha (reduced models: K = kappa_o^2)")
     gallery = [{"title": f"alpha = {r['params']['alpha']}, G_b = {r['params']['bottom_modulus']:.0e} Pa",
-                "surface": r["fem"].get("surface")} for r in sorted(_solved(results, bottom_modulus=1e7),
-                                                                    key=lambda r: -r["params"]["alpha"])]
+                "surface": r["fem"].get("surface")}
+               for r in sorted(_preferred(_solved(results, bottom_modulus=1e7)), key=lambda r: -r["params"]["alpha"])]
     if gallery:
         figures.shape_gallery(os.path.join(figdir, "fig1_shapes.png"), gallery[:3] if len(gallery) <= 3 else
                               [gallery[0], gallery[len(gallery) // 2], gallery[-1]],
@@ -124,13 +143,11 @@ def _fig2(results, figdir, figures):
     sub = _solved(results)
     if not sub:
         return
-    ratios = np.linspace(0.05, 0.2, 10)
-    panel = _k_panel(sub, "slenderness", "slenderness h/L", lambda: [(s, paper_plate(1e5, 0.7, slenderness=s))
-                                                                   for s in ratios],
-                     r"$G_b$ = 1e5 Pa, $\alpha$ = 0.7, square")
+    plates = [(s, paper_plate(1e5, 0.7, slenderness=s)) for s in np.linspace(0.05, 0.2, 10)]
+    panel = _k_panel(sub, "slenderness", "slenderness h/L", plates, r"$G_b$ = 1e5 Pa, $\alpha$ = 0.7, square")
     figures.curve_figure(os.path.join(figdir, "fig2_K_vs_slenderness.png"), [panel],
                          "Fig. 2: K at the centre vs h/L")
-    ordered = sorted(sub, key=lambda r: r["params"]["slenderness"])
+    ordered = sorted(_preferred(sub), key=lambda r: r["params"]["slenderness"])
     figures.shape_gallery(os.path.join(figdir, "fig2_shapes.png"),
                           [{"title": f"h/L = {r['params']['slenderness']}", "surface": r["fem"].get("surface")}
                            for r in [ordered[0], ordered[len(ordered) // 2], ordered[-1]]],
@@ -138,15 +155,9 @@ def _fig2(results, figdir, figures):
 
 
 def _fig3(results, figdir, figures):
-    series = []
-    for branch, marker, line in (("symmetric", "o", "-"), ("seeded", "^", ":")):
-        sub = _solved(results, branch=branch)
-        if not sub:
-            continue
-        for key, color in (("kappa_1", "C0"), ("kappa_2", "C3")):
-            xs, ys, st = _series_fem(sub, "aspect_ratio", lambda f, key=key: f[key])
-            series.append({"label": f"FEM {key} ({branch})", "x": xs, "y": ys, "stable": st, "kind": "fem",
-                           "marker": marker, "line": line, "color": color})
+    sub = _solved(results)
+    series = [s for key, color in (("kappa_1", "C0"), ("kappa_2", "C3"))
+              for s in _branch_series(sub, "aspect_ratio", lambda f, key=key: f[key], f"FEM {key}", color=color)]
     if not series:
         return
     ars = np.linspace(0.1, 1.0, 10)
@@ -168,12 +179,11 @@ def _fig3(results, figdir, figures):
                          [{"xlabel": "aspect ratio AR = L1/L2", "ylabel": r"principal curvature (1/m); dome < 0",
                            "series": series, "title": r"$G_b$ = 1e7 Pa, $\alpha$ = 0.7, h/L = 0.07"}],
                          "Fig. 3: centre curvatures vs AR (open markers: unstable states)")
-    seeded = sorted(_solved(results, branch="seeded"), key=lambda r: -r["params"]["aspect_ratio"])
-    if seeded:
-        figures.shape_gallery(os.path.join(figdir, "fig3_shapes.png"),
-                              [{"title": f"AR = {r['params']['aspect_ratio']} (seeded)",
-                                "surface": r["fem"].get("surface")} for r in seeded],
-                              ncols=min(4, len(seeded)), title="Fig. 3: deformed top faces coloured by J")
+    chosen = sorted(_preferred(sub), key=lambda r: -r["params"]["aspect_ratio"])
+    figures.shape_gallery(os.path.join(figdir, "fig3_shapes.png"),
+                          [{"title": f"AR = {r['params']['aspect_ratio']} ({r['params']['branch']})",
+                            "surface": r["fem"].get("surface")} for r in chosen],
+                          ncols=min(4, len(chosen)), title="Fig. 3: deformed top faces coloured by J")
 
 
 def _fig45(results, figdir, figures):

@@ -103,18 +103,33 @@ def paper_plate(bottom_modulus, alpha, aspect_ratio=1.0, slenderness=SLENDERNESS
                    fibre_stiffness=FIBRE_STIFFNESS if fibres else 0.0)
 
 
+def _branches(study, params, scene):
+    """The symmetric solve and one seeded with a cylindrical imperfection (:data:`IMPERFECTION`).
+
+    Past the sphere-to-cylinder bifurcation the symmetric state is a saddle;
+    the seeded start reaches the stable branch (where the symmetric state is
+    stable, both give the same state).
+    """
+    return [SweepPoint(study, {**params, "branch": "symmetric"}, scene),
+            SweepPoint(study, {**params, "branch": "seeded"}, scene, imperfection=IMPERFECTION)]
+
+
 def fig1(quick=False):
-    """Fig. 1: K at the centre vs alpha in 0.3..1; square, h/L = 0.07, beta = 0.6, G_b = 1e5 and 1e7 Pa."""
+    """Fig. 1: K at the centre vs alpha in 0.3..1; square, h/L = 0.07, beta = 0.6, G_b = 1e5 and 1e7 Pa.
+
+    Both branches at every point (:func:`_branches`): at strong mismatch the
+    symmetric dome of the square is unstable.
+    """
     alphas = (0.3, 0.6, 0.8, 1.0) if quick else (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
-    return [SweepPoint("fig1", {"bottom_modulus": g_b, "alpha": a}, _scene(paper_plate(g_b, a), quick))
-            for g_b in (1e5, 1e7) for a in alphas]
+    return [p for g_b in (1e5, 1e7) for a in alphas
+            for p in _branches("fig1", {"bottom_modulus": g_b, "alpha": a}, _scene(paper_plate(g_b, a), quick))]
 
 
 def fig2(quick=False):
-    """Fig. 2: K vs h/L in 0.05..0.2; square, alpha = 0.7, beta = 0.6, G_b = 1e5 Pa."""
+    """Fig. 2: K vs h/L in 0.05..0.2; square, alpha = 0.7, beta = 0.6, G_b = 1e5 Pa; both branches."""
     ratios = (0.05, 0.07, 0.1, 0.2) if quick else (0.05, 0.06, 0.07, 0.08, 0.1, 0.12, 0.15, 0.2)
-    return [SweepPoint("fig2", {"slenderness": s}, _scene(paper_plate(1e5, 0.7, slenderness=s), quick))
-            for s in ratios]
+    return [p for s in ratios
+            for p in _branches("fig2", {"slenderness": s}, _scene(paper_plate(1e5, 0.7, slenderness=s), quick))]
 
 
 def fig3(quick=False):
@@ -125,13 +140,8 @@ def fig3(quick=False):
     sphere-to-cylinder bifurcation where the symmetric state is unstable.
     """
     ratios = (0.1, 0.3, 0.5, 1.0) if quick else (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0)
-    points = []
-    for ar in ratios:
-        scene = _scene(paper_plate(1e7, 0.7, aspect_ratio=ar), quick)
-        points.append(SweepPoint("fig3", {"aspect_ratio": ar, "branch": "symmetric"}, scene))
-        points.append(SweepPoint("fig3", {"aspect_ratio": ar, "branch": "seeded"}, scene,
-                                 imperfection=IMPERFECTION))
-    return points
+    return [p for ar in ratios
+            for p in _branches("fig3", {"aspect_ratio": ar}, _scene(paper_plate(1e7, 0.7, aspect_ratio=ar), quick))]
 
 
 def fig45(quick=False):

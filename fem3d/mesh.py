@@ -5,15 +5,27 @@ The plate's centre is the origin in-plane, its bottom face is ``z = 0``.
 """
 
 from dataclasses import dataclass
+import math
+import warnings
 
 import numpy as np
 from skfem import MeshHex
 
 from platetheory.errors import ParameterError
 
-__all__ = ["MeshOptions", "PlateMesh", "plate_mesh", "quarter_is_exact"]
+__all__ = ["MeshOptions", "PlateMesh", "plate_mesh", "quarter_is_exact", "MeshResolutionWarning",
+           "ASPECT_RATIO_WARN", "ASPECT_RATIO_MAX", "check_aspect_ratio"]
 
 ELEMENTS = ("hex2", "hexs2")
+
+#: In-plane element size over plate thickness above which :func:`plate_mesh` warns.
+ASPECT_RATIO_WARN = 20.0
+#: In-plane element size over plate thickness above which :func:`plate_mesh` refuses the mesh.
+ASPECT_RATIO_MAX = 200.0
+
+
+class MeshResolutionWarning(UserWarning):
+    """The mesh is too coarse in-plane for the plate's thickness; curvatures may be off by several %."""
 
 
 @dataclass(frozen=True)
@@ -36,6 +48,23 @@ class MeshOptions:
     Defaults were chosen on the appendix B case (see ``benchmarks/``): with 12
     elements per side and one quadratic element per layer, the centre Gaussian
     curvature is within 0.5 % of the converged value.
+
+    Thin and slender plates: :func:`plate_mesh` checks the element aspect
+    ratio ``max(L1, L2) / (elements_per_side h)``, the in-plane element size
+    over the plate's dry thickness. Above :data:`ASPECT_RATIO_WARN` (20) it
+    issues a :class:`MeshResolutionWarning` naming the ``elements_per_side``
+    that would satisfy the limit; above :data:`ASPECT_RATIO_MAX` (200) it
+    raises :class:`~platetheory.errors.ParameterError`. The limit was measured
+    on nearly homogeneous bilayers (``alpha`` 0.995 and 0.998, ``beta = 0.6``)
+    at ``h/L`` = 0.01 and 0.005 against 32 elements per side: the centre
+    Gaussian curvature is off by 9.7 % at ratio 25 (4 per side) and 5.8 % at
+    33 (6 per side), but within 0.5 % at ratio <= 25 with 8 or more per side and
+    within 0.3 % at ratio <= 17 with 12 per side; a thick plate at the same meshes
+    is off by 3.7 % (4 and 6 per side), so the excess comes from the thinness.
+    The thickness that matters is the plate's, not a layer's: a 0.05 h thin
+    layer (``beta = 0.95``) with a layer-element aspect ratio of 71 is within
+    0.6 % of the converged value. Quadratic hexahedra lock only mildly, so one
+    element per layer through the thickness suffices; refine in-plane.
     """
 
     elements_per_side: int = None
@@ -123,6 +152,8 @@ def plate_mesh(plate, options=MeshOptions()):
         x, y = np.linspace(0.0, a, k + 1), np.linspace(0.0, b, k + 1)
     else:
         x, y = np.linspace(-a, a, n + 1), np.linspace(-b, b, n + 1)
+    check_aspect_ratio(max(np.diff(x).max(), np.diff(y).max()), plate.thickness / ell,
+                       max(2.0 * a, 2.0 * b), n)
     interfaces = np.asarray(plate.interfaces) / ell
     nz = options.elements_per_layer
     z = np.concatenate([np.linspace(z0, z1, nz + 1)[:-1] for z0, z1 in zip(interfaces[:-1], interfaces[1:])]
@@ -131,3 +162,46 @@ def plate_mesh(plate, options=MeshOptions()):
     zc = mesh.p[2, mesh.t].mean(axis=0)
     layer = np.searchsorted(interfaces[1:-1], zc)
     return PlateMesh(mesh, layer, quarter, ell, 0.5 * plate.thickness / ell, (a, b), interfaces)
+
+
+def check_aspect_ratio(element_size, thickness, side, elements_per_side):
+    """Warn or refuse when elements are too wide for the plate's thickness (``MeshOptions`` docstring).
+
+    Parameters
+    ----------
+    element_size : float
+        Largest in-plane element size (nondimensional, like the mesh).
+    thickness : float
+        Plate thickness (same units).
+    side : float
+        Longest plate side (same units).
+    elements_per_side : int
+        The requested ``MeshOptions.elements_per_side``, quoted in the messages.
+
+    Returns
+    -------
+    float
+        The aspect ratio ``element_size / thickness``.
+
+    Raises
+    ------
+    ParameterError
+        Aspect ratio above :data:`ASPECT_RATIO_MAX`.
+
+    Examples
+    --------
+    >>> check_aspect_ratio(1.0 / 12, 0.07, 1.0, 12) < ASPECT_RATIO_WARN
+    True
+    """
+    ratio = element_size / thickness
+    needed = math.ceil(side / (ASPECT_RATIO_WARN * thickness))
+    advice = (f"in-plane element size / plate thickness = {ratio:.3g} exceeds {{}}; "
+              f"elements_per_side >= {needed} satisfies the limit {ASPECT_RATIO_WARN:g}")
+    if ratio > ASPECT_RATIO_MAX:
+        raise ParameterError("elements_per_side", elements_per_side,
+                             advice.format(f"the hard limit {ASPECT_RATIO_MAX:g}") + " (the mesh would lock)")
+    if ratio > ASPECT_RATIO_WARN:
+        warnings.warn(f"elements_per_side = {elements_per_side}: "
+                      + advice.format(f"the limit {ASPECT_RATIO_WARN:g}")
+                      + "; the curvature may be off by several %", MeshResolutionWarning, stacklevel=3)
+    return ratio

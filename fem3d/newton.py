@@ -52,6 +52,8 @@ class NewtonResult:
         Minimiser (free DOFs).
     iterations : int
     residual_history : list of float
+        Norm of the energy gradient at the start and after every iteration
+        (``iterations + 1`` values).
     energy : float
     assembly_time, solve_time : float
         Seconds spent assembling ``(r, K)`` and in the linear solver.
@@ -120,6 +122,7 @@ def minimize_energy(problem, x0, linear_solver, maxiter=60, xtol=1e-10):
         E = problem.energy(problem.full_vector(x))
         if step == 1.0 and not shifted and np.max(np.abs(d)) <= xtol:
             res.x, res.iterations, res.energy, res.tangent = x, it, E, K
+            res.residual_history.append(float(np.linalg.norm(problem.residual(problem.full_vector(x)))))
             return res
     raise ConvergenceError("no convergence", maxiter, res.residual_history)
 

@@ -12,10 +12,20 @@ few iterations, while plain Lanczos on ``K`` would need thousands.
 """
 
 import numpy as np
+import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["smallest_eigenvalues"]
+from platetheory.errors import GelsheetsError
+
+__all__ = ["smallest_eigenvalues", "StabilityError", "DENSE_LIMIT"]
+
+#: Largest constrained tangent (DOFs) solved densely when ARPACK does not converge (~0.5 GB).
+DENSE_LIMIT = 8000
+
+
+class StabilityError(GelsheetsError):
+    """The smallest eigenvalues of the tangent could not be computed."""
 
 
 def smallest_eigenvalues(K, k=6):
@@ -43,5 +53,14 @@ def smallest_eigenvalues(K, k=6):
     sigma = -1e-3 * scale
     lu = spla.splu((K - sigma * sp.identity(n, format="csr")).tocsc())
     op = spla.LinearOperator(K.shape, matvec=lu.solve, dtype=float)
-    vals = spla.eigsh(K, k=k, sigma=sigma, which="LM", OPinv=op, return_eigenvectors=False)
+    try:
+        vals = spla.eigsh(K, k=k, sigma=sigma, which="LM", OPinv=op, return_eigenvectors=False)
+    except spla.ArpackNoConvergence:
+        # Seen on nearly dry soft gels, where cond(K) reaches 1e13: the dense
+        # symmetric solver has no convergence test to fail.
+        if n > DENSE_LIMIT:
+            raise StabilityError(f"shift-invert Lanczos did not converge on the {n}-DOF tangent, too large "
+                                 f"for the dense fallback (limit {DENSE_LIMIT}); try stability=False or a "
+                                 "coarser mesh") from None
+        vals = la.eigh(K.toarray(), eigvals_only=True, subset_by_index=[0, k - 1])
     return np.sort(vals)

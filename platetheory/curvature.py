@@ -256,6 +256,12 @@ def _nonlinear_drained(plate, bath, plate_strip):
     h = plate.thickness
     g_ref = layers[0].modulus
     l_free = [float(free_swelling_stretch(x.modulus, x.chi, bath)) for x in layers]
+    # A bottom layer that swells more is the mirror image of a top that does: solve that one, so
+    # that k >= 0 and the stretch l0 (1 + k y) of every fibre stays positive on the way to the
+    # root (with k < 0 the solver's trial steps can fold the strip over).
+    sign = 1.0
+    if l_free[0] > l_free[1]:
+        layers, l_free, sign = layers[::-1], l_free[::-1], -1.0
     s_free = [_log_excess(lo, x.modulus, x.chi, bath) for lo, x in zip(l_free, layers)]
 
     def resultants(x):
@@ -270,7 +276,7 @@ def _nonlinear_drained(plate, bath, plate_strip):
         force, moment, _ = resultants(x)
         return [force / (g_ref * h), moment / (g_ref * h**2)]
 
-    x0 = [l_free[0], _drained_timoshenko(plate, bath) * h]
+    x0 = [l_free[0], abs(_drained_timoshenko(plate, bath)) * h]
     # The residuals carry a noise floor of ~1e-12 (inner iterations): ask for 1e-11 in x, and
     # judge success by the residual itself rather than by the solver's progress test.
     sol = root(residual, x0, method="hybr", options={"xtol": 1e-11})
@@ -280,7 +286,7 @@ def _nonlinear_drained(plate, bath, plate_strip):
         raise NoSolutionError(f"{name}: force/moment balance not solved ({sol.message})")
     k = sol.x[1] / h
     h_s = resultants(sol.x)[2]
-    return k / (1.0 + 0.5 * k * h_s)
+    return sign * k / (1.0 + 0.5 * k * h_s)
 
 
 _MODELS = {

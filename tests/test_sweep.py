@@ -310,7 +310,7 @@ def test_studies_are_valid_scenes(quick):
 
 def test_quick_studies_are_small():
     counts = {name: len(study_points(name, quick=True)) for name in STUDIES}
-    assert sum(counts.values()) <= 45
+    assert sum(counts.values()) <= 60  # measured: the quick report stays well under 3 minutes on 2 cores
     assert len({p.params["alpha"] for p in study_points("fig1", quick=True)}) in (3, 4)
 
 
