@@ -46,7 +46,7 @@ def main():
     for s in solvers:
         if s != "superlu":
             try:
-                rows += [run(n, nz, "hex2", s, args.repeat, False) for n, nz in [(8, 1), (16, 1), (24, 1), (32, 1)]]
+                rows += [run(n, nz, "hex2", s, args.repeat, False) for n, nz in [(8, 1), (12, 1), (16, 1), (24, 1), (32, 1)]]
             except ImportError:
                 print(f"({s} not installed: skipped)")
     rows += [run(32, 1, "hex2", "superlu", 1, False)]

@@ -6,16 +6,27 @@ is a square ``scipy.sparse.csr_matrix`` (symmetric, possibly indefinite) and
 with that behaviour can be passed as ``linear_solver=`` to the solver.
 
 Why a direct solver: the tangent of a thin plate is badly conditioned
-(bending stiffness ~ (h/L)^2 times the membrane stiffness) and the systems are
-small, so factorisation beats preconditioned iterations here. The default is
-MKL PARDISO when ``pypardiso`` is installed (measured 3–8x faster than
-SuperLU on these 3D systems, see ``benchmarks/bench_appendix_b.py``), else
-SciPy's SuperLU with the COLAMD ordering.
+(bending stiffness ~ (h/L)^2 times the membrane stiffness, condition numbers
+1e6–1e13 across the validated envelope) and the systems are small, so
+factorisation beats preconditioned iterations here.
+
+The default, :func:`auto`, was measured on the appendix B mesh ladder
+(``benchmarks/bench_appendix_b.py``, 2 cores, time of the 8 factorisations of
+one solve): SuperLU and PARDISO tie up to ~2,400 DOFs (0.38 vs 0.36 s), PARDISO
+wins above (4,164 DOFs: 0.31 vs 1.00 s; 9,124: 0.76 vs 4.19 s; 16,004: 1.70 vs
+12.25 s). So PARDISO is used from :data:`PARDISO_FROM` DOFs on when
+``pypardiso`` is installed; SciPy's SuperLU (COLAMD ordering) otherwise.
 """
 
+import functools
+
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["superlu", "pardiso", "default_linear_solver", "LINEAR_SOLVERS"]
+__all__ = ["superlu", "pardiso", "auto", "default_linear_solver", "LINEAR_SOLVERS", "PARDISO_FROM"]
+
+#: Size (DOFs) from which :func:`auto` prefers PARDISO (measured crossover, module docstring).
+PARDISO_FROM = 3000
 
 
 def superlu(K):
@@ -24,12 +35,22 @@ def superlu(K):
     return lu.solve
 
 
+_PARDISO = {}
+
+
 def pardiso(K):
-    """MKL PARDISO through ``pypardiso`` (optional dependency ``gelsheets[fast]``)."""
+    """MKL PARDISO through ``pypardiso`` (optional dependency ``gelsheets[fast]``).
+
+    Real symmetric indefinite mode on the upper triangle. One solver instance
+    is kept per process: creating one costs ~0.4 s of MKL set-up, 20x a
+    factorisation of the default mesh's tangent. Not thread-safe.
+    """
     import pypardiso
 
-    solver = pypardiso.PyPardisoSolver()
-    A = K.tocsr()
+    solver = _PARDISO.get("solver")
+    if solver is None:
+        solver = _PARDISO["solver"] = pypardiso.PyPardisoSolver(mtype=-2)
+    A = sp.triu(K, format="csr")
     solver.factorize(A)
 
     def solve(b):
@@ -38,6 +59,7 @@ def pardiso(K):
     return solve
 
 
+@functools.lru_cache(maxsize=None)
 def _has_pypardiso():
     try:
         import pypardiso  # noqa: F401
@@ -46,9 +68,14 @@ def _has_pypardiso():
     return True
 
 
-LINEAR_SOLVERS = {"superlu": superlu, "pardiso": pardiso}
+def auto(K):
+    """PARDISO for systems of at least :data:`PARDISO_FROM` DOFs when installed, else SuperLU."""
+    return (pardiso if K.shape[0] >= PARDISO_FROM and _has_pypardiso() else superlu)(K)
+
+
+LINEAR_SOLVERS = {"auto": auto, "superlu": superlu, "pardiso": pardiso}
 
 
 def default_linear_solver():
-    """``pardiso`` when ``pypardiso`` imports, else ``superlu``."""
-    return superlu
+    """The measured default, :func:`auto`."""
+    return auto

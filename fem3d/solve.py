@@ -276,8 +276,9 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         ``u_z += eps L2 (x / (L1/2))^2`` added to the start, to reach the
         branch past the sphere-to-cylinder bifurcation. In [0, 1].
     linear_solver : str or callable, optional
-        ``"pardiso"``, ``"superlu"`` or a ``factorize(K) -> solve`` callable
-        (contract in :mod:`fem3d.linsolve`). Default: the fastest available.
+        ``"auto"`` (default: PARDISO on large systems when ``pypardiso`` is
+        installed, else SuperLU), ``"pardiso"``, ``"superlu"``, or a
+        ``factorize(K) -> solve`` callable (contract in :mod:`fem3d.linsolve`).
     bent_start : bool
         Start from free swelling bent by the linear strip estimate (fewer
         Newton iterations); False: the flat homogeneous start.

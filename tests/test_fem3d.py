@@ -1,6 +1,7 @@
 """Physics tests of the 3D finite-element model (small meshes; the full studies are `slow`)."""
 
 import os
+import sys
 
 import numpy as np
 import pytest
@@ -207,3 +208,31 @@ def test_continuation_rescues_a_solve_the_direct_newton_cannot_do():
     assert res.continuation_steps >= 1
     assert res.residual_history[-1] < 1e-8 * max(res.residual_history)
     assert res.kappa_1 == pytest.approx(res.kappa_2, rel=1e-8) and res.kappa_1 < 0
+
+
+def test_linear_solvers_agree_and_auto_degrades_without_pypardiso(monkeypatch):
+    from fem3d import linsolve
+
+    plate = APPENDIX_B
+    problem = SwellingProblem(plate_mesh(plate, SMALL), plate, Bath())
+    x = 0.33 * problem.basis.doflocs.T.ravel()[problem.free]
+    r, K = problem.residual_and_tangent(problem.full_vector(x))
+    reference = linsolve.superlu(K)(r)
+    assert np.abs(K @ reference - r).max() < 1e-10 * np.abs(r).max()
+    monkeypatch.setitem(sys.modules, "pypardiso", None)
+    linsolve._has_pypardiso.cache_clear()
+    monkeypatch.setattr(linsolve, "PARDISO_FROM", 0)
+    try:
+        np.testing.assert_allclose(linsolve.auto(K)(r), reference, rtol=1e-12, atol=0)
+    finally:
+        linsolve._has_pypardiso.cache_clear()
+
+
+def test_pardiso_matches_superlu():
+    pytest.importorskip("pypardiso", reason="optional dependency gelsheets[fast]")
+    from fem3d import linsolve
+
+    problem = SwellingProblem(plate_mesh(APPENDIX_B, SMALL), APPENDIX_B, Bath())
+    x = 0.33 * problem.basis.doflocs.T.ravel()[problem.free]
+    r, K = problem.residual_and_tangent(problem.full_vector(x))
+    np.testing.assert_allclose(linsolve.pardiso(K)(r), linsolve.superlu(K)(r), rtol=1e-9, atol=1e-12)
