@@ -269,10 +269,22 @@ def _sign(x):
     return "+" if x > 0 else "-" if x < 0 else "0"
 
 
-def _natural_rows(point, plate, bath, fem):
+def _natural_rows(point, plate, bath, fem, spherical_fem):
+    """Natural curvature vs the FEM centre curvatures.
+
+    Against a sphere-like state every principal curvature and ``sqrt|K|`` are
+    compared; against any other state only the larger principal curvature is:
+    the smaller one of a rolled or anticlastic plate is no prediction of any
+    natural-curvature model (a free strip bends to ``kappa_o`` in one direction).
+    """
     k1, k2, gauss = fem["kappa_1"], fem["kappa_2"], fem["gaussian_curvature"]
     sign_note = (f"FEM magnitudes; FEM signs kappa_1 {_sign(k1)}, kappa_2 {_sign(k2)}, K {_sign(gauss)} "
                  "(notes §1: a dome with the top convex has negative FEM curvatures)")
+    if spherical_fem:
+        compared = (("|kappa_1|", abs(k1)), ("|kappa_2|", abs(k2)), ("sqrt|K|", math.sqrt(abs(gauss))))
+    else:
+        compared = (("max|kappa|", max(abs(k1), abs(k2))),)
+        sign_note += "; not a stable sphere-like state: only the larger curvature is compared"
     curvatures = {}
     for model in CURVATURE_MODELS:
         try:
@@ -281,7 +293,7 @@ def _natural_rows(point, plate, bath, fem):
             point.missing("natural curvature", f"natural/{model}", f"{model} failed: {exc}")
             continue
         curvatures[model] = kappa
-        for quantity, value in (("|kappa_1|", abs(k1)), ("|kappa_2|", abs(k2)), ("sqrt|K|", math.sqrt(abs(gauss)))):
+        for quantity, value in compared:
             point.number(quantity, f"natural/{model}", abs(kappa), value, sign_note)
     return curvatures
 
@@ -428,7 +440,7 @@ def _point_rows(result, tolerance):
             point.missing(quantity, model, reason)
         _fibre_rows(point, plate, bath, fem, params)
         return point.rows
-    curvatures = _natural_rows(point, plate, bath, fem)
+    curvatures = _natural_rows(point, plate, bath, fem, spherical_fem)
     _ritz_rows(point, plate, bath, fem, curvatures.get(RITZ_CURVATURE_MODEL), spherical_fem)
     _regime_rows(point, plate, bath, fem_label, spherical_fem)
     _mismatch_rows(point, plate, bath, fem)

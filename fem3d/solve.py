@@ -48,7 +48,7 @@ class SteadyState:
     smallest_eigenvalues : list of float
         Smallest eigenvalues of the constrained tangent (nondimensional).
     newton_iterations : int
-        Newton iterations summed over all continuation steps.
+        Newton iterations in all, the failed direct attempt and every continuation step included.
     residual_history : list of float
     continuation_steps : int
         0 for a direct solve.
@@ -354,11 +354,10 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
 def _continuation(problem, plate, bath, linear_solver, maxiter, imperfection, direct_failure):
     """Ramp the contrast ``s`` from 0 (homogeneous plate) to 1, adapting the step."""
     target = problem.material_arrays()
-    s, ds, x = 0.0, 0.25, None
     problem.set_contrast(0.0, target)
     x = _bent_start(problem, plate, bath, False, imperfection)
-    its, history, steps = 0, list(direct_failure.residual_history), 0
-    res = None
+    s, ds, res = 0.0, 0.25, None
+    its, history, steps = direct_failure.iterations, list(direct_failure.residual_history), 0
     while s < 1.0:
         trial = min(1.0, s + ds)
         problem.set_contrast(trial, target)
@@ -375,5 +374,5 @@ def _continuation(problem, plate, bath, linear_solver, maxiter, imperfection, di
         its += res.iterations
         history += res.residual_history
         steps += 1
-        s, x, ds = trial, res.x, min(2.0 * ds, 1.0 - trial if trial < 1 else ds)
+        s, x, ds = trial, res.x, 2.0 * ds
     return res, its, history, steps

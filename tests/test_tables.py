@@ -148,3 +148,13 @@ def test_atomic_write_leaves_nothing_on_error(tmp_path, monkeypatch):
         write_json([{"a": math.nan}], target)
     assert target.read_text() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rows.json"]
+
+
+def test_rolled_state_is_compared_through_its_larger_curvature_only(reference):
+    plate, kappa, _ = reference
+    rolled = _fem(-0.5, -kappa * 1.2)  # a nearly developable roll about x
+    rows = disagreement_rows([_result(plate, rolled)])
+    natural = [r for r in rows if r["model"] == "natural/drained-timoshenko"]
+    assert [r["quantity"] for r in natural] == ["max|kappa|"]
+    assert natural[0]["rel_diff"] == pytest.approx(1 / 1.2 - 1, rel=1e-12)
+    assert "only the larger curvature" in natural[0]["note"]
