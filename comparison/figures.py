@@ -17,7 +17,8 @@ __all__ = ["curve_figure", "shape_gallery", "work_precision_figure", "FIGURE_STY
 
 FIGURE_STYLE = {
     "figure.dpi": 110, "savefig.dpi": 150, "font.size": 10, "axes.grid": True, "grid.alpha": 0.3,
-    "axes.spines.top": False, "axes.spines.right": False, "legend.frameon": False,
+    "axes.spines.top": False, "axes.spines.right": False, "legend.frameon": True, "legend.framealpha": 0.85,
+    "legend.edgecolor": "none",
 }
 
 

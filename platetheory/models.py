@@ -124,8 +124,8 @@ class GelLayer:
             comps = [check_real("fibre_direction", c) for c in e]
         except ParameterError:
             raise ParameterError("fibre_direction", e, valid) from None
-        norm = math.sqrt(sum(c * c for c in comps))
-        if norm < 1e-12:
+        norm = math.hypot(*comps)  # no overflow for huge components, unlike sqrt(sum of squares)
+        if norm == 0.0:
             raise ParameterError("fibre_direction", e, valid)
         set_("fibre_direction", tuple(c / norm for c in comps))
 

@@ -65,3 +65,9 @@ def test_bilayer_geometry():
     assert plate.aspect_ratio == 0.5
     assert plate.interfaces == pytest.approx((0.0, 0.4 * 7e-4, 7e-4), rel=1e-12)
     assert plate.layers[1].shear_modulus == pytest.approx(7e6)
+
+
+@pytest.mark.parametrize("direction", [(1e300, 1e300, 0.0), (3e-200, 4e-200, 0.0)])
+def test_fibre_direction_is_normalised_without_overflow_or_underflow(direction):
+    e = GelLayer(1e6, fibre_direction=direction, fibre_stiffness=1.0).fibre_direction
+    assert sum(c * c for c in e) == pytest.approx(1.0, rel=1e-12)
