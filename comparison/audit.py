@@ -403,6 +403,46 @@ def _fig45_claims(audit, records):
                          for r in group)
         audit.add(claim, where, f"sign(kappa_2) = {'+' if sign > 0 else '-'}", text, reading,
                   _check(not odd, "; ".join(odd)), "fem")
+    _architecture_comparisons(audit, records, where)
+
+
+def _architecture_comparisons(audit, records, where):
+    """Section 4's comparisons between architectures at one aspect ratio (same gamma)."""
+    def at(arch, aspect_ratio):
+        return {r.p["fibre_stiffness"]: r for r in records if r.p["layers"] == 2 and r.p["architecture"] == arch
+                and r.p["fibre_axis"] == 1 and _close(r.p["aspect_ratio"], aspect_ratio)}
+
+    def k(r):
+        return f"k1={r.fem['kappa_1']:.4g}, k2={r.fem['kappa_2']:.4g}"
+
+    def anticlastic(r):
+        return abs(abs(r.fem["kappa_1"]) - abs(r.fem["kappa_2"]))
+
+    for ar in (1.0, 0.6):
+        t, b, tb = at("T", ar), at("B", ar), at("TB", ar)
+        gammas = sorted(set(t) & set(b) & set(tb))
+        claim = f"TB reduces the anticlastic effect ||k1| - |k2|| of T and B (AR = {ar:g})"
+        reading = f"FEM, fibres along y, AR = {ar:g}"
+        if not gammas:
+            audit.add(claim, where, "TB < T, B", None, reading, "not computed", "fem")
+            continue
+        text = "; ".join(f"gamma={g:.3g}: T {anticlastic(t[g]):.4g}, B {anticlastic(b[g]):.4g}, "
+                         f"TB {anticlastic(tb[g]):.4g} 1/m" for g in gammas)
+        odd = [f"gamma={g:.3g}" for g in gammas if not anticlastic(tb[g]) < min(anticlastic(t[g]), anticlastic(b[g]))]
+        audit.add(claim, where, "TB < T, B", text, reading, _check(not odd, "not smaller at " + ", ".join(odd)), "fem")
+    t, b = at("T", 0.1), at("B", 0.1)
+    gammas = sorted(set(t) & set(b))
+    claim = "AR = 0.1: T and B give principal curvatures of opposite signs, and B flips both signs of T"
+    reading = "FEM, fibres along y, AR = 0.1"
+    if not gammas:
+        audit.add(claim, where, "k1 k2 < 0; signs flip", None, reading, "not computed", "fem")
+        return
+    text = "; ".join(f"gamma={g:.3g}: T {k(t[g])}, B {k(b[g])}" for g in gammas)
+    odd = [f"gamma={g:.3g}" for g in gammas
+           if not (t[g].fem["kappa_1"] * t[g].fem["kappa_2"] < 0 and b[g].fem["kappa_1"] * b[g].fem["kappa_2"] < 0
+                   and t[g].fem["kappa_1"] * b[g].fem["kappa_1"] < 0 and t[g].fem["kappa_2"] * b[g].fem["kappa_2"] < 0)]
+    audit.add(claim, where, "k1 k2 < 0; signs flip", text, reading, _check(not odd, "fails at " + ", ".join(odd)),
+              "fem")
 
 
 def _figb6_claims(audit, all_records):

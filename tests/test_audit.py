@@ -109,3 +109,22 @@ def test_numeric_verdict_rounding_and_writers(rows, tmp_path):
     html = audit.to_html(rows)
     assert 'class="gelsheets-audit"' in html and 'class="flagged"' in html
     assert audit.to_markdown(rows).count("\n") == len(rows) + 1
+
+
+def _fibred(arch, ar, k1, k2):
+    layers = {"T": {"top_fibres": (0, 1, 0)}, "B": {"bottom_fibres": (0, 1, 0)},
+              "TB": {"top_fibres": (0, 1, 0), "bottom_fibres": (0, 1, 0)}}[arch]
+    return _point(bilayer(1e5, 0.7, 0.6, 7e-4, ar * 1e-2, 1e-2, fibre_stiffness=10.0, **layers), k1, k2)
+
+
+def test_architecture_comparisons_on_synthetic_results():
+    results = [_fibred("T", 1.0, -20.0, 180.0), _fibred("B", 1.0, -2.0, -360.0), _fibred("TB", 1.0, -40.0, -10.0),
+               _fibred("T", 0.1, -80.0, 220.0), _fibred("B", 0.1, 30.0, -440.0)]
+    rows = {r["claim"]: r for r in seed_audit(results) if r["source"] == "fem"}
+    assert rows["TB reduces the anticlastic effect ||k1| - |k2|| of T and B (AR = 1)"]["verdict"] == "reproduced"
+    assert rows["TB reduces the anticlastic effect ||k1| - |k2|| of T and B (AR = 0.6)"]["verdict"] == "not computed"
+    flips = "AR = 0.1: T and B give principal curvatures of opposite signs, and B flips both signs of T"
+    assert rows[flips]["verdict"] == "reproduced"
+    same_signs = results[:3] + [_fibred("T", 0.1, -80.0, 220.0), _fibred("B", 0.1, -30.0, 440.0)]
+    rows = {r["claim"]: r for r in seed_audit(same_signs) if r["source"] == "fem"}
+    assert rows[flips]["verdict"].startswith("not reproducible")
