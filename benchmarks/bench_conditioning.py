@@ -17,9 +17,9 @@ import time
 import warnings
 
 import numpy as np
-from scipy.sparse.linalg import ArpackNoConvergence
 
 from fem3d import ConvergenceError, MeshOptions, solve_steady_state
+from fem3d.stability import StabilityError
 from platetheory import Bath, GelLayer, LayeredPlate, bilayer
 
 DRY = Bath(chemical_potential=-1e4)
@@ -65,8 +65,8 @@ def run_case(label, plate, bath, mesh):
         try:
             state = solve_steady_state(plate, bath, mesh=mesh)
             row["eigsh"] = "ok"
-        except ArpackNoConvergence:
-            row["eigsh"] = "FAILED"
+        except StabilityError:
+            row["eigsh"] = "StabilityError"
             state = solve_steady_state(plate, bath, mesh=mesh, stability=False)
     except ConvergenceError as exc:
         row.update(outcome="ConvergenceError", its=exc.iterations, wall=time.perf_counter() - t0)
@@ -82,7 +82,7 @@ def main():
     """Print the table (Markdown)."""
     warnings.simplefilter("ignore")
     print("| case | outcome | Newton its | cont. steps | wall (s) | DOFs | lambda_max | lambda_min "
-          "| cond | stable | solver eigsh | K (1/m^2) |")
+          "| cond | stable | stability analysis | K (1/m^2) |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for case in cases():
         r = run_case(*case)
