@@ -236,3 +236,20 @@ def test_pardiso_matches_superlu():
     x = 0.33 * problem.basis.doflocs.T.ravel()[problem.free]
     r, K = problem.residual_and_tangent(problem.full_vector(x))
     np.testing.assert_allclose(linsolve.pardiso(K)(r), linsolve.superlu(K)(r), rtol=1e-9, atol=1e-12)
+
+
+def test_stability_falls_back_to_dense_or_raises(monkeypatch):
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+    from fem3d import stability
+
+    K = sp.diags([-1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]).tocsr()
+
+    def no_convergence(*args, **kwargs):
+        raise spla.ArpackNoConvergence("no convergence", [], [])
+
+    monkeypatch.setattr(stability.spla, "eigsh", no_convergence)
+    np.testing.assert_allclose(stability.smallest_eigenvalues(K, k=3), [-1.0, 2.0, 3.0])
+    monkeypatch.setattr(stability, "DENSE_LIMIT", 4)
+    with pytest.raises(stability.StabilityError, match="stability=False"):
+        stability.smallest_eigenvalues(K, k=3)
