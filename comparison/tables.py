@@ -70,11 +70,11 @@ import math
 
 from platetheory import (CURVATURE_MODELS, READINGS, directional_mismatch, free_swelling_stretch,
                          natural_curvature, regime, ritz_curvatures)
+from platetheory.curvature import DEFAULT_MODEL as REGIME_MODEL
 from platetheory.errors import GelsheetsError, ParameterError
-
-from .files import atomic_write_text
 from platetheory.ritz import stretching_coefficient_rectangle
 
+from .files import atomic_write_text
 from .sweep import scene_from_dict
 
 __all__ = ["DEFAULT_TOLERANCE", "SPHERE_TOLERANCE", "DEVELOPABLE_TOLERANCE", "FLAT_TOLERANCE", "COLUMNS",
@@ -361,11 +361,11 @@ def _ritz_rows(point, plate, bath, fem, kappa_o, spherical_fem):
                        (state.branch == "sphere") == spherical_fem, note)
 
 
-def _regime_rows(point, plate, bath, fem_label, spherical_fem):
+def _regime_rows(point, plate, bath, fem_label, spherical_fem, kappa_o):
     for reading in READINGS:
         model = f"threshold/{reading}"
         try:
-            r = regime(plate, reading, bath=bath)
+            r = regime(plate, reading, bath=bath, natural_curvature_value=kappa_o)
         except GelsheetsError as exc:
             point.missing("regime", model, str(exc))
             continue
@@ -442,7 +442,7 @@ def _point_rows(result, tolerance):
         return point.rows
     curvatures = _natural_rows(point, plate, bath, fem, spherical_fem)
     _ritz_rows(point, plate, bath, fem, curvatures.get(RITZ_CURVATURE_MODEL), spherical_fem)
-    _regime_rows(point, plate, bath, fem_label, spherical_fem)
+    _regime_rows(point, plate, bath, fem_label, spherical_fem, curvatures.get(REGIME_MODEL))
     _mismatch_rows(point, plate, bath, fem)
     return point.rows
 

@@ -146,17 +146,20 @@ class Regime:
     reading: str
 
 
-def regime(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bath()):
+def regime(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bath(), natural_curvature_value=None):
     """Spherical or nearly developable: compare ``|kappa_o|`` with ``kappa_ob`` (section 3.3).
 
     ``"spherical"`` when the natural curvature (model ``model``) is below the
     threshold (reading ``reading``), else ``"nearly developable"``.
+    ``natural_curvature_value`` (1/m), when given, is that model's ``kappa_o``
+    already computed for ``plate`` (it is the costly part: a caller comparing
+    every reading need not solve the strip four times).
 
     >>> from platetheory.models import bilayer
     >>> regime(bilayer(1e7, 0.3, 0.6, 7e-4)).verdict
     'nearly developable'
     """
-    kappa_o = natural_curvature(plate, bath, model)
+    kappa_o = natural_curvature(plate, bath, model) if natural_curvature_value is None else natural_curvature_value
     kappa_ob = bifurcation_curvature(plate, reading, bath)
     verdict = "spherical" if abs(kappa_o) < kappa_ob else "nearly developable"
     return Regime(kappa_o, kappa_ob, verdict, model, reading)
