@@ -209,7 +209,7 @@ def _bent_start(problem, plate, bath, bend, imperfection):
     zeta_nodes = np.concatenate([[0.0], np.cumsum(Fo[:, 2, 2] * np.diff(interfaces))])
     zeta = zeta_nodes[lay] + Fo[lay, 2, 2] * (X[2] - interfaces[lay])
     xs, ys = inplane @ X[:2]
-    hz = np.diff(interfaces) * Fo[:, 2, 2]
+    hz = np.diff(zeta_nodes)  # swollen layer thicknesses
     zeta_mid = np.interp(problem.plate_mesh.mid_height, interfaces, zeta_nodes)
     if bend:
         moduli = np.array([x.shear_modulus for x in plate.layers]) / np.cbrt(np.linalg.det(Fo))
