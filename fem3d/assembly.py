@@ -59,6 +59,7 @@ class SwellingProblem:
         self.element_dofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(len(nodes), 3 * nb)
 
         rt = bath.gas_constant * bath.temperature
+        self.stress_scale = bath.stress_scale  # R T / Omega (Pa)
         layers = plate.layers
         lay = plate_mesh.layer_of_element
         self.g = np.array([x.shear_modulus for x in layers])[lay] * bath.molar_volume / rt
@@ -118,19 +119,22 @@ class SwellingProblem:
         return np.array(sorted([3 * origin, 3 * origin + 1, 3 * origin + 2, 3 * top, 3 * top + 1, 3 * side + 1]))
 
     def _build_pattern(self):
+        self._scatter, self._keep, self._csr, self._nnz = self._pattern(self.free)
+        self._patterns = {}
+
+    def _pattern(self, dofs):
+        """Scatter map of the element matrices into the CSR matrix on ``dofs``."""
         reduced = -np.ones(self.ndofs, dtype=np.int64)
-        reduced[self.free] = np.arange(len(self.free))
+        reduced[dofs] = np.arange(len(dofs))
         ed = reduced[self.element_dofs]
         rows = np.broadcast_to(ed[:, :, None], ed.shape + ed.shape[1:]).ravel()
         cols = np.broadcast_to(ed[:, None, :], ed.shape + ed.shape[1:]).ravel()
         keep = (rows >= 0) & (cols >= 0)
-        n = len(self.free)
-        keys, self._scatter = np.unique(rows[keep] * n + cols[keep], return_inverse=True)
-        self._keep = keep
+        n = len(dofs)
+        keys, scatter = np.unique(rows[keep] * n + cols[keep], return_inverse=True)
         r, c = keys // n, keys % n
         indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=n))])
-        self._csr = (c.astype(np.int32), indptr.astype(np.int32), (n, n))
-        self._nnz = len(keys)
+        return scatter, keep, (c.astype(np.int32), indptr.astype(np.int32), (n, n)), len(keys)
 
     # -- kinematics --------------------------------------------------------
     def deformation_gradient(self, u):
@@ -197,7 +201,8 @@ class SwellingProblem:
         r = np.bincount(self.element_dofs.ravel(), weights=re.ravel(), minlength=self.ndofs)
         return r[self.free]
 
-    def _assemble_matrix(self, A):
+    def _assemble_matrix(self, A, pattern=None):
+        scatter, keep, csr, nnz = pattern or (self._scatter, self._keep, self._csr, self._nnz)
         ne, nq, nb, _ = self.grad.shape
         # T[e,q,a,(i,k,L)] = sum_J gradw[e,q,a,J] A[e,q,i,J,k,L]
         A2 = A.transpose(0, 1, 3, 2, 4, 5).reshape(ne, nq, 3, 27)
@@ -206,12 +211,37 @@ class SwellingProblem:
         T = T.transpose(0, 2, 3, 4, 1, 5).reshape(ne, nb * 9, nq * 3)
         Ke = np.matmul(T, self._grad_qL_b)
         Ke = Ke.reshape(ne, nb, 3, 3, nb).transpose(0, 1, 2, 4, 3).reshape(-1)
-        data = np.bincount(self._scatter, weights=Ke[self._keep], minlength=self._nnz)
-        return sp.csr_matrix((data, *self._csr[:2]), shape=self._csr[2])
+        data = np.bincount(scatter, weights=Ke[keep], minlength=nnz)
+        return sp.csr_matrix((data, *csr[:2]), shape=csr[2])
 
     def full_vector(self, u_free):
         """Embed free-DOF values into a full DOF vector (constrained DOFs zero)."""
         u = np.zeros(self.ndofs)
         u[self.free] = u_free
         return u
+
+    # -- perturbations of a converged state (stability) ----------------------
+    def tangent_on(self, u, dofs):
+        """Hessian of the energy at full DOF vector ``u`` on the DOF subset ``dofs`` (CSR).
+
+        ``dofs`` (sorted, unique) need not be :attr:`free`: the stability analysis
+        uses the DOF sets of its reflection classes.
+        """
+        key = dofs.tobytes()
+        if key not in self._patterns:
+            self._patterns[key] = self._pattern(dofs)
+        _, A = self._stress_and_tangent(self.deformation_gradient(u), True)
+        return self._assemble_matrix(A, self._patterns[key])
+
+    def mass_matrix(self, dofs):
+        """Consistent mass matrix ``int v . w dX`` of displacements on ``dofs`` (dry volume, CSR)."""
+        if not hasattr(self, "_mass"):
+            phi = np.stack([np.asarray(self.basis.basis[a][0]) for a in range(self.basis.Nbfun)])  # (nb, ne, nq)
+            Me = np.einsum("aeq,beq,eq->eab", phi, phi, self.dx)
+            nodes = self.basis.element_dofs.T
+            rows = np.broadcast_to(nodes[:, :, None], Me.shape).ravel()
+            cols = np.broadcast_to(nodes[:, None, :], Me.shape).ravel()
+            scalar = sp.csr_matrix((Me.ravel(), (rows, cols)), shape=(self.nnodes, self.nnodes))
+            self._mass = sp.kron(scalar, sp.identity(3), format="csr")
+        return self._mass[dofs][:, dofs].tocsr()
 

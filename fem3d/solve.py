@@ -21,9 +21,15 @@ from .curvature import fe_curvature, fit_curvature, mid_surface_points
 from .linsolve import LINEAR_SOLVERS, default_linear_solver
 from .mesh import MeshOptions, plate_mesh
 from .newton import ConvergenceError, minimize_energy
-from .stability import smallest_eigenvalues
+from .stability import analyse_stability
 
-__all__ = ["SteadyState", "solve_steady_state"]
+__all__ = ["SteadyState", "solve_steady_state", "FIT_SAMPLES"]
+
+#: Sample points per side of the centre fit's patch. The fitted field is piecewise
+#: polynomial with kinks at element faces; a dense sampling approximates the continuous
+#: least-squares fit, whereas 13 points aliased with the element size and made the
+#: appendix-B curvature oscillate by 0.05 % between meshes (12, 16, 24 per side).
+FIT_SAMPLES = 49
 
 
 @dataclass
@@ -39,14 +45,21 @@ class SteadyState:
         Principal curvatures along (closest to) x and y (1/m).
     gaussian_curvature : float
         ``kappa_1 kappa_2`` (1/m^2).
-    converged : bool
-        Always True for a returned state (non-convergence raises).
+    energy : float
+        Energy of the whole plate (J), relative to the dry state in the bath
+        (a quarter model's energy times four), for comparing branches.
     stable : bool or None
-        No negative eigenvalue of the constrained tangent (None: not checked).
+        No negative direction of the full plate (None: not checked).
     negative_directions : int or None
-        Number of negative eigenvalues found among the smallest computed.
-    smallest_eigenvalues : list of float
-        Smallest eigenvalues of the constrained tangent (nondimensional).
+        Negative directions of the full plate, counted by inertia over every
+        reflection class (:mod:`fem3d.stability`); rigid motions excluded.
+    negative_directions_by_class : dict or None
+        ``{"SS", "SA", "AS", "AA"}`` -> count (first letter: parity about
+        ``x = 0``); None on a full mesh or when not checked.
+    lowest_eigenvalues : dict
+        Lowest eigenvalue of ``K v = lambda M v`` per class (Pa/m^2: energy per
+        dry volume per squared displacement), rigid motions excluded; on a full
+        mesh one entry ``"full"``. Empty when not checked.
     newton_iterations : int
         Newton iterations in all, the failed direct attempt and every continuation step included.
     residual_history : list of float
@@ -76,10 +89,11 @@ class SteadyState:
     kappa_1: float
     kappa_2: float
     gaussian_curvature: float
-    converged: bool
+    energy: float
     stable: object
     negative_directions: object
-    smallest_eigenvalues: list
+    negative_directions_by_class: object
+    lowest_eigenvalues: dict
     newton_iterations: int
     residual_history: list
     continuation_steps: int
@@ -100,13 +114,14 @@ class SteadyState:
     wall_time_s: float
     problem: object = field(default=None, repr=False)
     displacement: np.ndarray = field(default=None, repr=False)
+    stability: object = field(default=None, repr=False)
 
     def to_dict(self, surface=False):
         """JSON-ready dictionary of every measured quantity (SI units).
 
         With ``surface=True`` it also holds ``"surface"``: :meth:`surface`'s arrays as lists.
         """
-        out = {k: _plain(v) for k, v in self.__dict__.items() if k not in ("problem", "displacement")}
+        out = {k: _plain(v) for k, v in self.__dict__.items() if k not in ("problem", "displacement", "stability")}
         if surface:
             out["surface"] = _plain(self.surface())
         return out
@@ -146,6 +161,33 @@ class SteadyState:
                       (pos(0, 0, 0) - pos(0, 0, -d)) / d], axis=-1)
         return {"points": pos(0, 0, 0) * pm.length_scale, "volume_ratio": np.linalg.det(F),
                 "shape": (resolution, resolution)}
+
+    def check_stability(self):
+        """Fill the stability fields of a state solved with ``stability=False``; returns ``self``."""
+        pm = self.problem.plate_mesh
+        t0 = time.perf_counter()
+        verdict = analyse_stability(self.problem, self.displacement / pm.length_scale,
+                                    eigenvalue_scale=self.problem.stress_scale / pm.length_scale**2)
+        self.stability, self.stable = verdict, verdict.stable
+        self.negative_directions, self.negative_directions_by_class = verdict.negative_directions, verdict.by_class
+        self.lowest_eigenvalues = verdict.lowest_eigenvalues()
+        self.stability_time_s = time.perf_counter() - t0
+        self.wall_time_s += self.stability_time_s
+        return self
+
+    def displacement_at(self, points):
+        """Displacement (m), shape (n, 3), at dry material points (m), shape (n, 3).
+
+        Points outside a quarter model's quadrant are obtained by the mirror
+        symmetry that makes the quarter exact; this is the ``start`` of a
+        warm-started solve on another mesh of the same plate.
+        """
+        from .curvature import deformed_points
+
+        ell = self.problem.plate_mesh.length_scale
+        P = np.asarray(points, dtype=float) / ell
+        u = self.displacement / ell
+        return (deformed_points(self.problem, u, P[:, 0], P[:, 1], P[:, 2]) - P) * ell
 
     def write_vtu(self, path):
         """Write displacement (m), ``J`` and layer id on a linear sub-mesh to ``path`` (VTU).
@@ -233,6 +275,18 @@ def _bent_start(problem, plate, bath, bend, imperfection):
     return (pos - X).T.ravel()[problem.free]
 
 
+def _warm_start(problem, start):
+    """Free DOFs of ``start``'s displacement at the mesh nodes (nondimensional)."""
+    ell = problem.plate_mesh.length_scale
+    u = np.asarray(start(problem.basis.doflocs.T * ell), dtype=float) / ell
+    if u.shape != (problem.nnodes, 3) or not np.all(np.isfinite(u)):
+        raise ParameterError("start", type(start).__name__, "a callable returning finite displacements, shape (n, 3)")
+    x0 = u.ravel()[problem.free]
+    if not np.isfinite(problem.energy(problem.full_vector(x0))):
+        raise ParameterError("start", type(start).__name__, "a displacement field with J > 1 everywhere")
+    return x0
+
+
 def _layer_centre_volume_ratios(problem, u):
     """``J`` at the centre of each layer, from the FE gradient at that point."""
     interfaces = problem.plate_mesh.interfaces
@@ -263,7 +317,7 @@ def _deformed_aspect_ratio(problem, u):
 
 
 def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0.0, linear_solver=None,
-                       bent_start=True, continuation=True, stability=True, maxiter=60):
+                       bent_start=True, continuation=True, stability=True, maxiter=60, start=None):
     """Steady swollen state of ``plate`` in ``bath`` by 3D finite elements.
 
     Parameters
@@ -289,6 +343,11 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         Compute the smallest eigenvalues of the constrained tangent.
     maxiter : int
         Newton iterations per solve.
+    start : callable, optional
+        Warm start: ``start(points)`` gives the displacement (m), shape (n, 3),
+        at dry points (m), shape (n, 3), e.g. :meth:`SteadyState.displacement_at`
+        of a coarser solve, which keeps the refined solve on the same branch and
+        saves Newton iterations. Replaces the bent start and the imperfection.
 
     Returns
     -------
@@ -310,8 +369,11 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
     linear_solver = linear_solver or default_linear_solver()
     pm = plate_mesh(plate, mesh)
     problem = SwellingProblem(pm, plate, bath, mesh.element)
-    x0 = _bent_start(problem, plate, bath, bent_start, imperfection)
-    if bent_start and not np.isfinite(problem.energy(problem.full_vector(x0))):
+    if start is not None:
+        x0 = _warm_start(problem, start)
+    else:
+        x0 = _bent_start(problem, plate, bath, bent_start, imperfection)
+    if start is None and bent_start and not np.isfinite(problem.energy(problem.full_vector(x0))):
         # The linear estimate over-bends strongly mismatched stacks until J < 1 inside.
         x0 = _bent_start(problem, plate, bath, False, imperfection)
     try:
@@ -324,31 +386,30 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
                                                         imperfection, direct_failure)
     u = problem.full_vector(res.x)
     t_solved = time.perf_counter()
-    if stability:
-        eigs = smallest_eigenvalues(res.tangent)
-        neg = int(np.sum(eigs < 0))
-        stable = neg == 0
-    else:
-        eigs, neg, stable = [], None, None
-    t_stab = time.perf_counter()
     ell = pm.length_scale
-    c = fit_curvature(problem, u)
+    energy_scale = bath.stress_scale * ell**3 * (4.0 if pm.quarter else 1.0)
+    verdict = analyse_stability(problem, u, eigenvalue_scale=bath.stress_scale / ell**2) if stability else None
+    t_stab = time.perf_counter()
+    c = fit_curvature(problem, u, samples=FIT_SAMPLES)
     a, b = pm.half_extent
-    c_check = fit_curvature(problem, u, radius=0.25 * min(a, b), degree=4)
+    c_check = fit_curvature(problem, u, radius=0.25 * min(a, b), degree=4, samples=FIT_SAMPLES)
     spread = abs(c_check.gaussian - c.gaussian) / max(abs(c.gaussian), 1e-300)
     c_fe = fe_curvature(problem, u)
     J_layers = _layer_centre_volume_ratios(problem, u)
     px, py = _profiles(problem, u, ell)
     return SteadyState(
         kappa_1=c.kappa_1 / ell, kappa_2=c.kappa_2 / ell, gaussian_curvature=c.gaussian / ell**2,
-        converged=True, stable=stable, negative_directions=neg, smallest_eigenvalues=list(eigs),
+        energy=res.energy * energy_scale, stable=verdict and verdict.stable,
+        negative_directions=verdict and verdict.negative_directions,
+        negative_directions_by_class=verdict and verdict.by_class,
+        lowest_eigenvalues=verdict.lowest_eigenvalues() if verdict else {},
         newton_iterations=newton_its, residual_history=history, continuation_steps=steps,
         dofs=len(problem.free), symmetry="quarter" if pm.quarter else "full", element=mesh.element,
         volume_ratio_top=J_layers[-1], volume_ratio_bottom=J_layers[0], volume_ratio_layers=J_layers,
         deformed_aspect_ratio=_deformed_aspect_ratio(problem, u), profile_x=px, profile_y=py,
         curvature_fit_spread=spread, kappa_fe=[c_fe.kappa_1 / ell, c_fe.kappa_2 / ell], assembly_time_s=res.assembly_time, linear_solve_time_s=res.solve_time,
         stability_time_s=t_stab - t_solved, wall_time_s=time.perf_counter() - t_start,
-        problem=problem, displacement=u * ell)
+        problem=problem, displacement=u * ell, stability=verdict)
 
 
 def _continuation(problem, plate, bath, linear_solver, maxiter, imperfection, direct_failure):

@@ -233,10 +233,10 @@ def test_end_to_end_small_mesh(good_scene, tmp_path, capsys):
     target = tmp_path / "plate.vtu"
     assert gelsheets(["solve", good_scene, "--json", "--vtu", str(target)]) == 0
     result = json.loads(capsys.readouterr().out)
-    keys = ("kappa_1", "kappa_2", "gaussian_curvature", "converged", "stable", "negative_directions",
+    keys = ("kappa_1", "kappa_2", "gaussian_curvature", "energy", "stable", "negative_directions",
             "newton_iterations", "dofs", "wall_time_s", "volume_ratio_top", "volume_ratio_bottom")
     assert set(keys) <= set(result)
-    assert result["converged"] is True and result["dofs"] > 0
+    assert result["negative_directions"] == 0 and result["dofs"] > 0
     # the softer top swells more: the centre rises above the edges, negative curvatures (notes §1)
     assert result["kappa_1"] < 0 and result["kappa_2"] < 0
     assert result["gaussian_curvature"] == pytest.approx(result["kappa_1"] * result["kappa_2"], rel=1e-6)

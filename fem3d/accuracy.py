@@ -1,0 +1,310 @@
+"""Error bars for the 3D answer, and meshes chosen to meet a tolerance.
+
+Why an estimate from nested probes: the quantities reported (centre curvatures
+of the middle surface) are second derivatives of the displacement, extracted by
+a fit; no residual-based a-posteriori estimator bounds them. What does bound them
+is the change under refinement, measured separately in the two directions that
+converge differently: in-plane (the plate bends over the elements) and through
+the thickness (the layers' through-thickness stretch and, with fibres, a strongly
+anisotropic layer). For a value ``Q`` solved on ``(n, m)`` (elements per side,
+elements per layer) the estimate is
+
+    E(Q) = C (e_h + e_z) + e_fit
+
+- ``e_h``: in-plane change, ``|Q(n, m) - Q(n', m)|`` with ``n'`` the next coarser
+  level of the ladder (:data:`IN_PLANE_LEVELS`, ratio about 1.5, and at least 8
+  per side: coarser meshes are not yet in the asymptotic range). The oscillating
+  appendix-B ladder (4 and 6 per side agreeing within 0.02 %, 8 undershooting by
+  0.6 %, 12 overshooting) came from the centre fit aliasing with the element size
+  and is gone with the dense fit sampling of :data:`fem3d.solve.FIT_SAMPLES`;
+- ``e_z``: through-thickness change ``|Q(n', m + 1) - Q(n', m)|``, probed at the
+  coarser in-plane level because the two errors are nearly additive (the
+  appendix-B change from 1 to 2 elements per layer is 0.0049, 0.0039, 0.0041 1/m
+  at 12, 16, 24 per side);
+- ``C = 2`` turns a difference between levels into a bound on the finer level's
+  error for any convergence order ``p >= 1`` at ratios up to 2 (the error of the
+  finer of two levels of ratio ``r`` is ``r^p/(1 - r^p)`` times their difference);
+- ``e_fit``: the extraction error of the centre fit, the change between the
+  fits of degree 6 and 8 on the final state (a mesh does not reduce it).
+
+Every probe is warm-started from the first solve (:meth:`SteadyState.displacement_at`),
+so all levels stay on the branch that solve found. The validation of the bound
+against fine solves is in ``docs/accuracy.md`` and ``tests/test_accuracy.py``.
+"""
+
+from dataclasses import dataclass, field
+import time
+import warnings
+
+import numpy as np
+
+from platetheory.errors import ParameterError
+from platetheory.models import Bath, check_real
+
+from .curvature import fit_curvature
+from .mesh import MeshOptions
+from .solve import FIT_SAMPLES, solve_steady_state
+
+__all__ = ["IN_PLANE_LEVELS", "SAFETY", "ErrorEstimate", "AccurateState", "AccuracyWarning",
+           "estimate_error", "solve_to_tolerance", "ESTIMATED_QUANTITIES"]
+
+#: Elements per side of the in-plane ladder (ratio ~1.5, even so that quarter models nest).
+IN_PLANE_LEVELS = (8, 12, 18, 28, 42, 64, 96)
+#: Smallest mesh with an error estimate: its probe (8 per side) is the coarsest in the asymptotic range.
+MIN_ESTIMATED_LEVEL = 12
+#: Safety factor ``C`` of the estimate (module docstring).
+SAFETY = 2.0
+#: Scalars of :class:`~fem3d.solve.SteadyState` that get an error bar.
+ESTIMATED_QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature", "volume_ratio_top", "volume_ratio_bottom",
+                        "deformed_aspect_ratio", "energy")
+_CURVATURES = ("kappa_1", "kappa_2", "gaussian_curvature")
+#: Largest free-DOF count the tolerance loop solves (a finer level is not attempted).
+DEFAULT_MAX_DOFS = 60000
+
+
+class AccuracyWarning(UserWarning):
+    """The tolerance loop stopped before its estimate met the tolerance."""
+
+
+@dataclass
+class ErrorEstimate:
+    """Estimated absolute discretisation errors of a solve (same units as the values).
+
+    Attributes
+    ----------
+    errors : dict
+        ``{quantity: E}`` for every name in :data:`ESTIMATED_QUANTITIES`.
+    in_plane, through_thickness, fit : dict
+        The parts ``e_h``, ``e_z`` and ``e_fit`` of each estimate.
+    meshes : list of dict
+        Every mesh solved: ``{"elements_per_side", "elements_per_layer", "dofs", "role",
+        "newton_iterations", "wall_time_s"}`` with role ``"reported"``, ``"in-plane probe"``
+        or ``"thickness probe"``.
+    """
+
+    errors: dict
+    in_plane: dict
+    through_thickness: dict
+    fit: dict
+    meshes: list
+
+    def relative(self, values):
+        """``{quantity: E / scale}`` with the scale of :func:`relative_scale` for curvatures."""
+        return {q: self.errors[q] / _scale(q, values) for q in _CURVATURES}
+
+
+@dataclass
+class AccurateState:
+    """A steady state with error bars, and how it was obtained.
+
+    Attributes
+    ----------
+    state : fem3d.solve.SteadyState
+        The reported solve (the finest mesh in both directions).
+    estimate : ErrorEstimate
+    tolerance : float or None
+        Requested relative tolerance (None: the mesh was given).
+    met : bool
+        Every curvature's relative estimate is within ``tolerance`` (True when none was asked).
+    stopped_because : str
+        ``""``, or why the loop stopped short (budget, fit error dominating).
+    wall_time_s : float
+        All solves included.
+    """
+
+    state: object
+    estimate: ErrorEstimate
+    tolerance: object
+    met: bool
+    stopped_because: str = ""
+    wall_time_s: float = 0.0
+    history: list = field(default_factory=list)
+
+    def to_dict(self):
+        """``state.to_dict()`` plus ``<quantity>_error`` keys (absolute, same units) and the meshes."""
+        out = self.state.to_dict()
+        out.update({f"{q}_error": e for q, e in self.estimate.errors.items()})
+        out["error_estimate"] = {"in_plane": self.estimate.in_plane, "through_thickness":
+                                 self.estimate.through_thickness, "fit": self.estimate.fit,
+                                 "safety_factor": SAFETY, "meshes": self.estimate.meshes,
+                                 "tolerance": self.tolerance, "met": self.met,
+                                 "stopped_because": self.stopped_because, "history": self.history}
+        out["wall_time_s"] = self.wall_time_s
+        return out
+
+
+def _scale(quantity, values):
+    """Scale of a relative error: a principal curvature is measured against the larger one
+    (a nearly flat direction of a roll has no relative error of its own), floored at 1e-3/L2."""
+    kmax = max(abs(values["kappa_1"]), abs(values["kappa_2"]), values["floor"])
+    if quantity == "gaussian_curvature":
+        return max(abs(values["gaussian_curvature"]), kmax**2 * 1e-2)
+    return max(abs(values[quantity]), 0.05 * kmax)
+
+
+def _values(state):
+    return {q: getattr(state, q) for q in ESTIMATED_QUANTITIES}
+
+
+def _fit_error(state):
+    """``|Q(degree 6) - Q(degree 8)|`` of the centre fit on ``state``."""
+    pm = state.problem.plate_mesh
+    u, ell = state.displacement / pm.length_scale, pm.length_scale
+    c6, c8 = (fit_curvature(state.problem, u, degree=d, samples=FIT_SAMPLES) for d in (6, 8))
+    return {"kappa_1": abs(c6.kappa_1 - c8.kappa_1) / ell, "kappa_2": abs(c6.kappa_2 - c8.kappa_2) / ell,
+            "gaussian_curvature": abs(c6.gaussian - c8.gaussian) / ell**2}
+
+
+def _level_below(n):
+    below = [k for k in IN_PLANE_LEVELS if k < n]
+    return below[-1] if below else None
+
+
+def _level_above(n):
+    above = [k for k in IN_PLANE_LEVELS if k > n]
+    return above[0] if above else None
+
+
+class _Ladder:
+    """Solves on demand, every one warm-started from the first (same branch)."""
+
+    def __init__(self, plate, bath, element, solve_kwargs):
+        self.plate, self.bath, self.element, self.kwargs = plate, bath, element, solve_kwargs
+        self.states, self.first, self.log = {}, None, []
+
+    def get(self, n, m, role, stability=False):
+        key = (n, m)
+        if key in self.states:
+            state = self.states[key]
+            return state.check_stability() if stability and state.stable is None else state
+        mesh = MeshOptions(elements_per_side=n, elements_per_layer=m, element=self.element,
+                           symmetry=self.kwargs.get("symmetry", "auto"))
+        kwargs = {k: v for k, v in self.kwargs.items() if k != "symmetry"}
+        if self.first is not None:
+            kwargs.pop("imperfection", None)
+            kwargs["start"] = self.first.displacement_at
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # a coarse probe may trip the mesh aspect-ratio warning
+            state = solve_steady_state(self.plate, self.bath, mesh, stability=stability, **kwargs)
+        self.first = self.first or state
+        self.states[key] = state
+        self.log.append({"elements_per_side": n, "elements_per_layer": m, "dofs": state.dofs, "role": role,
+                         "newton_iterations": state.newton_iterations, "wall_time_s": state.wall_time_s})
+        return state
+
+
+def _estimate(ladder, n, m):
+    """Error estimate of the solve ``(n, m)`` from its probes (solving the missing ones)."""
+    fine = ladder.get(n, m, "reported")
+    nc = _level_below(n)
+    if n < MIN_ESTIMATED_LEVEL:
+        raise ParameterError("elements_per_side", n, f"at least {MIN_ESTIMATED_LEVEL} for an error estimate "
+                             f"(its coarser in-plane probe must have at least {_level_below(MIN_ESTIMATED_LEVEL)})")
+    coarse = ladder.get(nc, m, "in-plane probe")
+    thick = ladder.get(nc, m + 1, "thickness probe")
+    v, vc, vz = _values(fine), _values(coarse), _values(thick)
+    e_fit = _fit_error(fine)
+    e_h, e_z, errors = {}, {}, {}
+    for q in ESTIMATED_QUANTITIES:
+        e_h[q] = SAFETY * abs(v[q] - vc[q])
+        e_z[q] = SAFETY * abs(vz[q] - vc[q])
+        errors[q] = e_h[q] + e_z[q] + e_fit.get(q, 0.0)
+    return ErrorEstimate(errors, e_h, e_z, e_fit, list(ladder.log)), v
+
+
+def estimate_error(plate, bath=Bath(), mesh=MeshOptions(), **solve_kwargs):
+    """Solve on ``mesh`` and estimate the discretisation error of every reported scalar.
+
+    Costs two extra solves on the next coarser in-plane level (one with an extra
+    element per layer), warm-started from the first.
+
+    Parameters
+    ----------
+    plate, bath, mesh
+        As for :func:`fem3d.solve_steady_state`; ``mesh.elements_per_side`` must
+        have a coarser level in :data:`IN_PLANE_LEVELS` below it (any value >= 6).
+    **solve_kwargs
+        Passed to :func:`fem3d.solve_steady_state` (``imperfection``, ``linear_solver``, ...).
+
+    Returns
+    -------
+    AccurateState
+    """
+    t0 = time.perf_counter()
+    stability = solve_kwargs.pop("stability", True)
+    ladder = _Ladder(plate, bath, mesh.element, dict(solve_kwargs, symmetry=mesh.symmetry))
+    n, m = mesh.elements_per_side, mesh.elements_per_layer
+    ladder.get(n, m, "reported", stability=stability)
+    est, _ = _estimate(ladder, n, m)
+    return AccurateState(ladder.states[(n, m)], est, None, True, wall_time_s=time.perf_counter() - t0)
+
+
+def solve_to_tolerance(plate, bath=Bath(), tolerance=1e-2, *, mesh=MeshOptions(), max_dofs=DEFAULT_MAX_DOFS,
+                       **solve_kwargs):
+    """Refine until the estimated relative error of the principal curvatures is below ``tolerance``.
+
+    Starts on ``mesh`` (default 12 elements per side, 1 per layer); after each
+    estimate refines in-plane (next level of :data:`IN_PLANE_LEVELS`) or through the
+    thickness (one more element per layer), whichever part of the estimate
+    dominates, and only what the estimate asks for. Relative errors of ``kappa_1``
+    and ``kappa_2`` are taken against the larger of the two principal curvatures
+    when one is much smaller (a roll's flat direction).
+
+    Parameters
+    ----------
+    plate, bath
+        As for :func:`fem3d.solve_steady_state`.
+    tolerance : float
+        Relative tolerance, in [1e-5, 0.5].
+    mesh : MeshOptions
+        Starting mesh (its element family and symmetry are kept).
+    max_dofs : int
+        Budget: no mesh beyond this many free DOFs is solved; the loop stops short
+        with an :class:`AccuracyWarning` stating the estimate reached.
+    **solve_kwargs
+        Passed to :func:`fem3d.solve_steady_state`.
+
+    Returns
+    -------
+    AccurateState
+    """
+    t0 = time.perf_counter()
+    tolerance = check_real("tolerance", tolerance, 1e-5, 0.5)
+    stability = solve_kwargs.pop("stability", True)
+    ladder = _Ladder(plate, bath, mesh.element, dict(solve_kwargs, symmetry=mesh.symmetry))
+    n, m = mesh.elements_per_side, mesh.elements_per_layer
+    n = max(n, MIN_ESTIMATED_LEVEL)
+    history, reason = [], ""
+    while True:
+        est, values = _estimate(ladder, n, m)
+        values["floor"] = 1e-3 / plate.width
+        rel = est.relative(values)
+        worst = max(rel["kappa_1"], rel["kappa_2"])
+        history.append({"elements_per_side": n, "elements_per_layer": m, "relative_error": worst})
+        if worst <= tolerance:
+            break
+        parts = {q: (SAFETY * est.in_plane[q], SAFETY * est.through_thickness[q], est.fit[q])
+                 for q in ("kappa_1", "kappa_2")}
+        q = max(parts, key=lambda k: rel[k])
+        e_h, e_z, e_fit = parts[q]
+        if e_fit >= max(e_h, e_z):
+            reason = (f"the centre fit's own error ({e_fit:.3g} 1/m on {q}) dominates; a finer mesh "
+                      "does not reduce it")
+            break
+        n_next, m_next = (_level_above(n), m) if e_h >= e_z else (n, m + 1)
+        if n_next is None or _estimated_dofs(ladder.states[(n, m)], n, m, n_next, m_next) > max_dofs:
+            reason = f"the next mesh ({n_next} per side, {m_next} per layer) exceeds the budget of {max_dofs} DOFs"
+            break
+        n, m = n_next, m_next
+    if reason:
+        warnings.warn(f"tolerance {tolerance:g} not met: estimated relative error {worst:.3g} on "
+                      f"{n} elements per side, {m} per layer; {reason}", AccuracyWarning, stacklevel=2)
+    final = ladder.get(n, m, "reported", stability=stability)
+    est.meshes = list(ladder.log)
+    return AccurateState(final, est, tolerance, not reason, reason, time.perf_counter() - t0, history)
+
+
+def _estimated_dofs(state, n, m, n_next, m_next):
+    """Free DOFs of the next mesh from the current one (quadratic elements: nodes scale with (2n+1)^2 (2m L + 1))."""
+    layers = len(state.problem.plate_mesh.interfaces) - 1
+    return state.dofs * ((2 * n_next + 1) / (2 * n + 1)) ** 2 * (2 * m_next * layers + 1) / (2 * m * layers + 1)

@@ -1,0 +1,107 @@
+"""The complete stability verdict: inertia counts, reflection classes, rigid motions, full-plate agreement."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from fem3d import MeshOptions, solve_steady_state
+from fem3d import stability
+from fem3d.stability import (REFLECTION_CLASSES, RIGID_MODES, StabilityError, analyse_stability, class_dofs,
+                             inertia, negative_count)
+from platetheory import bilayer
+
+
+def test_inertia_finds_a_strongly_negative_eigenvalue_beside_tiny_positive_ones():
+    # The case a fixed number of eigenvalues near a small negative shift missed: min -2e-2
+    # and 8 tiny positive eigenvalues, in a rotated (non-diagonal) basis.
+    rng = np.random.default_rng(1)
+    Q, _ = np.linalg.qr(rng.standard_normal((40, 40)))
+    ev = np.concatenate([[-2e-2], np.full(8, 1e-7), np.linspace(1.0, 5.0, 31)])
+    assert inertia(sp.csr_matrix((Q * ev) @ Q.T)) == 1
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_inertia_matches_a_dense_eigensolver_on_sparse_indefinite_matrices(seed):
+    rng = np.random.default_rng(seed)
+    A = sp.random(300, 300, density=0.02, random_state=seed)
+    A = (A + A.T + sp.diags(rng.uniform(-0.5, 3.0, 300))).tocsr()
+    assert inertia(A) == int(np.sum(np.linalg.eigvalsh(A.toarray()) < 0))
+
+
+def test_negative_count_of_a_pencil_counts_eigenvalues_below_the_shift():
+    K = sp.diags([-3.0, -1.0, 0.5, 2.0, 4.0]).tocsr()
+    M = sp.diags([1.0, 2.0, 1.0, 0.5, 2.0]).tocsr()  # lambda = -3, -0.5, 0.5, 4, 2
+    assert [negative_count(K, M, s) for s in (-4.0, -1.0, 0.0, 1.0, 3.0, 5.0)] == [0, 1, 2, 3, 4, 5]
+
+
+def test_unstable_sparse_factorisation_falls_back_to_dense_or_raises(monkeypatch):
+    A = sp.diags([-1.0, 2.0, -3.0, 4.0, 5.0]).tocsr()
+    monkeypatch.setattr(stability, "BACKWARD_ERROR_MAX", 0.0)  # reject every sparse factor
+    assert inertia(A) == 2
+    monkeypatch.setattr(stability, "DENSE_LIMIT", 4)
+    with pytest.raises(StabilityError, match="dense fallback"):
+        inertia(A)
+
+
+@pytest.fixture(scope="module")
+def past_bifurcation():
+    """G_b 1e7, alpha 0.6: the symmetric dome past the sphere-to-cylinder bifurcation, quarter and full."""
+    plate = bilayer(1e7, 0.6, 0.6, 7e-4)
+    quarter = solve_steady_state(plate, mesh=MeshOptions(elements_per_side=8))
+    full = solve_steady_state(plate, mesh=MeshOptions(elements_per_side=8, symmetry="full"))
+    return quarter, full
+
+
+def test_rigid_motions_are_null_vectors_of_every_class(past_bifurcation):
+    quarter, _ = past_bifurcation
+    problem = quarter.problem
+    u = quarter.displacement / problem.plate_mesh.length_scale
+    for name in REFLECTION_CLASSES:
+        dofs = class_dofs(problem, name)
+        W = stability._rigid_fields(problem, u, name)
+        assert W.shape[1] == len(RIGID_MODES[name])
+        fixed = np.setdiff1d(np.arange(problem.ndofs), dofs)
+        # a rigid motion of the class satisfies the class's mirror conditions exactly ...
+        assert np.abs(W[fixed]).max() < 1e-12
+        # ... and the tangent annihilates it (relative to the tangent's own size)
+        K = problem.tangent_on(u, dofs)
+        Wd = W[dofs]
+        assert np.linalg.norm(K @ Wd) < 1e-8 * sp.linalg.norm(K) * np.linalg.norm(Wd)
+
+
+def test_dome_past_the_bifurcation_counts_the_x2_y2_and_twist_modes(past_bifurcation):
+    quarter, full = past_bifurcation
+    # the mirror conditions of the equilibrium (SS) see one; the xy twist is antisymmetric about both planes
+    assert quarter.negative_directions_by_class == {"SS": 1, "SA": 0, "AS": 0, "AA": 1}
+    assert quarter.negative_directions == 2 and not quarter.stable
+    assert full.negative_directions == 2 and full.negative_directions_by_class is None
+
+
+def test_class_eigenvalues_are_the_full_plate_eigenvalues(past_bifurcation):
+    # The full mesh with 8 per side has exactly the nodes of the quarter mesh reflected, so the
+    # full plate's spectrum is the union of the four class spectra.
+    quarter, full = past_bifurcation
+    q = np.sort(np.concatenate([c.eigenvalues for c in quarter.stability.classes]))
+    f = full.stability.classes[0].eigenvalues
+    lowest = f[:4]
+    np.testing.assert_allclose(lowest, q[:4], rtol=1e-6, atol=1e-9 * np.abs(q).max())
+    assert np.sum(f < 0) == np.sum(q < 0) == 2
+
+
+def test_stable_dome_has_no_negative_direction_in_any_class():
+    state = solve_steady_state(bilayer(1e7, 0.7, 0.6, 7e-4), mesh=MeshOptions(elements_per_side=8))
+    assert state.stable and state.negative_directions_by_class == {c: 0 for c in REFLECTION_CLASSES}
+    # lowest eigenvalues are positive, in Pa/m^2, and the x <-> y mirror classes agree on a square
+    low = state.lowest_eigenvalues
+    assert all(v > 0 for v in low.values())
+    assert low["SA"] == pytest.approx(low["AS"], rel=1e-6)
+
+
+def test_analyse_stability_rejects_a_class_that_does_not_fit_the_mesh(past_bifurcation):
+    quarter, full = past_bifurcation
+    with pytest.raises(ValueError, match="quarter"):
+        class_dofs(quarter.problem, "full")
+    with pytest.raises(ValueError, match="full"):
+        class_dofs(full.problem, "SS")
+    verdict = analyse_stability(full.problem, full.displacement / full.problem.plate_mesh.length_scale)
+    assert verdict.negative_directions == 2 and len(verdict.unstable_modes()) == 2
