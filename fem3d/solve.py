@@ -69,6 +69,8 @@ class SteadyState:
         Free displacement DOFs.
     symmetry : str
         "quarter" or "full".
+    elements_per_side, elements_per_layer : int
+        The mesh solved, counted on the full plate (a quarter model has half as many per side).
     volume_ratio_top, volume_ratio_bottom : float
         ``J`` at the centre of the top and bottom layers.
     volume_ratio_layers : list of float
@@ -99,6 +101,8 @@ class SteadyState:
     continuation_steps: int
     dofs: int
     symmetry: str
+    elements_per_side: int
+    elements_per_layer: int
     element: str
     volume_ratio_top: float
     volume_ratio_bottom: float
@@ -405,6 +409,8 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         lowest_eigenvalues=verdict.lowest_eigenvalues() if verdict else {},
         newton_iterations=newton_its, residual_history=history, continuation_steps=steps,
         dofs=len(problem.free), symmetry="quarter" if pm.quarter else "full", element=mesh.element,
+        elements_per_side=2 * -(-mesh.elements_per_side // 2) if pm.quarter else mesh.elements_per_side,
+        elements_per_layer=mesh.elements_per_layer,
         volume_ratio_top=J_layers[-1], volume_ratio_bottom=J_layers[0], volume_ratio_layers=J_layers,
         deformed_aspect_ratio=_deformed_aspect_ratio(problem, u), profile_x=px, profile_y=py,
         curvature_fit_spread=spread, kappa_fe=[c_fe.kappa_1 / ell, c_fe.kappa_2 / ell], assembly_time_s=res.assembly_time, linear_solve_time_s=res.solve_time,

@@ -1,0 +1,127 @@
+"""Branch switching: from an unstable symmetric state along its lowest mode to the stable shape.
+
+Why along the mode: past the sphere-to-cylinder bifurcation the symmetric dome
+is a saddle of the energy, and the states it gives way to lie along its
+negative directions. A seed along the lowest eigenvector of the stability
+analysis (:mod:`fem3d.stability`) reaches the branch that mode names, on either
+side (both signs are solved), whatever continuation was needed for the
+symmetric state, whereas a fixed-shape seed added to the start is lost once
+continuation restarts from a homogeneous plate. A mode antisymmetric about a
+mirror plane (classes SA, AS, AA) breaks the quarter model's symmetry, so its
+branch is solved on the full plate.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from platetheory.models import Bath, check_real
+
+from .mesh import MeshOptions
+from .solve import solve_steady_state
+
+__all__ = ["BranchSwitch", "mode_at", "switch_branch"]
+
+
+@dataclass
+class BranchSwitch:
+    """Outcome of :func:`switch_branch`.
+
+    Attributes
+    ----------
+    selected : fem3d.solve.SteadyState
+        The stable candidate of lowest energy (or, if none is stable, of lowest energy).
+    symmetric : fem3d.solve.SteadyState
+        The state switched from.
+    mode_class : str or None
+        Reflection class of the mode followed (None: the state was stable, nothing switched).
+    mode_eigenvalue : float or None
+        Its eigenvalue (Pa/m^2).
+    candidates : list of (int, fem3d.solve.SteadyState)
+        ``(sign, state)`` of every solve along the mode.
+    """
+
+    selected: object
+    symmetric: object
+    mode_class: object = None
+    mode_eigenvalue: object = None
+    candidates: list = field(default_factory=list)
+
+    @property
+    def switched(self):
+        """True when the selected state is not the symmetric one."""
+        return self.selected is not self.symmetric
+
+
+def mode_at(problem, mode, name, points):
+    """A mode of reflection class ``name`` at dry points (nondimensional), shape (n, 3).
+
+    On a quarter model the mode is extended to the full plate by its parities:
+    ``v(-x, y, z) = p_x M_x v(x, y, z)`` with ``M_x`` the mirror ``diag(-1, 1, 1)`` and
+    ``p_x = +1`` (S) or ``-1`` (A) the class's first letter; likewise about ``y = 0``.
+    """
+    P = np.asarray(points, dtype=float)
+    if not problem.plate_mesh.quarter:
+        return problem.basis.probes(P.T) @ mode.reshape(-1, 3)
+    sx = np.where(P[:, 0] < 0, -1.0, 1.0)
+    sy = np.where(P[:, 1] < 0, -1.0, 1.0)
+    v = problem.basis.probes(np.vstack([P[:, 0] * sx, P[:, 1] * sy, P[:, 2]])) @ mode.reshape(-1, 3)
+    px = np.where(sx < 0, 1.0 if name[0] == "S" else -1.0, 1.0)
+    py = np.where(sy < 0, 1.0 if name[1] == "S" else -1.0, 1.0)
+    v *= (px * py)[:, None]
+    v[:, 0] *= sx
+    v[:, 1] *= sy
+    return v
+
+
+def switch_branch(state, plate, bath=Bath(), amplitude=0.02, *, depth=2, **solve_kwargs):
+    """Follow the lowest unstable mode of ``state`` (both signs) and keep the stable state of lowest energy.
+
+    Parameters
+    ----------
+    state : fem3d.solve.SteadyState
+        A converged state with its stability analysed.
+    plate, bath
+        The plate and bath ``state`` was solved for.
+    amplitude : float
+        Seed size: the largest displacement of the mode added to the start, in units
+        of the plate width ``L2``; in (0, 1].
+    depth : int
+        If the best candidate is itself unstable, switch again from it, at most
+        this many times in all.
+    **solve_kwargs
+        Passed to :func:`fem3d.solve_steady_state` (``linear_solver``, ``maxiter``).
+
+    Returns
+    -------
+    BranchSwitch
+    """
+    amplitude = check_real("amplitude", amplitude, 0.0, 1.0, lo_open=True)
+    if state.stability is None:
+        raise ValueError("switch_branch needs a state solved with stability=True")
+    if state.stable:
+        return BranchSwitch(state, state)
+    name, eigenvalue, mode = state.stability.lowest_mode()
+    problem = state.problem
+    pm = problem.plate_mesh
+    ell = pm.length_scale
+    full = pm.quarter and name != "SS"
+    mesh = MeshOptions(elements_per_side=state.elements_per_side, elements_per_layer=state.elements_per_layer,
+                       element=state.element, symmetry="full" if full or not pm.quarter else "quarter")
+    peak = np.abs(mode.reshape(-1, 3)).max()
+    candidates = []
+    for sign in (1.0, -1.0):
+        def start(points, sign=sign):
+            seed = mode_at(problem, mode, name, np.asarray(points) / ell) * (sign * amplitude / peak)
+            return state.displacement_at(points) + seed * ell
+        candidates.append((int(sign), solve_steady_state(plate, bath, mesh, start=start, stability=True,
+                                                         **solve_kwargs)))
+    stable = [c for _, c in candidates if c.stable]
+    best = min(stable or [c for _, c in candidates], key=lambda c: c.energy)
+    result = BranchSwitch(best, state, name, eigenvalue, candidates)
+    if not best.stable and depth > 1 and best.energy < state.energy:
+        deeper = switch_branch(best, plate, bath, amplitude, depth=depth - 1, **solve_kwargs)
+        result.selected = deeper.selected
+        result.candidates += deeper.candidates
+    return result
+
