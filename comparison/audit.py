@@ -29,7 +29,7 @@ point counts for a figure when its scene has the figure's parameters (within
 2 %; ``beta`` 0.6 or 0.61). Of several results of one physical scene the
 stable one with the most DOFs is used, except for Fig. B.6 which needs the
 mesh ladder. The FEM shape classes are those of
-:func:`comparison.tables.classify_state`; "kappa_1 ~ 0" means
+:func:`comparison.classify.classify_state`; "kappa_1 ~ 0" means
 ``|kappa_1| <= 0.1 |kappa_2|``. The paper's curvature signs (section 4) are
 read in the convention of notes §1: its T plate bends with the bottom convex
 along the fibres, positive there, as the directional mismatch predicts.
@@ -42,8 +42,10 @@ from platetheory import (CURVATURE_MODELS, READINGS, asymptotic_mismatch, bifurc
                          natural_curvature, swelling_mismatch)
 from platetheory.errors import GelsheetsError, ParameterError
 
-from . import tables
-from .tables import classify_state, plate_from_scene_dict, plate_parameters, relative_difference
+from . import rows as row_io
+from .classify import classify_state, plate_parameters
+from .scene import scene_from_dict
+from .tables import relative_difference
 from .workprecision import mesh_of
 
 __all__ = ["AUDIT_COLUMNS", "DEFAULT_AUDIT_TOLERANCE", "seed_audit", "numeric_verdict", "audit_flagged",
@@ -251,7 +253,7 @@ class _Record:
     def __init__(self, result):
         self.result = result
         self.fem = result["fem"]
-        plate, _ = plate_from_scene_dict(result["scene"])
+        plate = scene_from_dict(result["scene"]).plate
         self.plate = plate
         self.p = plate_parameters(plate)
         self.shape = classify_state(self.fem["kappa_1"], self.fem["kappa_2"], self.fem.get("gaussian_curvature"),
@@ -518,20 +520,20 @@ def audit_flagged(row):
 
 
 def write_csv(rows, path):
-    """Audit rows as CSV, atomically (:func:`comparison.tables.write_csv`)."""
-    tables.write_csv(rows, path, AUDIT_COLUMNS)
+    """Audit rows as CSV, atomically (:func:`comparison.rows.write_csv`)."""
+    row_io.write_csv(rows, path, AUDIT_COLUMNS)
 
 
 def write_json(rows, path):
-    """Audit rows as JSON, atomically (:func:`comparison.tables.write_json`)."""
-    tables.write_json(rows, path)
+    """Audit rows as JSON, atomically (:func:`comparison.rows.write_json`)."""
+    row_io.write_json(rows, path)
 
 
 def to_markdown(rows):
-    """Audit rows as a Markdown table, claims not reproduced in bold (:func:`comparison.tables.to_markdown`)."""
-    return tables.to_markdown(rows, AUDIT_COLUMNS, audit_flagged)
+    """Audit rows as a Markdown table, claims not reproduced in bold (:func:`comparison.rows.to_markdown`)."""
+    return row_io.to_markdown(rows, AUDIT_COLUMNS, audit_flagged)
 
 
 def to_html(rows):
     """Audit rows as an HTML table fragment, claims not reproduced with ``class="flagged"``."""
-    return tables.to_html(rows, AUDIT_COLUMNS, audit_flagged, css_class="gelsheets-audit")
+    return row_io.to_html(rows, AUDIT_COLUMNS, audit_flagged, css_class="gelsheets-audit")

@@ -18,7 +18,8 @@ import numpy as np
 from platetheory import CURVATURE_MODELS, Bath, natural_curvature
 from platetheory.errors import GelsheetsError, ParameterError
 
-from . import audit, tables
+from . import audit, rows as row_io, tables
+from .files import atomic_write_text
 from .studies import STUDIES, paper_plate, study_points
 from .sweep import executor_for, run_sweep
 from .workprecision import work_precision_table
@@ -333,29 +334,29 @@ def build_report(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None,
     if "figB6" in results:
         _figB6(results["figB6"], figdir, figures, wp_rows)
 
-    tables.write_csv(rows, os.path.join(tabdir, "disagreement.csv"))
-    tables.write_json(rows, os.path.join(tabdir, "disagreement.json"))
+    row_io.write_csv(rows, os.path.join(tabdir, "disagreement.csv"))
+    row_io.write_json(rows, os.path.join(tabdir, "disagreement.json"))
     audit.write_csv(audit_rows, os.path.join(tabdir, "seed_audit.csv"))
     fem_rows = _fem_rows(all_results)
-    tables.write_csv(fem_rows, os.path.join(tabdir, "fem_results.csv"))
+    row_io.write_csv(fem_rows, os.path.join(tabdir, "fem_results.csv"))
     if wp_rows:
-        tables.write_csv(wp_rows, os.path.join(tabdir, "work_precision.csv"))
+        row_io.write_csv(wp_rows, os.path.join(tabdir, "work_precision.csv"))
     meta = {"quick": quick, "studies": names, "solves": len(all_results),
             "sweep_wall_time_s": sweep_time, "python": platform.python_version(),
             "machine": f"{platform.machine()}, {os.cpu_count()} CPUs"}
-    tables.atomic_write_text(os.path.join(out, "results.json"),
+    atomic_write_text(os.path.join(out, "results.json"),
                              json.dumps({"meta": meta, "results": all_results, "disagreement": rows,
                                          "seed_audit": audit_rows, "work_precision": wp_rows}, indent=1))
 
     summary = _model_summary(rows, all_results)
-    tables.write_csv(summary, os.path.join(tabdir, "model_summary.csv"))
+    row_io.write_csv(summary, os.path.join(tabdir, "model_summary.csv"))
     sections = _sections(rows, audit_rows, wp_rows, fem_rows, summary, figdir, quick)
     total = time.perf_counter() - t0
     meta_text = (f"{'quick' if quick else 'full'} report; {len(all_results)} FEM points (solved or cached) "
                  f"in {sweep_time:.1f} s; total {total:.1f} s; "
                  f"Python {meta['python']} on {meta['machine']}.")
     index = os.path.join(out, "index.html")
-    tables.atomic_write_text(index, _html(sections, meta_text))
+    atomic_write_text(index, _html(sections, meta_text))
     for folder in (out, figdir, tabdir):
         files += [os.path.join(folder, f) for f in sorted(os.listdir(folder))
                   if os.path.isfile(os.path.join(folder, f))]
@@ -396,7 +397,7 @@ def _sections(rows, audit_rows, wp_rows, fem_rows, summary, figdir, quick):
              "more than the stated tolerance (highlighted).</p>")
     largest = tables.largest_disagreements(rows, 15)
     sections = [("Summary", intro + "<h3>Reduced models against stable FEM states</h3>"
-                 + tables.to_html(summary, flagged=lambda r: False))]
+                 + row_io.to_html(summary, flagged=lambda r: False))]
     figs = [("fig1_K_vs_alpha.png", "Fig. 1: K vs alpha"), ("fig1_shapes.png", "Fig. 1 shapes"),
             ("fig2_K_vs_slenderness.png", "Fig. 2: K vs h/L"), ("fig2_shapes.png", "Fig. 2 shapes"),
             ("fig3_kappa_vs_AR.png", "Fig. 3: curvatures vs AR"), ("fig3_shapes.png", "Fig. 3 shapes"),
@@ -406,11 +407,11 @@ def _sections(rows, audit_rows, wp_rows, fem_rows, summary, figdir, quick):
             ("work_precision.png", "Error against run time")]
     present = [(f, c) for f, c in figs if os.path.exists(os.path.join(figdir, f))]
     sections.append(("Figures", "".join(_img(f, c) for f, c in present)))
-    sections.append(("Largest reduced-vs-FEM disagreements (any state)", tables.to_html(largest)))
+    sections.append(("Largest reduced-vs-FEM disagreements (any state)", row_io.to_html(largest)))
     sections.append(("Seed audit: the paper's quantitative claims", audit.to_html(audit_rows)))
     if wp_rows:
-        sections.append(("Error against run time (appendix B case)", tables.to_html(wp_rows)))
-    sections.append(("All disagreement rows", _details(tables.to_html(rows))))
-    sections.append(("FEM results", _details(tables.to_html(fem_rows))))
+        sections.append(("Error against run time (appendix B case)", row_io.to_html(wp_rows)))
+    sections.append(("All disagreement rows", _details(row_io.to_html(rows))))
+    sections.append(("FEM results", _details(row_io.to_html(fem_rows))))
     sections.append(("Files", "<p>Tables: <code>tables/*.csv</code>; everything: <code>results.json</code>.</p>"))
     return sections

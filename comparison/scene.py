@@ -44,7 +44,7 @@ from platetheory.errors import ParameterError
 from platetheory.models import Bath, GelLayer, LayeredPlate
 
 __all__ = ["Scene", "MeshSpec", "ELEMENTS", "BUILTIN_SCENES", "load_scene", "parse_scene",
-           "builtin_scene", "resolve_scene", "scene_to_dict", "scene_to_toml", "scene_hash"]
+           "builtin_scene", "resolve_scene", "scene_to_dict", "scene_from_dict", "scene_to_toml", "scene_hash"]
 
 ELEMENTS = ("hex2", "hexs2")
 """Element families accepted in ``[mesh] element``."""
@@ -391,6 +391,45 @@ def scene_to_dict(scene):
         "layer": layers,
         "mesh": mesh,
     }
+
+
+def scene_from_dict(data):
+    """Rebuild a :class:`Scene` from :func:`scene_to_dict` output (the inverse of that function).
+
+    Parameters
+    ----------
+    data : dict
+        Keys ``bath``, ``plate``, ``layer`` and ``mesh`` as written by ``scene_to_dict``.
+
+    Returns
+    -------
+    Scene
+        Equal in content: ``scene_to_dict(scene_from_dict(d)) == d``.
+
+    Raises
+    ------
+    platetheory.errors.ParameterError
+        Named ``scene`` for a malformed dictionary; otherwise a value the
+        models reject, named as the models name it.
+
+    Examples
+    --------
+    >>> scene = builtin_scene("appendix_b")
+    >>> scene_from_dict(scene_to_dict(scene)) == scene
+    True
+    >>> scene_from_dict({"plate": {}})
+    Traceback (most recent call last):
+    ...
+    platetheory.errors.ParameterError: scene = {'plate': {}} is invalid; valid: a scene_to_dict layout (KeyError('layer'))
+    """
+    if not isinstance(data, dict):
+        raise ParameterError("scene", data, "a dict from comparison.scene.scene_to_dict")
+    try:
+        layers = [GelLayer(**layer) for layer in data["layer"]]
+        plate = LayeredPlate(layers, **data["plate"])
+        return Scene(plate=plate, bath=Bath(**data["bath"]), mesh=MeshSpec(**data["mesh"]))
+    except (KeyError, TypeError) as exc:
+        raise ParameterError("scene", data, f"a scene_to_dict layout ({exc!r})") from exc
 
 
 def _toml_value(value):

@@ -196,7 +196,7 @@ def study_points(name, quick=False):
 
     Examples
     --------
-    >>> [p.params["alpha"] for p in study_points("fig1", quick=True)][:4]
+    >>> sorted({p.params["alpha"] for p in study_points("fig1", quick=True)})
     [0.3, 0.6, 0.8, 1.0]
     """
     if not isinstance(name, str) or name not in STUDIES:

@@ -34,12 +34,11 @@ import warnings
 import weakref
 
 from platetheory.errors import ParameterError
-from platetheory.models import Bath, GelLayer, LayeredPlate
 
 from .files import atomic_write_text
-from .scene import MeshSpec, Scene, scene_hash, scene_to_dict
+from .scene import MeshSpec, Scene, scene_from_dict, scene_hash, scene_to_dict
 
-__all__ = ["CACHE_VERSION", "SOLVER_OPTIONS", "SYMMETRIES", "SweepPoint", "point_to_dict", "scene_from_dict",
+__all__ = ["CACHE_VERSION", "SOLVER_OPTIONS", "SYMMETRIES", "SweepPoint", "point_to_dict",
            "solve_point", "point_key", "run_sweep", "executor_for", "add_sweep_arguments"]
 
 CACHE_VERSION = 1
@@ -117,36 +116,6 @@ def point_to_dict(point):
     """
     return {"study": point.study, "params": dict(point.params), "scene": scene_to_dict(point.scene),
             "options": point.options}
-
-
-def scene_from_dict(data):
-    """Rebuild a :class:`~comparison.scene.Scene` from :func:`~comparison.scene.scene_to_dict` output.
-
-    Parameters
-    ----------
-    data : dict
-        Keys ``bath``, ``plate``, ``layer`` and ``mesh`` as written by ``scene_to_dict``.
-
-    Returns
-    -------
-    Scene
-        Equal in content: ``scene_to_dict(scene_from_dict(d)) == d``.
-
-    Raises
-    ------
-    platetheory.errors.ParameterError
-        On a value the models reject (named as the models name it).
-
-    Examples
-    --------
-    >>> from comparison.scene import builtin_scene
-    >>> scene = builtin_scene("appendix_b")
-    >>> scene_from_dict(scene_to_dict(scene)) == scene
-    True
-    """
-    layers = [GelLayer(**layer) for layer in data["layer"]]
-    plate = LayeredPlate(layers, **data["plate"])
-    return Scene(plate=plate, bath=Bath(**data["bath"]), mesh=MeshSpec(**data["mesh"]))
 
 
 def solve_point(point_dict):

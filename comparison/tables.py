@@ -36,7 +36,7 @@ Quantities, for a two-layer isotropic plate:
 ``regime``
     :func:`platetheory.regime` in each reading of :data:`platetheory.READINGS`
     (``"spherical"`` / ``"nearly developable"``) against the FEM state
-    (:func:`fem_state`). They agree when "spherical" meets a sphere-like or
+    (:func:`comparison.classify.fem_state`). They agree when "spherical" meets a sphere-like or
     flat stable FEM state, or "nearly developable" any other state. An
     unstable FEM state is not the shape a plate takes: an unstable sphere-like
     state counts as having left the spherical branch.
@@ -51,21 +51,8 @@ For a fibre-reinforced bilayer (architectures T, B, TB with fibres along x or
 y) the rows that apply are the signs of the principal curvatures predicted by
 the directional mismatches (2.11): along a direction where the top layer swells
 more (``delta > 1``) the plate is a dome there, FEM curvature negative.
-
-Examples
---------
->>> classify_state(-40.0, -39.0, 1560.0)
-'sphere-like'
->>> classify_state(-40.0, -1.0, 40.0)
-'developable'
->>> classify_state(-40.0, 20.0, -800.0)
-'anticlastic'
 """
 
-import csv
-import html
-import io
-import json
 import math
 
 from platetheory import (CURVATURE_MODELS, READINGS, directional_mismatch, free_swelling_stretch,
@@ -74,26 +61,14 @@ from platetheory.curvature import DEFAULT_MODEL as REGIME_MODEL
 from platetheory.errors import GelsheetsError, ParameterError
 from platetheory.ritz import stretching_coefficient_rectangle
 
-from .files import atomic_write_text
-from .sweep import scene_from_dict
+from .classify import fem_state, plate_parameters
+from .scene import scene_from_dict
 
-__all__ = ["DEFAULT_TOLERANCE", "SPHERE_TOLERANCE", "DEVELOPABLE_TOLERANCE", "FLAT_TOLERANCE", "COLUMNS",
-           "RITZ_CURVATURE_MODEL", "RITZ_LENGTHS", "ritz_state", "plate_from_scene_dict", "plate_parameters",
-           "classify_state", "fem_state",
-           "relative_difference", "disagreement_rows", "largest_disagreements",
-           "atomic_write_text", "write_csv", "read_csv", "write_json", "to_markdown", "to_html"]
+__all__ = ["DEFAULT_TOLERANCE", "COLUMNS", "RITZ_CURVATURE_MODEL", "RITZ_LENGTHS", "ritz_state",
+           "relative_difference", "disagreement_rows", "largest_disagreements"]
 
 DEFAULT_TOLERANCE = 0.1
 """Relative difference above which a row is flagged."""
-
-SPHERE_TOLERANCE = 0.1
-"""Sphere-like: ``K > 0`` and ``|kappa_1 - kappa_2| <= SPHERE_TOLERANCE max(|kappa_1|, |kappa_2|)``."""
-
-DEVELOPABLE_TOLERANCE = 0.1
-"""Developable: ``min(|kappa_1|, |kappa_2|) <= DEVELOPABLE_TOLERANCE max(|kappa_1|, |kappa_2|)``."""
-
-FLAT_TOLERANCE = 1e-3
-"""Flat: ``max(|kappa_1|, |kappa_2|) L2 <= FLAT_TOLERANCE`` (radius above 1000 dry widths)."""
 
 COLUMNS = ("study", "params", "quantity", "model", "reduced", "fem", "rel_diff", "flag", "tolerance", "note")
 """Column order of the disagreement rows."""
@@ -102,125 +77,6 @@ RITZ_CURVATURE_MODEL = "nonlinear-drained-plate"
 """Natural-curvature model feeding the Ritz plate model."""
 
 _POISSON = 0.5
-
-
-# ---------------------------------------------------------------- scenes
-def plate_from_scene_dict(scene):
-    """The plate and bath of a :func:`comparison.scene.scene_to_dict` dictionary.
-
-    A thin wrapper of :func:`comparison.sweep.scene_from_dict` that turns a
-    malformed dictionary into a :class:`~platetheory.errors.ParameterError`.
-
-    Parameters
-    ----------
-    scene : dict
-        Keys ``bath``, ``plate``, ``layer`` (bottom first) and ``mesh``.
-
-    Returns
-    -------
-    (platetheory.LayeredPlate, platetheory.Bath)
-
-    Raises
-    ------
-    platetheory.errors.ParameterError
-        Missing keys or values the models reject.
-
-    Examples
-    --------
-    >>> from comparison.scene import builtin_scene, scene_to_dict
-    >>> plate, bath = plate_from_scene_dict(scene_to_dict(builtin_scene("appendix_b")))
-    >>> plate_parameters(plate)["alpha"], bath.temperature
-    (0.7, 293.0)
-    """
-    if not isinstance(scene, dict):
-        raise ParameterError("scene", scene, "a dict from comparison.scene.scene_to_dict")
-    try:
-        rebuilt = scene_from_dict(scene)
-    except (KeyError, TypeError) as exc:
-        raise ParameterError("scene", scene, f"a scene_to_dict layout ({exc!r})") from exc
-    return rebuilt.plate, rebuilt.bath
-
-
-def _fibre_axis(layer):
-    """0 or 1 when the layer's fibres run along x or y, None for other directions, "" without fibres."""
-    if not layer.has_fibres:
-        return ""
-    e = layer.fibre_direction
-    for axis in (0, 1):
-        if abs(abs(e[axis]) - 1.0) < 1e-9:
-            return axis
-    return None
-
-
-def plate_parameters(plate):
-    """The paper's parameters of a plate, for labelling and grouping.
-
-    Returns
-    -------
-    dict
-        ``layers`` (count), ``bottom_modulus`` ``G_b`` (Pa), ``aspect_ratio``,
-        ``slenderness`` ``h/L2``, ``thickness`` (m), ``width`` ``L2`` (m),
-        ``architecture`` (``"isotropic"``, ``"T"``, ``"B"``, ``"TB"``), and for
-        two layers ``alpha = G_t/G_b``, ``beta``, ``fibre_stiffness`` (largest
-        gamma) and ``fibre_axis`` (0 = x, 1 = y, None = oblique or differing).
-    """
-    layers = plate.layers
-    out = {"layers": len(layers), "bottom_modulus": layers[0].shear_modulus, "aspect_ratio": plate.aspect_ratio,
-           "slenderness": plate.slenderness, "thickness": plate.thickness, "width": plate.width}
-    fibred = [layer.has_fibres for layer in layers]
-    if len(layers) == 2:
-        out["alpha"] = layers[1].shear_modulus / layers[0].shear_modulus
-        out["beta"] = layers[1].thickness_fraction
-        out["architecture"] = {(False, False): "isotropic", (False, True): "T", (True, False): "B",
-                               (True, True): "TB"}[tuple(fibred)]
-    else:
-        out["architecture"] = "multilayer, fibres" if any(fibred) else "isotropic"
-    axes = {_fibre_axis(layer) for layer in layers if layer.has_fibres}
-    out["fibre_stiffness"] = max(layer.fibre_stiffness for layer in layers)
-    out["fibre_axis"] = axes.pop() if len(axes) == 1 else None
-    return out
-
-
-# ---------------------------------------------------------------- FEM state
-def classify_state(kappa_1, kappa_2, gaussian_curvature=None, width=None):
-    """Shape class of a FEM centre state from its principal curvatures (1/m).
-
-    In order: ``"flat"`` if ``width`` (dry ``L2``, m) is given and
-    ``max|kappa| L2 <= FLAT_TOLERANCE``; ``"sphere-like"`` if ``K > 0`` and
-    ``|kappa_1 - kappa_2| <= SPHERE_TOLERANCE max|kappa|``; ``"developable"`` if
-    ``min|kappa| <= DEVELOPABLE_TOLERANCE max|kappa|`` (one principal curvature
-    nearly zero, ``K`` nearly 0); ``"anticlastic"`` if ``K < 0``; otherwise
-    ``"dome"`` (``K > 0``, unequal curvatures). ``K`` defaults to
-    ``kappa_1 kappa_2``.
-
-    Returns
-    -------
-    str
-    """
-    k1, k2 = float(kappa_1), float(kappa_2)
-    big, small = max(abs(k1), abs(k2)), min(abs(k1), abs(k2))
-    gauss = k1 * k2 if gaussian_curvature is None else float(gaussian_curvature)
-    if (width is not None and big * width <= FLAT_TOLERANCE) or big == 0.0:
-        return "flat"
-    if gauss > 0 and abs(k1 - k2) <= SPHERE_TOLERANCE * big:
-        return "sphere-like"
-    if small <= DEVELOPABLE_TOLERANCE * big:
-        return "developable"
-    return "anticlastic" if gauss < 0 else "dome"
-
-
-def fem_state(fem, width=None):
-    """Shape class and stability of a FEM result dict, e.g. ``"sphere-like, stable"``.
-
-    Returns
-    -------
-    (str, str)
-        The shape class of :func:`classify_state` and ``"stable"``,
-        ``"unstable"`` or ``"stability not checked"``.
-    """
-    shape = classify_state(fem["kappa_1"], fem["kappa_2"], fem.get("gaussian_curvature"), width)
-    stable = fem.get("stable")
-    return shape, ("stability not checked" if stable is None else "stable" if stable else "unstable")
 
 
 def relative_difference(reduced, reference):
@@ -237,6 +93,7 @@ def relative_difference(reduced, reference):
     if not (math.isfinite(r) and math.isfinite(f)) or f == 0.0:
         return None
     return (r - f) / abs(f)
+
 
 
 # ---------------------------------------------------------------- rows
@@ -423,7 +280,8 @@ def _point_rows(result, tolerance):
         error = result.get("error") or {}
         point.missing("fem", "fem3d", f"no FEM result ({error.get('message', error) or 'not solved'})")
         return point.rows
-    plate, bath = plate_from_scene_dict(result["scene"])
+    scene = scene_from_dict(result["scene"])
+    plate, bath = scene.plate, scene.bath
     params = plate_parameters(plate)
     shape, stability = fem_state(fem, plate.width)
     # an unstable symmetric state is not the shape the plate takes (module docstring)
@@ -479,157 +337,3 @@ def largest_disagreements(rows, n=10):
     """The ``n`` numeric rows with the largest ``|rel_diff|``, largest first (categorical rows excluded)."""
     numeric = [row for row in rows if row.get("rel_diff") is not None]
     return sorted(numeric, key=lambda row: abs(row["rel_diff"]), reverse=True)[:n]
-
-
-# ---------------------------------------------------------------- writers
-def _columns(rows, columns):
-    if columns is not None:
-        return list(columns)
-    out = []
-    for row in rows:
-        out.extend(key for key in row if key not in out)
-    return out
-
-
-def _csv_cell(value):
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (dict, list, tuple)):
-        return json.dumps(value, sort_keys=True, allow_nan=False)
-    if isinstance(value, float):
-        return repr(value)
-    return str(value)
-
-
-def _parse_cell(text):
-    if text == "":
-        return None
-    if text in ("true", "false"):
-        return text == "true"
-    if text[0] in "{[":
-        try:
-            return json.loads(text)
-        except ValueError:
-            return text
-    try:
-        return float(text)
-    except ValueError:
-        return text
-
-
-def write_csv(rows, path, columns=None):
-    """Write rows as CSV, atomically (:func:`atomic_write_text`).
-
-    Cells: numbers in full precision (``repr``), ``None`` empty, booleans
-    ``true``/``false``, dicts and lists as JSON, so :func:`read_csv` gives the
-    rows back. Columns default to the union of the rows' keys in first-seen order.
-    """
-    cols = _columns(rows, columns)
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(cols)
-    for row in rows:
-        writer.writerow([_csv_cell(row.get(col)) for col in cols])
-    atomic_write_text(path, buf.getvalue())
-
-
-def read_csv(path):
-    """Read a CSV written by :func:`write_csv` back into rows (cells decoded as written)."""
-    with open(path, encoding="utf-8", newline="") as f:
-        return [{key: _parse_cell(value) for key, value in row.items()} for row in csv.DictReader(f)]
-
-
-def write_json(rows, path):
-    """Write rows as a JSON array, atomically; non-finite numbers are an error (strict JSON)."""
-    atomic_write_text(path, json.dumps(list(rows), indent=1, allow_nan=False) + "\n")
-
-
-def _display(value, column):
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "yes" if value else ""
-    if isinstance(value, float):
-        return f"{100 * value:+.1f} %" if column == "rel_diff" else f"{value:.5g}"
-    if isinstance(value, dict):
-        return ", ".join(f"{k}={_display(v, k)}" for k, v in value.items())
-    return str(value)
-
-
-def _flag_row(row):
-    return bool(row.get("flag"))
-
-
-def _caption(rows):
-    tolerances = sorted({row["tolerance"] for row in rows if row.get("tolerance") is not None})
-    if not tolerances:
-        return ""
-    return ("flag: |rel_diff| > tolerance " + ", ".join(f"{100 * t:g} %" for t in tolerances)
-            + "; rel_diff = (reduced - fem)/|fem|")
-
-
-def to_markdown(rows, columns=None, flagged=_flag_row):
-    """A Markdown (pipe) table of the rows; flagged rows' values in bold.
-
-    Parameters
-    ----------
-    rows : list of dict
-    columns : sequence of str, optional
-        Defaults to the union of the rows' keys.
-    flagged : callable, optional
-        ``row -> bool``; default: the row's ``flag``.
-
-    Examples
-    --------
-    >>> print(to_markdown([{"model": "a|b", "rel_diff": 0.25, "flag": True, "tolerance": 0.1}]))
-    flag: |rel_diff| > tolerance 10 %; rel_diff = (reduced - fem)/|fem|
-    <BLANKLINE>
-    | model | rel_diff | flag | tolerance |
-    | --- | --- | --- | --- |
-    | **a\\|b** | **+25.0 %** | **yes** | **0.1** |
-    """
-    cols = _columns(rows, columns)
-
-    def cell(text, bold):
-        text = " ".join(text.split()).replace("|", "\\|")
-        return f"**{text}**" if bold and text else text
-
-    lines = ["| " + " | ".join(cell(c, False) for c in cols) + " |", "| " + " | ".join("---" for _ in cols) + " |"]
-    for row in rows:
-        bold = flagged(row)
-        lines.append("| " + " | ".join(cell(_display(row.get(c), c), bold) for c in cols) + " |")
-    caption = _caption(rows)
-    return (caption + "\n\n" if caption else "") + "\n".join(lines)
-
-
-def to_html(rows, columns=None, flagged=_flag_row, css_class="gelsheets-table"):
-    """An HTML ``<table>`` fragment; the cells of flagged rows carry ``class="flagged"``.
-
-    Every text is escaped (:func:`html.escape`, quotes included).
-
-    Examples
-    --------
-    >>> print(to_html([{"note": "<b>&"}]))
-    <table class="gelsheets-table">
-    <thead><tr><th>note</th></tr></thead>
-    <tbody>
-    <tr><td>&lt;b&gt;&amp;</td></tr>
-    </tbody>
-    </table>
-    """
-    cols = _columns(rows, columns)
-    out = [f'<table class="{html.escape(css_class)}">']
-    caption = _caption(rows)
-    if caption:
-        out.append(f"<caption>{html.escape(caption)}</caption>")
-    out.append("<thead><tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in cols) + "</tr></thead>")
-    out.append("<tbody>")
-    for row in rows:
-        attr = ' class="flagged"' if flagged(row) else ""
-        out.append("<tr>" + "".join(f"<td{attr}>{html.escape(_display(row.get(c), c))}</td>" for c in cols)
-                   + "</tr>")
-    out.append("</tbody>")
-    out.append("</table>")
-    return "\n".join(out)

@@ -45,8 +45,8 @@ from scipy.optimize import brentq
 from platetheory import CURVATURE_MODELS, natural_curvature
 from platetheory.errors import GelsheetsError, ParameterError
 
-from .scene import Scene, scene_to_dict
-from .tables import RITZ_CURVATURE_MODEL, RITZ_LENGTHS, plate_from_scene_dict, relative_difference, ritz_state
+from .scene import Scene, scene_from_dict
+from .tables import RITZ_CURVATURE_MODEL, RITZ_LENGTHS, relative_difference, ritz_state
 
 __all__ = ["DEFAULT_MESH", "ORDER_RANGE", "mesh_of", "family_of", "richardson", "fem_error_estimates",
            "reduced_model_points", "work_precision_table", "WORK_PRECISION_COLUMNS"]
@@ -225,7 +225,9 @@ def reduced_model_points(scene, converged_fem_K, repeats=3):
     """
     if isinstance(repeats, bool) or not isinstance(repeats, int) or repeats < 1:
         raise ParameterError("repeats", repeats, "an integer >= 1")
-    plate, bath = plate_from_scene_dict(scene_to_dict(scene) if isinstance(scene, Scene) else scene)
+    if not isinstance(scene, Scene):
+        scene = scene_from_dict(scene)
+    plate, bath = scene.plate, scene.bath
     reference = abs(float(converged_fem_K))
     models = {f"natural/{m}": (lambda m=m: natural_curvature(plate, bath, m) ** 2) for m in CURVATURE_MODELS}
     for lengths in RITZ_LENGTHS:

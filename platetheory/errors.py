@@ -2,9 +2,10 @@
 
 Every bad value raises :class:`ParameterError`, which names the parameter, the
 value received and the valid range, so that a CLI can print it as one line.
+A solve of valid input that fails raises a :class:`SolverError`.
 """
 
-__all__ = ["GelsheetsError", "ParameterError", "NoSolutionError"]
+__all__ = ["GelsheetsError", "ParameterError", "SolverError", "NoSolutionError"]
 
 
 class GelsheetsError(Exception):
@@ -31,5 +32,13 @@ class ParameterError(GelsheetsError, ValueError):
         super().__init__(f"{name} = {value!r} is invalid; valid: {valid}")
 
 
+class SolverError(GelsheetsError):
+    """A solve of valid input failed: no convergence, no stability verdict.
+
+    The command line ends with exit code 1 for these; bad input
+    (:class:`ParameterError`, :class:`NoSolutionError`) ends with 2.
+    """
+
+
 class NoSolutionError(GelsheetsError, ValueError):
-    """An equation of the model has no root, or no unique one, for the given data."""
+    """An equation of the model has no root, or no unique one, for the given data (bad input)."""

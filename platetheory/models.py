@@ -197,6 +197,49 @@ class LayeredPlate:
         out[-1] = self.thickness
         return tuple(out)
 
+    def bilayer_layers(self):
+        """``(bottom, top)`` of a two-layer plate.
+
+        Raises
+        ------
+        ParameterError
+            Named ``layers`` unless the plate has exactly two layers.
+        """
+        if len(self.layers) != 2:
+            raise ParameterError("layers", len(self.layers), "exactly 2 layers (a bilayer)")
+        return self.layers
+
+    @property
+    def alpha(self):
+        """Modulus ratio ``alpha = G_t / G_b`` of a bilayer (:meth:`bilayer_layers` raises otherwise).
+
+        >>> bilayer(1e7, 0.7, 0.6, 7e-4).alpha
+        0.7
+        """
+        bottom, top = self.bilayer_layers()
+        return top.shear_modulus / bottom.shear_modulus
+
+    @property
+    def beta(self):
+        """Top-layer thickness fraction ``beta = h_t / h`` of a bilayer."""
+        return self.bilayer_layers()[1].thickness_fraction
+
+    @property
+    def architecture(self):
+        """Which layers carry fibres (section 4): ``"isotropic"``, or for a bilayer ``"T"``, ``"B"``, ``"TB"``.
+
+        A plate of more than two layers with fibres anywhere is ``"multilayer, fibres"``.
+
+        >>> bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(0, 1, 0), fibre_stiffness=10).architecture
+        'T'
+        """
+        fibred = tuple(layer.has_fibres for layer in self.layers)
+        if not any(fibred):
+            return "isotropic"
+        if len(fibred) != 2:
+            return "multilayer, fibres"
+        return {(False, True): "T", (True, False): "B", (True, True): "TB"}[fibred]
+
 
 def bilayer(bottom_modulus, alpha, beta, thickness, length=1e-2, width=1e-2, *, chi=0.4,
             top_fibres=None, bottom_fibres=None, fibre_stiffness=0.0):

@@ -5,7 +5,7 @@ import pytest
 from comparison import audit
 from comparison.audit import numeric_verdict, seed_audit
 from comparison.scene import MeshSpec, Scene, scene_to_dict
-from comparison.tables import read_csv
+from comparison.rows import read_csv
 from platetheory import bilayer
 
 

@@ -14,7 +14,7 @@ import types
 import pytest
 
 from comparison.cli import main as gelsheets
-from platetheory.errors import GelsheetsError
+from platetheory.errors import SolverError
 
 GOOD = """\
 [plate]
@@ -161,8 +161,8 @@ class StandInResult:
             f.write("<VTKFile/>")
 
 
-class StandInConvergenceError(GelsheetsError):
-    """Like fem3d.ConvergenceError, a GelsheetsError."""
+class StandInConvergenceError(SolverError):
+    """Like fem3d.ConvergenceError, a failed solve of valid input."""
 
 
 @pytest.fixture
@@ -213,7 +213,7 @@ def test_json_output(good_scene, stand_in, capsys):
 
 def test_convergence_error_is_one_line(good_scene, stand_in, capsys):
     stand_in.result = None
-    assert gelsheets(["solve", good_scene]) == 2
+    assert gelsheets(["solve", good_scene]) == 1       # a failed solve, not bad input
     assert "residual history" in one_error_line(capsys)
 
 

@@ -8,8 +8,9 @@ import pytest
 
 from comparison import tables
 from comparison.scene import Scene, scene_to_dict
-from comparison.tables import (classify_state, disagreement_rows, largest_disagreements, read_csv, to_html,
-                               to_markdown, write_csv, write_json)
+from comparison.classify import classify_state
+from comparison.rows import read_csv, to_html, to_markdown, write_csv, write_json
+from comparison.tables import disagreement_rows, largest_disagreements
 from platetheory import GelLayer, LayeredPlate, bilayer, free_swelling_stretch, natural_curvature
 
 

@@ -10,7 +10,7 @@ input is checked before the solve starts, including that the ``--vtu``
 destination directory is writable, so a long solve is never wasted on a bad
 argument.
 
-Exit status: 0 for a converged solve, 2 for bad input or a failed solve
+Exit status: 0 for a converged solve, 2 for bad input, 1 for a failed solve
 (non-convergence raises), with one line ``gelsheets: error: <message>`` on
 stderr. The ``--vtu`` file is written before anything is printed, atomically.
 
@@ -22,7 +22,7 @@ import os
 
 from platetheory.errors import ParameterError
 
-from .scene import BUILTIN_SCENES, resolve_scene, scene_hash
+from ..scene import BUILTIN_SCENES, resolve_scene, scene_hash
 
 __all__ = ["add_solve", "run_solve"]
 

@@ -1,0 +1,106 @@
+"""Shape classes of FEM states, and the paper's parameters of a plate (for labels and grouping).
+
+Examples
+--------
+>>> classify_state(-40.0, -39.0, 1560.0)
+'sphere-like'
+>>> classify_state(-40.0, -1.0, 40.0)
+'developable'
+>>> classify_state(-40.0, 20.0, -800.0)
+'anticlastic'
+"""
+
+from platetheory.models import GelLayer, LayeredPlate
+
+__all__ = ["SPHERE_TOLERANCE", "DEVELOPABLE_TOLERANCE", "FLAT_TOLERANCE", "classify_state", "fem_state",
+           "plate_parameters"]
+
+SPHERE_TOLERANCE = 0.1
+"""Sphere-like: ``K > 0`` and ``|kappa_1 - kappa_2| <= SPHERE_TOLERANCE max(|kappa_1|, |kappa_2|)``."""
+
+DEVELOPABLE_TOLERANCE = 0.1
+"""Developable: ``min(|kappa_1|, |kappa_2|) <= DEVELOPABLE_TOLERANCE max(|kappa_1|, |kappa_2|)``."""
+
+FLAT_TOLERANCE = 1e-3
+"""Flat: ``max(|kappa_1|, |kappa_2|) L2 <= FLAT_TOLERANCE`` (radius above 1000 dry widths)."""
+
+
+def _fibre_axis(layer: GelLayer) -> int | str | None:
+    """0 or 1 when the layer's fibres run along x or y, None for other directions, "" without fibres."""
+    if not layer.has_fibres:
+        return ""
+    e = layer.fibre_direction
+    for axis in (0, 1):
+        if abs(abs(e[axis]) - 1.0) < 1e-9:
+            return axis
+    return None
+
+
+def plate_parameters(plate: LayeredPlate) -> dict:
+    """The paper's parameters of a plate, for labelling and grouping.
+
+    Returns
+    -------
+    dict
+        ``layers`` (count), ``bottom_modulus`` ``G_b`` (Pa), ``aspect_ratio``,
+        ``slenderness`` ``h/L2``, ``thickness`` (m), ``width`` ``L2`` (m),
+        ``architecture`` (:attr:`platetheory.models.LayeredPlate.architecture`),
+        and for two layers ``alpha = G_t/G_b``, ``beta``, ``fibre_stiffness``
+        (largest gamma) and ``fibre_axis`` (0 = x, 1 = y, None = oblique or differing).
+
+    Examples
+    --------
+    >>> from platetheory.models import bilayer
+    >>> p = plate_parameters(bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(0, 1, 0), fibre_stiffness=10))
+    >>> p["architecture"], p["alpha"], p["fibre_axis"]
+    ('T', 0.7, 1)
+    """
+    layers = plate.layers
+    out = {"layers": len(layers), "bottom_modulus": layers[0].shear_modulus, "aspect_ratio": plate.aspect_ratio,
+           "slenderness": plate.slenderness, "thickness": plate.thickness, "width": plate.width}
+    if len(layers) == 2:
+        out["alpha"] = plate.alpha
+        out["beta"] = plate.beta
+    out["architecture"] = plate.architecture
+    axes = {_fibre_axis(layer) for layer in layers if layer.has_fibres}
+    out["fibre_stiffness"] = max(layer.fibre_stiffness for layer in layers)
+    out["fibre_axis"] = axes.pop() if len(axes) == 1 else None
+    return out
+
+
+def classify_state(kappa_1: float, kappa_2: float, gaussian_curvature: float | None = None,
+                   width: float | None = None) -> str:
+    """Shape class of a FEM centre state from its principal curvatures (1/m).
+
+    In order: ``"flat"`` if ``width`` (dry ``L2``, m) is given and
+    ``max|kappa| L2 <= FLAT_TOLERANCE``; ``"sphere-like"`` if ``K > 0`` and
+    ``|kappa_1 - kappa_2| <= SPHERE_TOLERANCE max|kappa|``; ``"developable"`` if
+    ``min|kappa| <= DEVELOPABLE_TOLERANCE max|kappa|`` (one principal curvature
+    nearly zero, ``K`` nearly 0); ``"anticlastic"`` if ``K < 0``; otherwise
+    ``"dome"`` (``K > 0``, unequal curvatures). ``K`` defaults to
+    ``kappa_1 kappa_2``.
+    """
+    k1, k2 = float(kappa_1), float(kappa_2)
+    big, small = max(abs(k1), abs(k2)), min(abs(k1), abs(k2))
+    gauss = k1 * k2 if gaussian_curvature is None else float(gaussian_curvature)
+    if (width is not None and big * width <= FLAT_TOLERANCE) or big == 0.0:
+        return "flat"
+    if gauss > 0 and abs(k1 - k2) <= SPHERE_TOLERANCE * big:
+        return "sphere-like"
+    if small <= DEVELOPABLE_TOLERANCE * big:
+        return "developable"
+    return "anticlastic" if gauss < 0 else "dome"
+
+
+def fem_state(fem: dict, width: float | None = None) -> tuple[str, str]:
+    """Shape class and stability of a FEM result dict, e.g. ``("sphere-like", "stable")``.
+
+    Returns
+    -------
+    (str, str)
+        The shape class of :func:`classify_state` and ``"stable"``,
+        ``"unstable"`` or ``"stability not checked"``.
+    """
+    shape = classify_state(fem["kappa_1"], fem["kappa_2"], fem.get("gaussian_curvature"), width)
+    stable = fem.get("stable")
+    return shape, ("stability not checked" if stable is None else "stable" if stable else "unstable")

@@ -1,0 +1,27 @@
+"""What several subcommands share: the bath options and the one-line error of bad input."""
+
+import argparse
+
+__all__ = ["CliError", "add_bath_options", "bath_from_args"]
+
+
+class CliError(Exception):
+    """Bad command-line input; printed as one line, exit code 2."""
+
+
+def add_bath_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--chemical-potential``, ``--temperature`` and ``--molar-volume`` (SI) to ``parser``."""
+    group = parser.add_argument_group("bath")
+    group.add_argument("--chemical-potential", type=float, default=0.0, metavar="MU",
+                       help="bath chemical potential mu_e (J/mol, default 0: pure solvent)")
+    group.add_argument("--temperature", type=float, default=293.0, metavar="T", help="temperature (K, default 293)")
+    group.add_argument("--molar-volume", type=float, default=1.8e-5, metavar="OMEGA",
+                       help="solvent molar volume (m^3/mol, default 1.8e-5: water)")
+
+
+def bath_from_args(args: argparse.Namespace):
+    """The :class:`platetheory.models.Bath` of the parsed bath options (validated by ``Bath``)."""
+    from platetheory.models import Bath
+
+    return Bath(temperature=args.temperature, chemical_potential=args.chemical_potential,
+                molar_volume=args.molar_volume)

@@ -1,0 +1,41 @@
+"""``gelsheets report``: every study, the disagreement tables, the audit, the figures."""
+
+import argparse
+
+__all__ = ["add_report", "run_report", "report_text"]
+
+
+def add_report(subparsers) -> argparse.ArgumentParser:
+    """Register ``gelsheets report`` on ``subparsers``; the study names come from the study registry."""
+    from ..studies import STUDIES
+    from ..sweep import add_sweep_arguments
+
+    p = subparsers.add_parser(
+        "report", help="solve the paper's studies and write the HTML report of reduced-vs-FEM disagreement",
+        description="Solve (or read from the cache) the paper's FEM studies, compare each point with every "
+                    "reduced model, audit the paper's claims and write DIR/index.html, DIR/figures/*.png, "
+                    "DIR/tables/*.csv and DIR/results.json.")
+    p.add_argument("--quick", action="store_true", help="coarse meshes and fewer points (~40 s on 2 cores)")
+    p.add_argument("--out", default="gelsheets-report", metavar="DIR", help="output directory (default gelsheets-report)")
+    p.add_argument("--study", action="append", default=None, metavar="NAME", dest="studies",
+                   help=f"restrict to this study (repeatable): {', '.join(STUDIES)}")
+    add_sweep_arguments(p)
+    p.add_argument("--json", action="store_true", help="machine-readable summary")
+    p.set_defaults(run=run_report, text=report_text)
+    return p
+
+
+def run_report(args: argparse.Namespace) -> dict:
+    """Result of ``gelsheets report`` as a dict (the report itself is on disk)."""
+    from ..report import build_report
+
+    r = build_report(args.out, quick=args.quick, jobs=args.jobs, scheduler=args.scheduler,
+                     cache_dir=args.cache_dir, studies=args.studies)
+    return {"index": r.index, "files": r.files, "solves": r.solves, "sweep_time_s": r.sweep_time_s,
+            "wall_time_s": r.wall_time_s}
+
+
+def report_text(r: dict) -> str:
+    """Human-readable form of a :func:`run_report` result."""
+    return (f"report written to {r['index']}\n{len(r['files'])} files; {r['solves']} FEM points; "
+            f"{r['wall_time_s']:.1f} s")
