@@ -12,17 +12,16 @@ import argparse
 import json
 import statistics
 
-from platetheory import bilayer
+from comparison.paper import K_REFERENCE, K_REFERENCE_UNCERTAINTY, appendix_b_plate
 from fem3d import MeshOptions, solve_steady_state
 
-K_REFERENCE = 1456.35  # independent high-order value, +- 0.05 1/m^2
 LADDER = [(4, 1, "hex2"), (6, 1, "hex2"), (8, 1, "hex2"), (10, 1, "hex2"), (12, 1, "hex2"),
           (16, 1, "hex2"), (20, 1, "hex2"), (24, 1, "hex2"), (12, 2, "hex2"),
           (8, 1, "hexs2"), (12, 1, "hexs2"), (16, 1, "hexs2"), (24, 1, "hexs2")]
 
 
 def run(n, nz, element, linear_solver, repeat, stability):
-    plate = bilayer(1e7, 0.7, 0.6, 7e-4)
+    plate = appendix_b_plate()
     runs = [solve_steady_state(plate, mesh=MeshOptions(n, nz, element), linear_solver=linear_solver,
                                stability=stability) for _ in range(repeat)]
     med = lambda key: statistics.median(getattr(r, key) for r in runs)  # noqa: E731
@@ -51,7 +50,7 @@ def main():
                 print(f"({s} not installed: skipped)")
     rows += [run(32, 1, "hex2", "superlu", 1, False)]
     finest = max((r for r in rows if r["element"] == "hex2"), key=lambda r: r["dofs"])["K"]
-    print(f"finest K = {finest:.3f} 1/m^2 (reference {K_REFERENCE} +- 0.05)\n")
+    print(f"finest K = {finest:.3f} 1/m^2 (reference {K_REFERENCE} +- {K_REFERENCE_UNCERTAINTY})\n")
     print("| n | per layer | element | solver | DOFs | Newton | assembly s | solve s | total s | stab. s "
           "| K 1/m^2 | vs finest | vs ref |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")

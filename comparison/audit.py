@@ -1,4 +1,4 @@
-"""Seed audit: every quantitative claim of the paper against the toolkit (issue 4, item 3).
+"""Seed audit: every quantitative claim of the paper against the toolkit.
 
 :func:`seed_audit` returns one row per (claim, reading)::
 
@@ -20,9 +20,9 @@
 ``"not computed"``
     A FEM claim without the FEM results it needs.
 
-The analytic reference plate is the paper's (section 3.3): ``G_b = 1e7`` Pa,
-``alpha = 0.7``, ``beta = 0.6``, ``h = 0.7`` mm, ``L2 = L = 1`` cm,
-``L1 = AR L``, default bath (notes §1).
+The analytic reference plate is the paper's (section 3.3,
+:func:`comparison.paper.appendix_b_plate`), with ``L1 = AR L`` where the
+aspect ratio varies, in the default bath.
 
 FEM rows select the results they need by content, not by study name: a sweep
 point counts for a figure when its scene has the figure's parameters (within
@@ -31,7 +31,7 @@ stable one with the most DOFs is used, except for Fig. B.6 which needs the
 mesh ladder. The FEM shape classes are those of
 :func:`comparison.classify.classify_state`; "kappa_1 ~ 0" means
 ``|kappa_1| <= 0.1 |kappa_2|``. The paper's curvature signs (section 4) are
-read in the convention of notes §1: its T plate bends with the bottom convex
+read in the FEM's sign convention (positive where the middle surface is concave towards +z): its T plate bends with the bottom convex
 along the fibres, positive there, as the directional mismatch predicts.
 """
 
@@ -44,11 +44,14 @@ from platetheory.errors import GelsheetsError, ParameterError
 
 from . import rows as row_io
 from .classify import classify_state, plate_parameters
+from .paper import BETA as _BETA, REFERENCE_ALPHA as _ALPHA, SIDE as _L, SLENDERNESS, appendix_b_plate
+from .paper import SOFT_MODULUS as _G_SOFT, STIFF_MODULUS as _G_STIFF
 from .scene import scene_from_dict
 from .tables import relative_difference
 from .workprecision import mesh_of
 
 __all__ = ["AUDIT_COLUMNS", "DEFAULT_AUDIT_TOLERANCE", "seed_audit", "numeric_verdict", "audit_flagged",
+           "fig1_claims", "fig2_claims", "fig3_claims", "fig45_claims", "figb6_claims",
            "write_csv", "write_json", "to_markdown", "to_html"]
 
 AUDIT_COLUMNS = ("claim", "where", "paper_value", "toolkit_value", "rel_diff", "reading", "verdict", "source")
@@ -57,8 +60,7 @@ AUDIT_COLUMNS = ("claim", "where", "paper_value", "toolkit_value", "rel_diff", "
 DEFAULT_AUDIT_TOLERANCE = 0.01
 """Relative difference within which a number counts as reproduced."""
 
-_G_SOFT, _G_STIFF = 1e5, 1e7
-_ALPHA, _BETA, _H, _L = 0.7, 0.6, 7e-4, 1e-2
+_H = appendix_b_plate().thickness
 _SMALL_KAPPA = 0.1
 _FEM_MATCH = 0.02
 _B6_STABLE = 0.01
@@ -309,10 +311,12 @@ def _fmt(records, key):
     return ", ".join(f"{key}={r.p[key]:.3g}: K={r.K:.4g} ({r.shape})" for r in records)
 
 
-def _fig1_claims(audit, records):
+def fig1_claims(audit, records):
+    """Audit rows of the paper's statements on the fig1 study, from the FEM records."""
+    records = _best_per_scene(records)
     where = "section 3.1, Fig. 1"
     for g_b in (_G_STIFF, _G_SOFT):
-        group = sorted(_bilayers(records, bottom_modulus=g_b, aspect_ratio=1.0, slenderness=0.07),
+        group = sorted(_bilayers(records, bottom_modulus=g_b, aspect_ratio=1.0, slenderness=SLENDERNESS),
                        key=lambda r: r.p["alpha"])
         reading = f"FEM, square, h/L = 0.07, G_b = {g_b:.0e} Pa"
         bent = [r for r in group if r.p["alpha"] < 1.0 - 1e-9]
@@ -336,7 +340,9 @@ def _fig1_claims(audit, records):
                       _check(flat[0].shape == "flat", f"state {flat[0].shape}"), "fem")
 
 
-def _fig2_claims(audit, records):
+def fig2_claims(audit, records):
+    """Audit rows of the paper's statements on the fig2 study, from the FEM records."""
+    records = _best_per_scene(records)
     where = "section 3.1, Fig. 2"
     group = sorted(_bilayers(records, bottom_modulus=_G_SOFT, aspect_ratio=1.0, alpha=_ALPHA),
                    key=lambda r: r.p["slenderness"])
@@ -355,9 +361,11 @@ def _gap(r):
     return abs(k1 - k2) / max(abs(k1), abs(k2), 1e-300)
 
 
-def _fig3_claims(audit, records):
+def fig3_claims(audit, records):
+    """Audit rows of the paper's statements on the fig3 study, from the FEM records."""
+    records = _best_per_scene(records)
     where = "section 3.2, Fig. 3"
-    group = sorted(_bilayers(records, bottom_modulus=_G_STIFF, alpha=_ALPHA, slenderness=0.07),
+    group = sorted(_bilayers(records, bottom_modulus=_G_STIFF, alpha=_ALPHA, slenderness=SLENDERNESS),
                    key=lambda r: r.p["aspect_ratio"])
     reading = "FEM, G_b = 1e7 Pa, alpha = 0.7, h/L = 0.07, L2 fixed; stable state preferred"
     claims = ("kappa_1, kappa_2 diverge as AR decreases", "K -> 0 (cylinder) at the smallest AR",
@@ -387,7 +395,9 @@ def _fig3_claims(audit, records):
                   "sphere-like (|k1 - k2| > 10 % max|k|)", verdict, "fem", rel)
 
 
-def _fig45_claims(audit, records):
+def fig45_claims(audit, records):
+    """Audit rows of the paper's statements on the fig45 study, from the FEM records."""
+    records = _best_per_scene(records)
     where = "section 4, Figs. 4-5"
     for arch, sign in (("T", 1), ("B", -1)):
         group = [r for r in records if r.p["layers"] == 2 and r.p["architecture"] == arch
@@ -447,9 +457,11 @@ def _architecture_comparisons(audit, records, where):
               "fem")
 
 
-def _figb6_claims(audit, all_records):
+def figb6_claims(audit, records):
+    """Audit rows of the paper's statements on the Fig. B.6 mesh ladder, from the stable FEM records."""
+    all_records = [r for r in records if r.fem.get("stable") is not False]
     where = "appendix B, Fig. B.6"
-    group = [r for r in _bilayers(all_records, bottom_modulus=_G_STIFF, alpha=_ALPHA, slenderness=0.07,
+    group = [r for r in _bilayers(all_records, bottom_modulus=_G_STIFF, alpha=_ALPHA, slenderness=SLENDERNESS,
                                   aspect_ratio=1.0)]
     ladders = {}
     for r in group:
@@ -497,20 +509,18 @@ def seed_audit(fem_results=None, tolerance=DEFAULT_AUDIT_TOLERANCE):
     if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not tolerance >= 0:
         raise ParameterError("tolerance", tolerance, "a real >= 0")
     audit = _Audit(float(tolerance))
-    plate = bilayer(_G_STIFF, _ALPHA, _BETA, _H, _L, _L)
+    plate = appendix_b_plate()
     _stretch_claims(audit)
     _mismatch_claims(audit)
     _inequality_claims(audit)
     _curvature_claims(audit, plate)
     _threshold_claims(audit, natural_curvature(plate))
     _beta_claims(audit)
+    from .studies import STUDIES
+
     records = _records(fem_results)
-    best = _best_per_scene(records)
-    _fig1_claims(audit, best)
-    _fig2_claims(audit, best)
-    _fig3_claims(audit, best)
-    _fig45_claims(audit, best)
-    _figb6_claims(audit, [r for r in records if r.fem.get("stable") is not False])
+    for study in STUDIES.values():
+        study.claims(audit, records)
     return audit.rows
 
 

@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib import cm, colors  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .files import atomic_path  # noqa: E402
+from platetheory.files import atomic_path  # noqa: E402
 
 __all__ = ["curve_figure", "shape_gallery", "work_precision_figure", "FIGURE_STYLE"]
 

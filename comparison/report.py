@@ -17,17 +17,15 @@ import numpy as np
 
 from platetheory import CURVATURE_MODELS, Bath, natural_curvature
 from platetheory.errors import GelsheetsError, ParameterError
+from platetheory.files import atomic_write_text, writable_directory
 
 from . import audit, rows as row_io, tables
-from .files import atomic_write_text
-from .studies import STUDIES, paper_plate, study_points
+from .paper import K_REFERENCE, REFERENCE_ALPHA, SOFT_MODULUS, STIFF_MODULUS, STUDY_DATA, paper_plate
+from .studies import STUDIES, study_points
 from .sweep import executor_for, run_sweep
 from .workprecision import work_precision_table
 
-__all__ = ["ReportResult", "build_report", "K_REFERENCE"]
-
-#: Independent high-order centre Gaussian curvature of the appendix B case (1/m^2), +- 0.05.
-K_REFERENCE = 1456.35
+__all__ = ["ReportResult", "build_report"]
 
 
 @dataclass(frozen=True)
@@ -53,15 +51,15 @@ class ReportResult:
     wall_time_s: float
 
 
-def _writable_dir(path, name):
-    """Create ``path`` if needed; raise a ParameterError naming ``name`` unless it is writable."""
-    try:
-        os.makedirs(path, exist_ok=True)
-    except OSError as exc:
-        raise ParameterError(name, path, f"a writable directory ({exc.strerror})") from None
-    if not os.access(path, os.W_OK | os.X_OK):
-        raise ParameterError(name, path, "a writable directory")
-    return path
+def _figure_path(figdir, study, index):
+    """Where figure ``index`` of ``study`` (:attr:`comparison.paper.StudyData.figures`) is written."""
+    return os.path.join(figdir, STUDY_DATA[study].figures[index].file)
+
+
+def _model_grid(study):
+    """The parameter grid of the reduced-model curves of ``study``'s first figure."""
+    start, stop, count = STUDY_DATA[study].figures[0].model_range
+    return np.linspace(start, stop, count)
 
 
 def _solved(results, **params):
@@ -121,21 +119,21 @@ def _k_panel(results, x_key, xlabel, plates, title):
 
 def _fig1(results, figdir, figures):
     panels = []
-    for g_b in (1e5, 1e7):
+    for g_b in (SOFT_MODULUS, STIFF_MODULUS):
         sub = _solved(results, bottom_modulus=g_b)
         if not sub:
             continue
-        plates = [(a, paper_plate(g_b, a)) for a in np.linspace(0.3, 0.95, 10)]
+        plates = [(a, paper_plate(g_b, a)) for a in _model_grid("fig1")]
         panels.append(_k_panel(sub, "alpha", r"modulus ratio $\alpha = G_t/G_b$", plates,
                                f"$G_b$ = {g_b:.0e} Pa, square, h/L = 0.07"))
     if panels:
-        figures.curve_figure(os.path.join(figdir, "fig1_K_vs_alpha.png"), panels,
+        figures.curve_figure(_figure_path(figdir, "fig1", 0), panels,
                              "Fig. 1: K at the centre vs alpha (reduced models: K = kappa_o^2)")
     gallery = [{"title": f"alpha = {r['params']['alpha']}, G_b = {r['params']['bottom_modulus']:.0e} Pa",
                 "surface": r["fem"].get("surface")}
-               for r in sorted(_preferred(_solved(results, bottom_modulus=1e7)), key=lambda r: -r["params"]["alpha"])]
+               for r in sorted(_preferred(_solved(results, bottom_modulus=STIFF_MODULUS)), key=lambda r: -r["params"]["alpha"])]
     if gallery:
-        figures.shape_gallery(os.path.join(figdir, "fig1_shapes.png"), gallery[:3] if len(gallery) <= 3 else
+        figures.shape_gallery(_figure_path(figdir, "fig1", 1), gallery[:3] if len(gallery) <= 3 else
                               [gallery[0], gallery[len(gallery) // 2], gallery[-1]],
                               title="Fig. 1: deformed top faces coloured by J")
 
@@ -144,12 +142,12 @@ def _fig2(results, figdir, figures):
     sub = _solved(results)
     if not sub:
         return
-    plates = [(s, paper_plate(1e5, 0.7, slenderness=s)) for s in np.linspace(0.05, 0.2, 10)]
+    plates = [(s, paper_plate(SOFT_MODULUS, REFERENCE_ALPHA, slenderness=s)) for s in _model_grid("fig2")]
     panel = _k_panel(sub, "slenderness", "slenderness h/L", plates, r"$G_b$ = 1e5 Pa, $\alpha$ = 0.7, square")
-    figures.curve_figure(os.path.join(figdir, "fig2_K_vs_slenderness.png"), [panel],
+    figures.curve_figure(_figure_path(figdir, "fig2", 0), [panel],
                          "Fig. 2: K at the centre vs h/L")
     ordered = sorted(_preferred(sub), key=lambda r: r["params"]["slenderness"])
-    figures.shape_gallery(os.path.join(figdir, "fig2_shapes.png"),
+    figures.shape_gallery(_figure_path(figdir, "fig2", 1),
                           [{"title": f"h/L = {r['params']['slenderness']}", "surface": r["fem"].get("surface")}
                            for r in [ordered[0], ordered[len(ordered) // 2], ordered[-1]]],
                           title="Fig. 2: deformed top faces coloured by J")
@@ -161,10 +159,10 @@ def _fig3(results, figdir, figures):
               for s in _branch_series(sub, "aspect_ratio", lambda f, key=key: f[key], f"FEM {key}", color=color)]
     if not series:
         return
-    ars = np.linspace(0.1, 1.0, 10)
+    ars = _model_grid("fig3")
     ritz = {"kappa_1": [], "kappa_2": [], "x": []}
     for ar in ars:
-        plate = paper_plate(1e7, 0.7, aspect_ratio=ar)
+        plate = paper_plate(STIFF_MODULUS, REFERENCE_ALPHA, aspect_ratio=ar)
         try:
             state = tables.ritz_state(plate, Bath(), natural_curvature(plate, model=tables.RITZ_CURVATURE_MODEL))
         except GelsheetsError:
@@ -176,12 +174,12 @@ def _fig3(results, figdir, figures):
         ritz["kappa_2"].append(-state.kappa_2)
     series.append({"label": "Ritz plate kappa_1", "x": ritz["x"], "y": ritz["kappa_1"], "kind": "model", "color": "C0"})
     series.append({"label": "Ritz plate kappa_2", "x": ritz["x"], "y": ritz["kappa_2"], "kind": "model", "color": "C3"})
-    figures.curve_figure(os.path.join(figdir, "fig3_kappa_vs_AR.png"),
+    figures.curve_figure(_figure_path(figdir, "fig3", 0),
                          [{"xlabel": "aspect ratio AR = L1/L2", "ylabel": r"principal curvature (1/m); dome < 0",
                            "series": series, "title": r"$G_b$ = 1e7 Pa, $\alpha$ = 0.7, h/L = 0.07"}],
                          "Fig. 3: centre curvatures vs AR (open markers: unstable states)")
     chosen = sorted(_preferred(sub), key=lambda r: -r["params"]["aspect_ratio"])
-    figures.shape_gallery(os.path.join(figdir, "fig3_shapes.png"),
+    figures.shape_gallery(_figure_path(figdir, "fig3", 1),
                           [{"title": f"AR = {r['params']['aspect_ratio']} ({r['params']['branch']})",
                             "surface": r["fem"].get("surface")} for r in chosen],
                           ncols=min(4, len(chosen)), title="Fig. 3: deformed top faces coloured by J")
@@ -202,9 +200,9 @@ def _fig45(results, figdir, figures):
         gallery += [{"title": f"{arch}, AR = {r['params']['aspect_ratio']}", "surface": r["fem"].get("surface")}
                     for r in sorted(sub, key=lambda r: -r["params"]["aspect_ratio"])]
     if panels:
-        figures.curve_figure(os.path.join(figdir, "fig5_kappa_vs_AR_architectures.png"), panels,
+        figures.curve_figure(_figure_path(figdir, "fig45", 1), panels,
                              "Fig. 5: centre curvatures of the fibre architectures (fibres along y)")
-        figures.shape_gallery(os.path.join(figdir, "fig4_shapes.png"), gallery, ncols=3,
+        figures.shape_gallery(_figure_path(figdir, "fig45", 0), gallery, ncols=3,
                               title="Fig. 4: architectures T, B, TB (rows) coloured by J")
 
 
@@ -221,7 +219,7 @@ def _figB6(results, figdir, figures, wp_rows):
     xmax = max(max(s["x"]) for s in series)
     series.append({"label": f"independent high-order value {K_REFERENCE}", "x": [2, xmax],
                    "y": [K_REFERENCE, K_REFERENCE], "kind": "reference", "color": "k"})
-    figures.curve_figure(os.path.join(figdir, "figB6_mesh_convergence.png"),
+    figures.curve_figure(_figure_path(figdir, "figB6", 0),
                          [{"xlabel": "elements per side n (full plate)",
                            "ylabel": "K at the centre (1/m$^2$)", "series": series}],
                          "Fig. B.6: mesh convergence, appendix B case")
@@ -233,7 +231,7 @@ def _figB6(results, figdir, figures, wp_rows):
             c["error"].append(row["rel_error"])
     points = [{"label": row["family"], "time_s": row["wall_time_s"], "error": row["rel_error"]}
               for row in wp_rows if row["kind"] == "reduced" and row["rel_error"] is not None]
-    figures.work_precision_figure(os.path.join(figdir, "work_precision.png"), list(fem_curves.values()), points,
+    figures.work_precision_figure(_figure_path(figdir, "figB6", 1), list(fem_curves.values()), points,
                                   "Error in K vs run time (appendix B case)")
 
 
@@ -304,9 +302,9 @@ def build_report(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None,
     for name in names:
         if name not in STUDIES:
             raise ParameterError("study", name, f"one of {', '.join(STUDIES)}")
-    out = _writable_dir(os.fspath(out), "--out")
-    figdir = _writable_dir(os.path.join(out, "figures"), "--out")
-    tabdir = _writable_dir(os.path.join(out, "tables"), "--out")
+    out = writable_directory(out, "--out")
+    figdir = writable_directory(os.path.join(out, "figures"), "--out")
+    tabdir = writable_directory(os.path.join(out, "tables"), "--out")
     cache_dir = cache_dir or os.path.join(out, "cache")
     points = {name: study_points(name, quick) for name in names}
     executor = executor_for(scheduler, jobs) if scheduler else None
@@ -391,20 +389,14 @@ def _sections(rows, audit_rows, wp_rows, fem_rows, summary, figdir, quick):
                 "layer; narrow plates 16), within 0.1 % of an independent high-order value of K on the "
                 "appendix B case.")
     flagged = [r for r in rows if r.get("flag")]
-    intro = (f"<p>{html.escape(accuracy)} Curvatures follow notes §1: positive where the middle surface is "
+    intro = (f"<p>{html.escape(accuracy)} Sign convention of the curvatures: positive where the middle surface is "
              "concave towards +z, so a dome whose softer top swells more has negative curvatures; the reduced "
              f"models' natural curvatures are magnitudes. {len(flagged)} of {len(rows)} comparisons differ by "
              "more than the stated tolerance (highlighted).</p>")
     largest = tables.largest_disagreements(rows, 15)
     sections = [("Summary", intro + "<h3>Reduced models against stable FEM states</h3>"
                  + row_io.to_html(summary, flagged=lambda r: False))]
-    figs = [("fig1_K_vs_alpha.png", "Fig. 1: K vs alpha"), ("fig1_shapes.png", "Fig. 1 shapes"),
-            ("fig2_K_vs_slenderness.png", "Fig. 2: K vs h/L"), ("fig2_shapes.png", "Fig. 2 shapes"),
-            ("fig3_kappa_vs_AR.png", "Fig. 3: curvatures vs AR"), ("fig3_shapes.png", "Fig. 3 shapes"),
-            ("fig4_shapes.png", "Fig. 4: architectures"),
-            ("fig5_kappa_vs_AR_architectures.png", "Fig. 5: curvatures of the architectures"),
-            ("figB6_mesh_convergence.png", "Fig. B.6: mesh convergence"),
-            ("work_precision.png", "Error against run time")]
+    figs = [(f.file, f.caption) for study in STUDIES.values() for f in study.figures]
     present = [(f, c) for f, c in figs if os.path.exists(os.path.join(figdir, f))]
     sections.append(("Figures", "".join(_img(f, c) for f, c in present)))
     sections.append(("Largest reduced-vs-FEM disagreements (any state)", row_io.to_html(largest)))

@@ -2,7 +2,7 @@
 
 The disagreement tables (:mod:`comparison.tables`), the audit
 (:mod:`comparison.audit`) and the report share these writers. Files are
-written atomically (:func:`comparison.files.atomic_write_text`).
+written atomically (:func:`platetheory.files.atomic_write_text`).
 """
 
 import csv
@@ -10,7 +10,7 @@ import html
 import io
 import json
 
-from .files import atomic_write_text
+from platetheory.files import atomic_write_text
 
 __all__ = ["write_csv", "read_csv", "write_json", "to_markdown", "to_html"]
 

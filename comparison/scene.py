@@ -18,9 +18,9 @@ A scene is the input of ``gelsheets solve``. All quantities are SI. The format
     fibre_direction = [0.0, 1.0, 0.0]   # optional, dry reference, any length > 0
                                         # (kept to 12 significant digits)
     fibre_stiffness = 10.0              # optional, gamma, needs fibre_direction
-    [mesh]                       # optional; an absent key means "solver default"
-    elements_per_side = 8        # integer in [1, 512]
-    elements_per_layer = 2       # integer in [1, 512]
+    [mesh]                       # optional: fem3d.options.MeshOptions, absent keys its defaults
+    elements_per_side = 8        # integer in [1, 512], default 12
+    elements_per_layer = 2       # integer in [1, 512], default 1
     element = "hex2"             # "hex2" or "hexs2"
 
 Every rejection is a :class:`~platetheory.errors.ParameterError` whose ``name``
@@ -34,22 +34,18 @@ from dataclasses import dataclass, field
 import hashlib
 import json
 import math
-import numbers
 import os
 from pathlib import Path
 import re
 import tomllib
 
+from fem3d.options import MeshOptions
 from platetheory.errors import ParameterError
 from platetheory.models import Bath, GelLayer, LayeredPlate
 
-__all__ = ["Scene", "MeshSpec", "ELEMENTS", "BUILTIN_SCENES", "load_scene", "parse_scene",
+__all__ = ["Scene", "BUILTIN_SCENES", "load_scene", "parse_scene",
            "builtin_scene", "resolve_scene", "scene_to_dict", "scene_from_dict", "scene_to_toml", "scene_hash"]
 
-ELEMENTS = ("hex2", "hexs2")
-"""Element families accepted in ``[mesh] element``."""
-
-_MAX_ELEMENTS = 512
 _MAX_FILE_BYTES = 1 << 20
 _DIRECTION_DIGITS = 12
 _DIRECTION_ZERO = 1e-100
@@ -74,39 +70,6 @@ _MISSING = _Missing()
 
 
 @dataclass(frozen=True)
-class MeshSpec:
-    """Mesh density and element family requested by a scene.
-
-    Parameters
-    ----------
-    elements_per_side : int or None
-        Elements along each in-plane side of the full plate, in [1, 512];
-        ``None`` leaves the choice to the solver.
-    elements_per_layer : int or None
-        Elements through the thickness of every layer, in [1, 512]; ``None``
-        leaves the choice to the solver.
-    element : {"hex2", "hexs2"}
-        Triquadratic (27-node) or serendipity (20-node) hexahedra.
-    """
-
-    elements_per_side: int | None = None
-    elements_per_layer: int | None = None
-    element: str = "hex2"
-
-    def __post_init__(self):
-        for name in ("elements_per_side", "elements_per_layer"):
-            value = getattr(self, name)
-            if value is None:
-                continue
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral) \
-                    or not 1 <= value <= _MAX_ELEMENTS:
-                raise ParameterError(name, value, f"an integer in [1, {_MAX_ELEMENTS}]")
-            object.__setattr__(self, name, int(value))
-        if not isinstance(self.element, str) or self.element not in ELEMENTS:
-            raise ParameterError("element", self.element, " or ".join(f'"{e}"' for e in ELEMENTS))
-
-
-@dataclass(frozen=True)
 class Scene:
     """A plate in a bath, with the mesh to solve it on.
 
@@ -116,18 +79,20 @@ class Scene:
         Dry geometry (m) and layers, bottom first.
     bath : platetheory.models.Bath
         Solvent bath; its gas constant must be the default (scene files do not set it).
-    mesh : MeshSpec
-        Mesh request; ``None`` fields mean the solver's defaults.
+    mesh : fem3d.options.MeshOptions
+        The mesh to solve on (its ``symmetry`` is not part of a scene file).
     """
 
     plate: LayeredPlate
     bath: Bath = field(default_factory=Bath)
-    mesh: MeshSpec = field(default_factory=MeshSpec)
+    mesh: MeshOptions = field(default_factory=MeshOptions)
 
     def __post_init__(self):
-        for name, kind in (("plate", LayeredPlate), ("bath", Bath), ("mesh", MeshSpec)):
+        for name, kind in (("plate", LayeredPlate), ("bath", Bath), ("mesh", MeshOptions)):
             if not isinstance(getattr(self, name), kind):
                 raise ParameterError(name, getattr(self, name), f"a {kind.__name__}")
+        if self.mesh.symmetry != "auto":
+            raise ParameterError("mesh.symmetry", self.mesh.symmetry, '"auto": scene files cannot set the symmetry')
         default_r = Bath().gas_constant
         if self.bath.gas_constant != default_r:
             raise ParameterError("bath.gas_constant", self.bath.gas_constant,
@@ -202,7 +167,7 @@ def _parse_layer(index, raw):
 
 def _parse_mesh(raw):
     _table("mesh", raw, _MESH_KEYS)
-    return _build("mesh", MeshSpec, **raw)
+    return _build("mesh", MeshOptions, **raw)
 
 
 def _scene_from_document(doc):
@@ -220,7 +185,7 @@ def _scene_from_document(doc):
     except ParameterError as err:
         name = "layer[*].thickness_fraction" if err.name == "thickness_fraction" else _key("plate", err.name)
         raise ParameterError(name, err.value, err.valid) from err
-    mesh = _parse_mesh(doc["mesh"]) if "mesh" in doc else MeshSpec()
+    mesh = _parse_mesh(doc["mesh"]) if "mesh" in doc else MeshOptions()
     return Scene(plate=plate, bath=bath, mesh=mesh)
 
 
@@ -364,8 +329,8 @@ def scene_to_dict(scene):
 
     Every default is written out (bath, ``chi``), a fibre direction is
     written with its largest component scaled to +-1 and the others rounded
-    to 12 significant digits, and mesh counts left to the solver are
-    omitted, so equal scenes give equal dicts.
+    to 12 significant digits, and the mesh counts are written as solved
+    (defaults filled in), so equal scenes give equal dicts.
 
     Parameters
     ----------
@@ -384,7 +349,7 @@ def scene_to_dict(scene):
             entry["fibre_direction"] = _ray(layer.fibre_direction)
             entry["fibre_stiffness"] = layer.fibre_stiffness
         layers.append(entry)
-    mesh = {key: getattr(scene.mesh, key) for key in _MESH_KEYS if getattr(scene.mesh, key) is not None}
+    mesh = {key: getattr(scene.mesh, key) for key in _MESH_KEYS}
     return {
         "bath": {key: getattr(scene.bath, key) for key in _BATH_KEYS},
         "plate": {key: getattr(scene.plate, key) for key in _PLATE_KEYS},
@@ -427,7 +392,7 @@ def scene_from_dict(data):
     try:
         layers = [GelLayer(**layer) for layer in data["layer"]]
         plate = LayeredPlate(layers, **data["plate"])
-        return Scene(plate=plate, bath=Bath(**data["bath"]), mesh=MeshSpec(**data["mesh"]))
+        return Scene(plate=plate, bath=Bath(**data["bath"]), mesh=MeshOptions(**data["mesh"]))
     except (KeyError, TypeError) as exc:
         raise ParameterError("scene", data, f"a scene_to_dict layout ({exc!r})") from exc
 

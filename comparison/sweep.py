@@ -11,9 +11,8 @@ interrupted sweep keeps every finished point, never leaves a half-written
 entry, and a rerun solves only what is missing.
 
 One JSON file per point, named by :func:`point_key`: a SHA-256 over the
-scene's content (with the solver's default mesh counts written out, so a
-scene that leaves them implicit and one that spells them out share an
-entry), the solver options and :data:`CACHE_VERSION`. A point whose Newton
+scene's content (mesh counts always written out, so a scene that leaves
+them implicit and one that spells them out share an entry), the solver options and :data:`CACHE_VERSION`. A point whose Newton
 solve fails is cached too, as an error entry: the failure is a property of
 the scene and the solver, and repeating it would cost the same again.
 """
@@ -27,16 +26,17 @@ import os
 from pathlib import Path
 import re
 import sys
-import tempfile
 import time
 import types
 import warnings
 import weakref
 
 from platetheory.errors import ParameterError
+from platetheory.files import atomic_write_text, writable_directory
 
-from .files import atomic_write_text
-from .scene import MeshSpec, Scene, scene_from_dict, scene_hash, scene_to_dict
+from fem3d.options import check_imperfection
+
+from .scene import Scene, scene_from_dict, scene_hash, scene_to_dict
 
 __all__ = ["CACHE_VERSION", "SOLVER_OPTIONS", "SYMMETRIES", "SweepPoint", "point_to_dict",
            "solve_point", "point_key", "run_sweep", "executor_for", "add_sweep_arguments"]
@@ -89,10 +89,7 @@ class SweepPoint:
         object.__setattr__(self, "params", dict(self.params))
         if not isinstance(self.scene, Scene):
             raise ParameterError("scene", self.scene, "a comparison.scene.Scene")
-        imp = self.imperfection
-        if isinstance(imp, bool) or not isinstance(imp, (int, float)) or not 0.0 <= imp <= 1.0:
-            raise ParameterError("imperfection", imp, "a real number in [0, 1]")
-        object.__setattr__(self, "imperfection", float(imp))
+        object.__setattr__(self, "imperfection", check_imperfection("imperfection", self.imperfection))
         if self.symmetry not in SYMMETRIES:
             raise ParameterError("symmetry", self.symmetry, " or ".join(SYMMETRIES))
 
@@ -142,8 +139,7 @@ def solve_point(point_dict):
 
     scene = scene_from_dict(point_dict["scene"])
     options = dict(point_dict["options"])
-    mesh = fem3d.MeshOptions(scene.mesh.elements_per_side, scene.mesh.elements_per_layer, scene.mesh.element,
-                             symmetry=options.pop("symmetry"))
+    mesh = replace(scene.mesh, symmetry=options.pop("symmetry"))
     result = {key: point_dict[key] for key in ("study", "params", "scene", "options")}
     try:
         state = fem3d.solve_steady_state(scene.plate, scene.bath, mesh, **options)
@@ -157,19 +153,11 @@ def solve_point(point_dict):
     return result
 
 
-def _resolved_scene(scene):
-    """``scene`` with the solver's default mesh counts written out (what is actually solved)."""
-    from fem3d import MeshOptions
-
-    m = MeshOptions(scene.mesh.elements_per_side, scene.mesh.elements_per_layer, scene.mesh.element)
-    return replace(scene, mesh=MeshSpec(m.elements_per_side, m.elements_per_layer, m.element))
-
-
 def point_key(point):
     """Cache key of ``point``: SHA-256 (hex) of what is solved and how.
 
-    Covers :func:`~comparison.scene.scene_hash` of the scene with the
-    solver's default mesh counts filled in, the solver options
+    Covers :func:`~comparison.scene.scene_hash` of the scene (its mesh
+    counts always written out, defaults included), the solver options
     (:attr:`SweepPoint.options`) and :data:`CACHE_VERSION`; not the study
     name nor ``params``, so equal solves in different studies share a result.
 
@@ -184,7 +172,7 @@ def point_key(point):
     """
     if not isinstance(point, SweepPoint):
         raise ParameterError("point", point, "a SweepPoint")
-    payload = {"cache_version": CACHE_VERSION, "scene": scene_hash(_resolved_scene(point.scene)),
+    payload = {"cache_version": CACHE_VERSION, "scene": scene_hash(point.scene),
                "options": point.options}
     text = json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode("ascii")).hexdigest()
@@ -192,17 +180,8 @@ def point_key(point):
 
 # ---------------------------------------------------------------- cache
 def _prepare_cache_dir(cache_dir):
-    """Create ``cache_dir`` and prove it writable (by writing), else raise ParameterError."""
-    path = Path(os.fspath(cache_dir))
-    valid = "a directory that can be created and written to"
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(dir=path, prefix=".probe-")
-        os.close(fd)
-        os.unlink(probe)
-    except OSError as exc:
-        raise ParameterError("cache_dir", os.fspath(cache_dir), f"{valid} ({exc.strerror or exc})") from exc
-    return path
+    """``cache_dir`` as a Path, created if missing; ParameterError unless it is writable."""
+    return Path(writable_directory(cache_dir, "cache_dir"))
 
 
 def _cache_path(cache_dir, key):

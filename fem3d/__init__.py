@@ -1,9 +1,23 @@
 """fem3d: a lean 3D finite-element model of the steady swollen state of layered gel plates.
 
 Built on scikit-fem. The public entry point is :func:`solve_steady_state`.
+The solver is imported on first use, so ``from fem3d.options import
+MeshOptions`` (what a scene parser needs) loads no finite-element code.
 """
-from .mesh import MeshOptions
-from .newton import ConvergenceError
-from .solve import SteadyState, solve_steady_state
+import importlib
+
+from .options import MeshOptions
 
 __all__ = ["MeshOptions", "ConvergenceError", "SteadyState", "solve_steady_state"]
+
+_LAZY = {"ConvergenceError": ".newton", "SteadyState": ".solve", "solve_steady_state": ".solve"}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name], __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(__all__)

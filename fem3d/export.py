@@ -5,11 +5,10 @@ split into 2x2x2 trilinear cells whose corners are the points where the
 quadratic field is evaluated: vertices, edge and face midpoints and the centre.
 """
 
-import os
-import tempfile
-
 import numpy as np
 from skfem import MeshHex
+
+from platetheory.files import atomic_path
 
 __all__ = ["write_vtu"]
 
@@ -24,8 +23,8 @@ def write_vtu(path, problem, displacement):
 
     Point data: ``displacement`` (m). Cell data: ``J`` (volume ratio of the
     deformed trilinear cell) and ``layer`` (0 = bottom). Coordinates are the
-    dry reference, in metres. The file appears atomically (temporary file +
-    rename); on error nothing is left behind.
+    dry reference, in metres. The file appears atomically, with the permissions
+    of a plain ``open`` (:func:`platetheory.files.atomic_path`); on error nothing is left behind.
 
     Parameters
     ----------
@@ -56,13 +55,5 @@ def write_vtu(path, problem, displacement):
     out = meshio.Mesh((sub.p * ell).T, [("hexahedron", cells)],
                       point_data={"displacement": u * ell},
                       cell_data={"J": [np.linalg.det(F)], "layer": [layer.astype(np.int32)]})
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(suffix=".vtu", dir=folder)
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         meshio.write(tmp, out, file_format="vtu")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise

@@ -13,10 +13,10 @@ from skfem import MeshHex
 
 from platetheory.errors import ParameterError
 
+from .options import MeshOptions
+
 __all__ = ["MeshOptions", "PlateMesh", "plate_mesh", "quarter_is_exact", "MeshResolutionWarning",
            "ASPECT_RATIO_WARN", "ASPECT_RATIO_MAX", "check_aspect_ratio"]
-
-ELEMENTS = ("hex2", "hexs2")
 
 #: In-plane element size over plate thickness above which :func:`plate_mesh` warns.
 ASPECT_RATIO_WARN = 20.0
@@ -26,65 +26,6 @@ ASPECT_RATIO_MAX = 200.0
 
 class MeshResolutionWarning(UserWarning):
     """The mesh is too coarse in-plane for the plate's thickness; curvatures may be off by several %."""
-
-
-@dataclass(frozen=True)
-class MeshOptions:
-    """Mesh density and element family of a solve.
-
-    Parameters
-    ----------
-    elements_per_side : int or None
-        Elements along each in-plane side of the *full* plate; a quarter model
-        uses half of them (rounded up). ``None``: the default, 12.
-    elements_per_layer : int or None
-        Elements through the thickness of each layer. ``None``: the default, 1.
-    element : {"hex2", "hexs2"}
-        27-node triquadratic (``ElementHex2``) or 20-node serendipity (``ElementHexS2``).
-    symmetry : {"auto", "quarter", "full"}
-        ``"auto"`` uses a quarter model exactly when it is exact (every fibre
-        along x or y, or no fibres); ``"quarter"`` raises if it is not exact.
-
-    Defaults were chosen on the appendix B case (see ``benchmarks/``): with 12
-    elements per side and one quadratic element per layer, the centre Gaussian
-    curvature is within 0.5 % of the converged value.
-
-    Thin and slender plates: :func:`plate_mesh` checks the element aspect
-    ratio ``max(L1, L2) / (elements_per_side h)``, the in-plane element size
-    over the plate's dry thickness. Above :data:`ASPECT_RATIO_WARN` (20) it
-    issues a :class:`MeshResolutionWarning` naming the ``elements_per_side``
-    that would satisfy the limit; above :data:`ASPECT_RATIO_MAX` (200) it
-    raises :class:`~platetheory.errors.ParameterError`. The limit was measured
-    on nearly homogeneous bilayers (``alpha`` 0.995 and 0.998, ``beta = 0.6``)
-    at ``h/L`` = 0.01 and 0.005 against 32 elements per side: the centre
-    Gaussian curvature is off by 9.7 % at ratio 25 (4 per side) and 5.8 % at
-    33 (6 per side), but within 0.5 % at ratio <= 25 with 8 or more per side and
-    within 0.3 % at ratio <= 17 with 12 per side; a thick plate at the same meshes
-    is off by 3.7 % (4 and 6 per side), so the excess comes from the thinness.
-    The thickness that matters is the plate's, not a layer's: a 0.05 h thin
-    layer (``beta = 0.95``) with a layer-element aspect ratio of 71 is within
-    0.6 % of the converged value. Quadratic hexahedra lock only mildly, so one
-    element per layer through the thickness suffices; refine in-plane.
-    """
-
-    elements_per_side: int = None
-    elements_per_layer: int = None
-    element: str = "hex2"
-    symmetry: str = "auto"
-
-    def __post_init__(self):
-        for name, default in (("elements_per_side", 12), ("elements_per_layer", 1)):
-            v = getattr(self, name)
-            if v is None:
-                object.__setattr__(self, name, default)
-            elif isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 1 <= v <= 512:
-                raise ParameterError(name, v, "an integer in [1, 512]")
-            else:
-                object.__setattr__(self, name, int(v))
-        if self.element not in ELEMENTS:
-            raise ParameterError("element", self.element, " or ".join(ELEMENTS))
-        if self.symmetry not in ("auto", "quarter", "full"):
-            raise ParameterError("symmetry", self.symmetry, "auto, quarter or full")
 
 
 @dataclass(frozen=True)
@@ -137,8 +78,8 @@ def plate_mesh(plate, options=MeshOptions()):
     --------
     >>> from platetheory import bilayer
     >>> m = plate_mesh(bilayer(1e7, 0.7, 0.6, 7e-4), MeshOptions(elements_per_side=4))
-    >>> m.quarter, m.mesh.t.shape[1], m.layer_of_element.tolist()[:2]
-    (True, 8, [0, 1])
+    >>> m.quarter, m.mesh.t.shape[1], sorted(m.layer_of_element.tolist())
+    (True, 8, [0, 0, 0, 0, 1, 1, 1, 1])
     """
     exact = quarter_is_exact(plate)
     if options.symmetry == "quarter" and not exact:

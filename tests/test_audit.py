@@ -2,9 +2,10 @@
 
 import pytest
 
+from fem3d.options import MeshOptions
 from comparison import audit
 from comparison.audit import numeric_verdict, seed_audit
-from comparison.scene import MeshSpec, Scene, scene_to_dict
+from comparison.scene import Scene, scene_to_dict
 from comparison.rows import read_csv
 from platetheory import bilayer
 
@@ -72,7 +73,7 @@ def test_fem_rows_not_computed_without_results(rows):
 
 
 def _point(plate, k1, k2, n=12, stable=True):
-    scene = Scene(plate, mesh=MeshSpec(elements_per_side=n))
+    scene = Scene(plate, mesh=MeshOptions(elements_per_side=n))
     fem = {"kappa_1": k1, "kappa_2": k2, "gaussian_curvature": k1 * k2, "stable": stable, "dofs": 30 * n * n,
            "wall_time_s": 0.01 * n * n, "element": "hex2"}
     return {"study": "synthetic", "params": {}, "scene": scene_to_dict(scene), "options": {}, "fem": fem,

@@ -12,10 +12,9 @@ from fem3d import ConvergenceError, MeshOptions, solve_steady_state
 from fem3d.assembly import SwellingProblem
 from fem3d.material import energy_density, first_piola, tangent_modulus
 from fem3d.mesh import plate_mesh
+from comparison.paper import K_REFERENCE, appendix_b_plate
 
-APPENDIX_B = bilayer(1e7, 0.7, 0.6, 7e-4)
-#: Independent high-order value of the appendix B centre Gaussian curvature (1/m^2), +- 0.05.
-K_REFERENCE = 1456.35
+APPENDIX_B = appendix_b_plate()
 SMALL = MeshOptions(elements_per_side=4, elements_per_layer=1)
 
 

@@ -8,9 +8,10 @@ import sys
 import pytest
 
 from platetheory import ParameterError
+from fem3d.options import MeshOptions
 from comparison import report
-from comparison.scene import MeshSpec, Scene
-from comparison.studies import paper_plate
+from comparison.scene import Scene
+from comparison.paper import K_REFERENCE, paper_plate
 from comparison.sweep import SweepPoint
 
 
@@ -18,7 +19,7 @@ from comparison.sweep import SweepPoint
 def one_tiny_scene(monkeypatch):
     """Every study reduced to one 2x2-element solve of the appendix B plate (~0.1 s)."""
     def points(name, quick=False):
-        scene = Scene(paper_plate(1e7, 0.7), mesh=MeshSpec(2, 1, "hex2"))
+        scene = Scene(paper_plate(1e7, 0.7), mesh=MeshOptions(2, 1, "hex2"))
         params = {"fig1": {"bottom_modulus": 1e7, "alpha": 0.7},
                   "figB6": {"element": "hex2", "elements_per_layer": 1, "elements_per_side": 2}}[name]
         return [SweepPoint(name, params, scene)]
@@ -40,7 +41,7 @@ def test_quick_report_on_one_tiny_scene(tmp_path, one_tiny_scene):
     data = json.loads((out / "results.json").read_text())
     fem = data["results"][0]["fem"]
     # The same plate as the appendix B case: a dome (negative curvatures), K within 15 % on 2 elements.
-    assert fem["kappa_1"] < 0 and fem["gaussian_curvature"] == pytest.approx(1456.35, rel=0.15)
+    assert fem["kappa_1"] < 0 and fem["gaussian_curvature"] == pytest.approx(K_REFERENCE, rel=0.15)
     assert "69.5" in page  # the audit's kappa_o claim is in the report
     leftovers = [f for _, _, files in os.walk(out) for f in files if f.endswith(".tmp")]
     assert leftovers == []

@@ -6,7 +6,8 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings, strategies as st
 import pytest
 
-from comparison.scene import (BUILTIN_SCENES, MeshSpec, Scene, builtin_scene, load_scene, parse_scene,
+from fem3d.options import MeshOptions
+from comparison.scene import (BUILTIN_SCENES, Scene, builtin_scene, load_scene, parse_scene,
                               resolve_scene, scene_hash, scene_to_dict, scene_to_toml)
 from platetheory.errors import ParameterError
 from platetheory.models import Bath, GelLayer, LayeredPlate
@@ -54,13 +55,13 @@ def test_issue_example():
     assert top.fibre_direction == (0.0, 1.0, 0.0) and top.fibre_stiffness == 10.0
     assert (scene.plate.length, scene.plate.width, scene.plate.thickness) == (1e-2, 1e-2, 7e-4)
     assert scene.bath == Bath()
-    assert scene.mesh == MeshSpec(8, 2, "hex2")
+    assert scene.mesh == MeshOptions(8, 2, "hex2")
 
 
 def test_defaults():
     scene = parse_scene(MINIMAL)
     assert scene.bath == Bath()
-    assert scene.mesh == MeshSpec() == MeshSpec(None, None, "hex2")
+    assert scene.mesh == MeshOptions() == MeshOptions(None, None, "hex2")
     assert scene.plate.layers == (GelLayer(1e6, 0.4, 1.0),)
 
 
@@ -90,7 +91,7 @@ def test_builtin_appendix_b():
     assert top.shear_modulus / bottom.shear_modulus == pytest.approx(0.7)
     assert scene.plate.slenderness == pytest.approx(0.07) and scene.plate.aspect_ratio == 1.0
     assert not any(layer.has_fibres for layer in scene.plate.layers)
-    assert scene.bath == Bath() and scene.mesh == MeshSpec()
+    assert scene.bath == Bath() and scene.mesh == MeshOptions()
 
 
 def test_builtin_unknown_name():
@@ -140,7 +141,7 @@ def test_scene_type_checks():
         Scene(plate=plate, bath=Bath(gas_constant=8.0))
     assert info.value.name == "bath.gas_constant"
     with pytest.raises(ParameterError) as info:
-        MeshSpec(elements_per_side=True)
+        MeshOptions(elements_per_side=True)
     assert info.value.name == "elements_per_side"
 
 
@@ -395,7 +396,7 @@ def valid_scenes(draw):
     side = draw(st.floats(1e-3, 10))
     plate = LayeredPlate(layers, side, draw(st.floats(1e-3, 10)), draw(st.floats(1e-4, 1e-3)))
     bath = Bath(draw(st.floats(1, 1000)), draw(st.floats(-1e5, 1e5)), draw(st.floats(1e-6, 1e-2)))
-    mesh = MeshSpec(draw(st.none() | st.integers(1, 512)), draw(st.none() | st.integers(1, 512)),
+    mesh = MeshOptions(draw(st.none() | st.integers(1, 512)), draw(st.none() | st.integers(1, 512)),
                     draw(st.sampled_from(["hex2", "hexs2"])))
     return Scene(plate, bath, mesh)
 

@@ -14,6 +14,7 @@ import types
 import pytest
 
 from comparison.cli import main as gelsheets
+from fem3d.options import MeshOptions
 from platetheory.errors import SolverError
 
 GOOD = """\
@@ -171,7 +172,6 @@ def stand_in(monkeypatch):
     module = types.ModuleType("fem3d")
     module.calls = []
     module.result = StandInResult()
-    module.MeshOptions = lambda **options: options
     module.ConvergenceError = StandInConvergenceError
 
     def solve_steady_state(plate, bath, *, mesh, imperfection):
@@ -188,7 +188,7 @@ def stand_in(monkeypatch):
 def test_arguments_reach_the_solver(good_scene, stand_in, capsys):
     assert gelsheets(["solve", good_scene, "--imperfection", "0.01"]) == 0
     (call,) = stand_in.calls
-    assert call["mesh"] == {"elements_per_side": 2, "elements_per_layer": 1, "element": "hex2"}
+    assert call["mesh"] == MeshOptions(2, 1, "hex2")
     assert call["imperfection"] == 0.01
     assert [layer.shear_modulus for layer in call["plate"].layers] == [1e7, 7e6]
     out = capsys.readouterr().out
@@ -198,7 +198,7 @@ def test_arguments_reach_the_solver(good_scene, stand_in, capsys):
 def test_builtin_scene_by_name(stand_in, capsys):
     assert gelsheets(["solve", "appendix_b"]) == 0
     (call,) = stand_in.calls
-    assert call["mesh"] == {"elements_per_side": None, "elements_per_layer": None, "element": "hex2"}
+    assert call["mesh"] == MeshOptions()            # the scene leaves the mesh to the defaults
     assert call["imperfection"] == 0.0
     assert "appendix_b" in capsys.readouterr().out
 

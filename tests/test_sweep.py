@@ -9,15 +9,16 @@ import time
 import pytest
 
 import fem3d
-from comparison import studies, sweep
-from comparison.scene import MeshSpec, Scene, parse_scene, scene_to_dict, scene_to_toml
+from fem3d.options import MeshOptions
+from comparison import paper, studies, sweep
+from comparison.scene import Scene, parse_scene, scene_to_dict, scene_to_toml
 from comparison.studies import STUDIES, study_points
 from comparison.sweep import (SweepPoint, add_sweep_arguments, executor_for, point_key, point_to_dict, run_sweep,
                               scene_from_dict, solve_point)
 from platetheory.errors import ParameterError
 from platetheory.models import bilayer
 
-TINY = MeshSpec(elements_per_side=2, elements_per_layer=1)
+TINY = MeshOptions(elements_per_side=2, elements_per_layer=1)
 CALLS = []
 
 
@@ -148,7 +149,7 @@ def test_point_key_covers_what_is_solved():
     # The solver's default mesh spelled out or left implicit is the same solve.
     plate = p.scene.plate
     implicit = SweepPoint("s", {}, Scene(plate))
-    explicit = SweepPoint("s", {}, Scene(plate, mesh=MeshSpec(12, 1, "hex2")))
+    explicit = SweepPoint("s", {}, Scene(plate, mesh=MeshOptions(12, 1, "hex2")))
     assert point_key(implicit) == point_key(explicit)
 
 
@@ -194,7 +195,7 @@ def test_convergence_error_is_captured_and_cached(tmp_path, monkeypatch):
 
 def test_scene_from_dict_round_trip_with_fibres():
     plate = bilayer(1e5, 0.7, 0.6, 7e-4, 6e-3, 1e-2, top_fibres=(0, 1, 0), fibre_stiffness=10.0)
-    scene = Scene(plate, mesh=MeshSpec(6, 2, "hexs2"))
+    scene = Scene(plate, mesh=MeshOptions(6, 2, "hexs2"))
     assert scene_from_dict(scene_to_dict(scene)) == scene
 
 
@@ -345,12 +346,12 @@ def test_fig3_parameters():
         assert plate.width == 1e-2 and plate.thickness == 7e-4
         assert plate.length == pytest.approx(p.params["aspect_ratio"] * plate.width, rel=1e-12)
         assert plate.layers[0].shear_modulus == 1e7
-        assert p.imperfection == (studies.IMPERFECTION if p.params["branch"] == "seeded" else 0.0)
+        assert p.imperfection == (paper.IMPERFECTION if p.params["branch"] == "seeded" else 0.0)
     for ar in ratios:
         assert sorted(p.params["branch"] for p in points if p.params["aspect_ratio"] == ar) == ["seeded", "symmetric"]
     narrow = [p for p in points if p.params["aspect_ratio"] == 0.1]
     assert {p.scene.mesh.elements_per_side for p in narrow} == {studies.NARROW_ELEMENTS[False]}
-    assert {p.scene.mesh.elements_per_side for p in points if p.params["aspect_ratio"] > 0.2} == {None}
+    assert {p.scene.mesh.elements_per_side for p in points if p.params["aspect_ratio"] > 0.2} == {12}  # the default
 
 
 def test_fig45_fibre_directions():
@@ -363,7 +364,7 @@ def test_fig45_fibre_directions():
         for layer in (bottom, top):
             if layer.has_fibres:
                 assert layer.fibre_direction == (0.0, 1.0, 0.0)
-                assert layer.fibre_stiffness == studies.FIBRE_STIFFNESS
+                assert layer.fibre_stiffness == paper.FIBRE_STIFFNESS
         assert bottom.shear_modulus == 1e5 and p.scene.plate.slenderness == pytest.approx(0.07)
 
 

@@ -2,7 +2,8 @@
 
 import pytest
 
-from comparison.scene import MeshSpec, Scene, scene_to_dict
+from fem3d.options import MeshOptions
+from comparison.scene import Scene, scene_to_dict
 from comparison.workprecision import (fem_error_estimates, reduced_model_points, richardson,
                                       work_precision_table)
 from platetheory import bilayer, natural_curvature
@@ -12,7 +13,7 @@ PLATE = bilayer(1e7, 0.7, 0.6, 7e-4)
 
 
 def _level(n, K, element="hex2", per_layer=1):
-    scene = Scene(PLATE, mesh=MeshSpec(elements_per_side=n, elements_per_layer=per_layer, element=element))
+    scene = Scene(PLATE, mesh=MeshOptions(elements_per_side=n, elements_per_layer=per_layer, element=element))
     fem = {"kappa_1": -K ** 0.5, "kappa_2": -K ** 0.5, "gaussian_curvature": K, "stable": True,
            "dofs": 27 * n * n * per_layer, "wall_time_s": 1e-3 * n**3, "element": element}
     return {"study": "ladder", "params": {"n": n}, "scene": scene_to_dict(scene), "options": {}, "fem": fem,

@@ -17,10 +17,11 @@ stderr. The ``--vtu`` file is written before anything is printed, atomically.
 :mod:`fem3d` is imported only once the input is valid, so the error paths stay fast.
 """
 
-import math
 import os
 
+from fem3d.options import check_imperfection
 from platetheory.errors import ParameterError
+from platetheory.files import writable_directory
 
 from ..scene import BUILTIN_SCENES, resolve_scene, scene_hash
 
@@ -60,16 +61,13 @@ def add_solve(subparsers):
 
 def _imperfection(text):
     """``--imperfection`` as a float in [0, 1] (0 when absent)."""
-    valid = "a finite real in [0, 1] (units of the plate width L2)"
     if text is None:
         return 0.0
     try:
         eps = float(text)
     except ValueError:
-        raise ParameterError("--imperfection", text, valid) from None
-    if not math.isfinite(eps) or not 0.0 <= eps <= 1.0:
-        raise ParameterError("--imperfection", text, valid)
-    return eps
+        raise ParameterError("--imperfection", text, "a finite real in [0, 1] (units of the plate width L2)") from None
+    return check_imperfection("--imperfection", eps)
 
 
 def _check_vtu(path):
@@ -79,12 +77,7 @@ def _check_vtu(path):
     valid = "a file path in an existing, writable directory"
     if not path or os.path.basename(path) == "" or os.path.isdir(path):
         raise ParameterError("--vtu", path, valid)
-    directory = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(directory):
-        raise ParameterError("--vtu", path, f"{valid} (no directory {directory})")
-    kwargs = {"effective_ids": True} if os.access in os.supports_effective_ids else {}
-    if not os.access(directory, os.W_OK | os.X_OK, **kwargs):
-        raise ParameterError("--vtu", path, f"{valid} ({directory} is not writable)")
+    writable_directory(os.path.dirname(os.path.abspath(path)), "--vtu", create=False, value=path)
 
 
 def solve_text(r):
@@ -127,11 +120,9 @@ def run_solve(args):
     eps = _imperfection(args.imperfection)
     _check_vtu(args.vtu)
 
-    from fem3d import MeshOptions, solve_steady_state
+    from fem3d import solve_steady_state
 
-    options = MeshOptions(elements_per_side=scene.mesh.elements_per_side,
-                          elements_per_layer=scene.mesh.elements_per_layer, element=scene.mesh.element)
-    result = solve_steady_state(scene.plate, scene.bath, mesh=options, imperfection=eps)
+    result = solve_steady_state(scene.plate, scene.bath, mesh=scene.mesh, imperfection=eps)
     if args.vtu is not None:
         try:
             result.write_vtu(args.vtu)

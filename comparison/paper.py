@@ -1,0 +1,151 @@
+"""The paper's data, in one place: moduli, plate geometry, study ranges, figures and reference values.
+
+Every study (:mod:`comparison.studies`), report figure (:mod:`comparison.report`),
+audit claim (:mod:`comparison.audit`), test and benchmark that needs one of
+these numbers imports it from here. All values are SI. The common plate
+(section 3.1, appendix B): dry ``L1 x L2 x h`` with ``L2 = L = 1 cm``, bottom
+layer ``G_b`` of thickness ``(1 - beta) h``, top layer ``alpha G_b`` of
+thickness ``beta h``, ``chi = 0.4`` in pure water at 293 K (the defaults of
+:class:`platetheory.models.Bath`).
+
+This module imports only :mod:`platetheory.models`, so the command line can
+list the studies without loading the sweep machinery.
+
+>>> plate = appendix_b_plate()
+>>> plate.thickness, plate.length, plate.alpha
+(0.0007, 0.01, 0.7)
+>>> STUDY_NAMES
+('fig1', 'fig2', 'fig3', 'fig45', 'figB6')
+"""
+
+from dataclasses import dataclass
+
+from platetheory.models import LayeredPlate, bilayer
+
+__all__ = ["SIDE", "BETA", "SLENDERNESS", "CHI", "SOFT_MODULUS", "STIFF_MODULUS", "REFERENCE_ALPHA",
+           "FIBRE_STIFFNESS", "FIBRE_DIRECTION", "ARCHITECTURES", "IMPERFECTION", "K_REFERENCE",
+           "K_REFERENCE_UNCERTAINTY", "Figure", "StudyData", "STUDY_DATA", "STUDY_NAMES", "paper_plate",
+           "appendix_b_plate"]
+
+SIDE = 1e-2
+"""``L2 = L``, the dry side along y (m); the paper's L = 1 cm."""
+BETA = 0.6
+"""Top-layer thickness fraction ``beta`` (the paper's 0.61 in section 3.1 is read as a slip for 0.6)."""
+SLENDERNESS = 0.07
+"""``h / L`` of every study but Fig. 2 (section 4's 0.007 is read as a typo for 0.07: h = 0.7 mm elsewhere)."""
+CHI = 0.4
+"""Flory parameter of both layers (section 3.1)."""
+SOFT_MODULUS = 1e5
+"""The paper's soft bottom layer ``G_b`` (Pa), of Figs. 1, 2 and 4-5."""
+STIFF_MODULUS = 1e7
+"""The paper's stiff bottom layer ``G_b`` (Pa), of Figs. 1, 3, B.6 and section 3.3."""
+REFERENCE_ALPHA = 0.7
+"""Modulus ratio ``alpha = G_t/G_b`` of the reference plate of section 3.3 and appendix B."""
+FIBRE_STIFFNESS = 10.0
+"""Fibre stiffness ``gamma`` of the reinforced layers of Figs. 4-5 (the paper states none; chosen here)."""
+FIBRE_DIRECTION = (0.0, 1.0, 0.0)
+"""Fibres of section 4 run along ``e2 = y``."""
+ARCHITECTURES = {"T": ("top",), "B": ("bottom",), "TB": ("bottom", "top")}
+"""Section 4's architectures: which layers carry fibres."""
+IMPERFECTION = 0.02
+"""Amplitude (units of ``L2``) of the cylindrical start perturbation of the seeded branch (chosen here)."""
+K_REFERENCE = 1456.35
+"""Centre Gaussian curvature of the appendix B plate (1/m^2), from an independent high-order
+finite-element computation made outside this toolkit and supplied with the FEM's specification;
+it checks the curvature extraction and is never a tuning target."""
+K_REFERENCE_UNCERTAINTY = 0.05
+"""Stated uncertainty of :data:`K_REFERENCE` (1/m^2)."""
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One figure of the report: file name in ``figures/``, caption, and the x range of its model curves.
+
+    ``model_range`` is ``(start, stop, count)`` of the parameter grid on which the
+    reduced models are drawn (None when the figure has no model curves).
+    """
+
+    file: str
+    caption: str
+    model_range: tuple | None = None
+
+
+@dataclass(frozen=True)
+class StudyData:
+    """The paper's data of one FEM study: what is swept, over which values, and its figures.
+
+    Parameters
+    ----------
+    name : str
+        Key of the study (``"fig1"``...).
+    title : str
+        What the study reproduces.
+    swept : str
+        Name of the swept parameter (a key of every point's ``params``).
+    quick, full : tuple
+        Values of the swept parameter of the quick and the full study.
+    figures : tuple of Figure
+        The report's figures of this study.
+    """
+
+    name: str
+    title: str
+    swept: str
+    quick: tuple
+    full: tuple
+    figures: tuple = ()
+
+    def values(self, quick: bool = False) -> tuple:
+        """The swept values of the quick or the full study."""
+        return self.quick if quick else self.full
+
+
+STUDY_DATA = {study.name: study for study in (
+    StudyData("fig1", "Fig. 1: K at the centre vs alpha; square, G_b = 1e5 and 1e7 Pa", "alpha",
+              (0.3, 0.6, 0.8, 1.0), (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0),
+              (Figure("fig1_K_vs_alpha.png", "Fig. 1: K vs alpha", (0.3, 0.95, 10)),
+               Figure("fig1_shapes.png", "Fig. 1 shapes"))),
+    StudyData("fig2", "Fig. 2: K at the centre vs h/L; square, G_b = 1e5 Pa, alpha = 0.7", "slenderness",
+              (0.05, 0.07, 0.1, 0.2), (0.05, 0.06, 0.07, 0.08, 0.1, 0.12, 0.15, 0.2),
+              (Figure("fig2_K_vs_slenderness.png", "Fig. 2: K vs h/L", (0.05, 0.2, 10)),
+               Figure("fig2_shapes.png", "Fig. 2 shapes"))),
+    StudyData("fig3", "Fig. 3: kappa_1, kappa_2 vs AR; G_b = 1e7 Pa, alpha = 0.7", "aspect_ratio",
+              (0.1, 0.3, 0.5, 1.0), (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0),
+              (Figure("fig3_kappa_vs_AR.png", "Fig. 3: curvatures vs AR", (0.1, 1.0, 10)),
+               Figure("fig3_shapes.png", "Fig. 3 shapes"))),
+    StudyData("fig45", "Figs. 4-5: architectures T, B, TB vs AR; G_b = 1e5 Pa, alpha = 0.7", "aspect_ratio",
+              (0.1, 0.6, 1.0), (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0),
+              (Figure("fig4_shapes.png", "Fig. 4: architectures"),
+               Figure("fig5_kappa_vs_AR_architectures.png", "Fig. 5: curvatures of the architectures"))),
+    StudyData("figB6", "Fig. B.6: mesh convergence of K on the appendix B plate", "elements_per_side",
+              (2, 4, 6, 8), (2, 4, 6, 8, 12, 16, 24, 32),
+              (Figure("figB6_mesh_convergence.png", "Fig. B.6: mesh convergence"),
+               Figure("work_precision.png", "Error against run time"))),
+)}
+"""The paper's studies by name (the fig. B.6 ladder counts elements per side of the full plate)."""
+
+STUDY_NAMES = tuple(STUDY_DATA)
+"""Names of the studies, in report order."""
+
+
+def _decimal(x: float) -> float:
+    """``x`` rounded to 12 significant digits, so that 0.07 x 1 cm is the 7e-4 m a scene file would say."""
+    return float(f"{x:.12g}")
+
+
+def paper_plate(bottom_modulus: float, alpha: float, aspect_ratio: float = 1.0, slenderness: float = SLENDERNESS,
+                beta: float = BETA, fibres: tuple = ()) -> LayeredPlate:
+    """The paper's bilayer with ``L2 = SIDE``, ``L1 = AR L2``, ``h = (h/L) L2``; ``fibres`` names layers.
+
+    >>> paper_plate(1e5, 0.7, aspect_ratio=0.1, fibres=ARCHITECTURES["T"]).architecture
+    'T'
+    """
+    direction = {where: FIBRE_DIRECTION for where in fibres}
+    return bilayer(bottom_modulus, alpha, beta, _decimal(slenderness * SIDE), _decimal(aspect_ratio * SIDE), SIDE,
+                   chi=CHI, top_fibres=direction.get("top"), bottom_fibres=direction.get("bottom"),
+                   fibre_stiffness=FIBRE_STIFFNESS if fibres else 0.0)
+
+
+def appendix_b_plate() -> LayeredPlate:
+    """The reference plate of section 3.3 and appendix B: square, ``G_b = 1e7`` Pa, ``alpha = 0.7``, h/L = 0.07."""
+    return paper_plate(STIFF_MODULUS, REFERENCE_ALPHA)
