@@ -55,10 +55,11 @@ more (``delta > 1``) the plate is a dome there, FEM curvature negative.
 
 import math
 
-from platetheory import (CURVATURE_MODELS, READINGS, directional_mismatch, free_swelling_stretch,
-                         natural_curvature, regime, ritz_curvatures)
+from platetheory import (CURVATURE_MODELS, READINGS, asymptotic_mismatch, directional_mismatch, natural_curvature,
+                         regime, ritz_curvatures)
 from platetheory.curvature import DEFAULT_MODEL as REGIME_MODEL
 from platetheory.errors import GelsheetsError, ParameterError
+from platetheory.mismatch import swollen_bilayer
 from platetheory.ritz import stretching_coefficient_rectangle
 
 from .classify import fem_state, plate_parameters
@@ -186,11 +187,8 @@ def ritz_state(plate, bath, natural_curvature_value, lengths="swollen"):
         raise ParameterError("lengths", lengths, " or ".join(RITZ_LENGTHS))
     h, l1, l2 = plate.thickness, plate.length, plate.width
     if lengths == "swollen":
-        bottom, top = plate.layers
-        l_ob = free_swelling_stretch(bottom.shear_modulus, bottom.chi, bath)
-        l_ot = free_swelling_stretch(top.shear_modulus, top.chi, bath)
-        beta = top.thickness_fraction
-        h, l1, l2 = h * ((1.0 - beta) * l_ob + beta * l_ot), l_ob * l1, l_ob * l2
+        swollen = swollen_bilayer(plate, bath)
+        h, l1, l2 = swollen.thickness, swollen.length, swollen.width
     return ritz_curvatures(abs(natural_curvature_value), h, stretching_coefficient_rectangle(l1, l2), _POISSON)
 
 
@@ -233,8 +231,7 @@ def _regime_rows(point, plate, bath, fem_label, spherical_fem, kappa_o):
 
 def _mismatch_rows(point, plate, bath, fem):
     bottom, top = plate.layers
-    exact = free_swelling_stretch(top.shear_modulus, top.chi, bath) / \
-        free_swelling_stretch(bottom.shear_modulus, bottom.chi, bath)
+    exact = swollen_bilayer(plate, bath).mismatch
     j_t, j_b = fem.get("volume_ratio_top"), fem.get("volume_ratio_bottom")
     fem_delta = (j_t / j_b) ** (1.0 / 3.0) if j_t and j_b else None
     fem_note = "FEM (J_top/J_bottom)^(1/3) at the layer centres (bonded layers, not free swelling)"
@@ -242,7 +239,7 @@ def _mismatch_rows(point, plate, bath, fem):
     if top.chi != bottom.chi:
         point.missing("delta", "mismatch/asymptotic (2.8)", "layers with different chi: (2.8) assumes equal chi")
         return
-    asymptotic = (top.shear_modulus / bottom.shear_modulus) ** -0.2
+    asymptotic = float(asymptotic_mismatch(plate.alpha))
     point.number("delta", "mismatch/asymptotic (2.8)", asymptotic, fem_delta, fem_note)
     point.number("delta", "mismatch/asymptotic vs exact", asymptotic, exact,
                  "fem column holds the exact mismatch of (2.7), not a FEM value")

@@ -58,12 +58,11 @@ class SwellingProblem:
         self.ndofs = 3 * self.nnodes
         self.element_dofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(len(nodes), 3 * nb)
 
-        rt = bath.gas_constant * bath.temperature
         layers = plate.layers
         lay = plate_mesh.layer_of_element
-        self.g = np.array([x.shear_modulus for x in layers])[lay] * bath.molar_volume / rt
+        self.g = bath.reduced_modulus(np.array([x.shear_modulus for x in layers])[lay])
         self.chi = np.array([x.chi for x in layers])[lay]
-        self.m = bath.chemical_potential / rt
+        self.m = bath.reduced_potential
         fib = np.array([x.has_fibres for x in layers])[lay]
         # Fibre terms are evaluated only on reinforced elements.
         self.fibre_elements = np.flatnonzero(fib)

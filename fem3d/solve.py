@@ -184,18 +184,14 @@ def _layer_free_swelling(plate, bath):
 def _strip_curvature(Fo, thickness, moduli):
     """Linear multilayer strip estimate of the curvature in one direction.
 
-    Minimises ``sum_i E_i int (e0 + k z - e_i)^2 dz`` over the swollen stack,
-    ``e_i`` the layer's free in-plane swelling strain; returns ``-k`` so that
-    the sign follows notes §1 (a top that swells more bends the plate into a
-    dome, centre above the edges: negative).
+    :func:`platetheory.curvature.strip_curvature` of the layers' free in-plane
+    swelling strains ``Fo`` over the swollen stack, with the sign flipped to the
+    FEM's convention (a top that swells more bends the plate into a dome,
+    centre above the edges: negative).
     """
-    z = np.concatenate([[0.0], np.cumsum(thickness)])
-    z0, z1 = z[:-1], z[1:]
-    s0, s1, s2 = z1 - z0, (z1**2 - z0**2) / 2, (z1**3 - z0**3) / 3
-    M = np.array([[moduli @ s0, moduli @ s1], [moduli @ s1, moduli @ s2]])
-    rhs = np.array([moduli @ (Fo * s0), moduli @ (Fo * s1)])
-    _, k = np.linalg.solve(M, rhs)
-    return -k
+    from platetheory.curvature import strip_curvature
+
+    return -strip_curvature(Fo, thickness, moduli)
 
 
 def _bent_start(problem, plate, bath, bend, imperfection):

@@ -57,10 +57,10 @@ import numpy as np
 from scipy.optimize import root
 
 from .errors import NoSolutionError, ParameterError
-from .models import Bath, LayeredPlate
+from .models import Bath, LayeredPlate, bilayer_layers
 from .swelling import reduced_chemical_potential, bracketed_newton, free_swelling_stretch
 
-__all__ = ["natural_curvature", "CURVATURE_MODELS", "DEFAULT_MODEL", "timoshenko_curvature",
+__all__ = ["natural_curvature", "CURVATURE_MODELS", "DEFAULT_MODEL", "strip_curvature", "timoshenko_curvature",
            "non_euclidean_curvature", "drained_moduli", "DrainedModuli"]
 
 DEFAULT_MODEL = "nonlinear-drained-beam"
@@ -74,14 +74,8 @@ class _Layer:
 
 
 def _two_layers(plate, model):
-    if not isinstance(plate, LayeredPlate):
-        raise ParameterError("plate", plate, "a LayeredPlate")
-    if len(plate.layers) != 2:
-        raise ParameterError("layers", len(plate.layers), f"exactly 2 layers for model {model!r}")
-    if any(layer.has_fibres for layer in plate.layers):
-        raise ParameterError("layers", "fibre-reinforced", f"isotropic layers for model {model!r}")
     return tuple(_Layer(x.shear_modulus, x.chi, x.thickness_fraction * plate.thickness)
-                 for x in plate.layers)
+                 for x in bilayer_layers(plate, model))
 
 
 def _log_excess(stretch, shear_modulus, chi, bath):
@@ -90,12 +84,11 @@ def _log_excess(stretch, shear_modulus, chi, bath):
     Near ``J = 1`` (stiff gels) ``ln(J - 1)`` is read off (2.7) itself:
     ``ln(J-1) = ln J + mu_e/RT - G Omega/(RT l) - 1/J - chi/J^2``.
     """
-    rt = bath.gas_constant * bath.temperature
     J = stretch**3
     if J - 1.0 > 0.5:
         return float(np.log(np.expm1(3.0 * np.log(stretch))))
-    g = shear_modulus * bath.molar_volume / rt
-    return float(np.log(J) + bath.chemical_potential / rt - g / stretch - 1.0 / J - chi / J**2)
+    g = bath.reduced_modulus(shear_modulus)
+    return float(np.log(J) + bath.reduced_potential - g / stretch - 1.0 / J - chi / J**2)
 
 
 @dataclass(frozen=True)
@@ -121,7 +114,7 @@ def drained_moduli(shear_modulus, chi=0.4, bath=Bath()):
     l_o = float(free_swelling_stretch(shear_modulus, chi, bath))
     s = _log_excess(l_o, shear_modulus, chi, bath)
     # d mu_hat/dJ = R T (d mix/ds) / (J - 1), with mix = mu_hat/(R T) as a function of s
-    dmu_dj = bath.gas_constant * bath.temperature * reduced_chemical_potential(s, chi)[1] / np.exp(s)
+    dmu_dj = bath.molar_thermal_energy * reduced_chemical_potential(s, chi)[1] / np.exp(s)
     dsigma = -shear_modulus / l_o**2 + 3.0 * l_o**2 * dmu_dj / bath.molar_volume
     g_s = shear_modulus / l_o
     k_s = l_o * dsigma / 3.0
@@ -130,8 +123,45 @@ def drained_moduli(shear_modulus, chi=0.4, bath=Bath()):
     return DrainedModuli(l_o, g_s, k_s, 9.0 * k_s * g_s / (3.0 * k_s + g_s))
 
 
+def strip_curvature(eigenstrains, thicknesses, moduli):
+    """Curvature (1/m) of a linear elastic multilayer strip with layer eigenstrains, vectorised.
+
+    Minimises ``sum_i E_i int_{z_i}^{z_i+1} (e0 + k z - e_i)^2 dz`` over the
+    mid-plane strain ``e0`` and the curvature ``k`` (force and moment balance),
+    layers stacked bottom first from ``z = 0``. Positive when the upper layers
+    expand more (the sign of :func:`natural_curvature`). For two layers this is
+    Timoshenko's bimaterial formula (:func:`timoshenko_curvature`).
+
+    Parameters
+    ----------
+    eigenstrains, thicknesses, moduli : array_like
+        Per layer along the last axis (bottom first): free strain ``e_i``,
+        thickness (m) and Young's modulus (Pa, or any common unit); the
+        leading axes broadcast.
+
+    Returns
+    -------
+    float or ndarray
+
+    Examples
+    --------
+    >>> round(float(strip_curvature([0.0, 0.01], [1.0, 1.0], [1.0, 1.0])), 6)
+    0.0075
+    >>> float(strip_curvature([0.02, 0.02, 0.02], [1.0, 2.0, 1.0], [1.0, 5.0, 2.0]))  # uniform: flat
+    0.0
+    """
+    e, h, E = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (eigenstrains, thicknesses, moduli)))
+    z1 = np.cumsum(h, axis=-1)
+    z0 = z1 - h
+    s0, s1, s2 = h, (z1**2 - z0**2) / 2, (z1**3 - z0**3) / 3
+    a, b, d = (np.sum(E * s, axis=-1) for s in (s0, s1, s2))
+    p, q = np.sum(E * e * s0, axis=-1), np.sum(E * e * s1, axis=-1)
+    out = (a * q - b * p) / (a * d - b * b)
+    return float(out) if out.ndim == 0 else out
+
+
 def timoshenko_curvature(e1, h1, e2, h2, misfit):
-    """Timoshenko's bimaterial curvature (1/m), vectorised.
+    """Timoshenko's bimaterial curvature (1/m), vectorised: :func:`strip_curvature` of two layers.
 
     ``k = 6 E1 E2 h1 h2 (h1+h2) m / (E1^2 h1^4 + 4 E1 E2 h1^3 h2 + 6 E1 E2 h1^2 h2^2
     + 4 E1 E2 h1 h2^3 + E2^2 h2^4)`` for layer 2 (on top) with eigenstrain
@@ -140,12 +170,9 @@ def timoshenko_curvature(e1, h1, e2, h2, misfit):
     >>> round(float(timoshenko_curvature(1.0, 1.0, 1.0, 1.0, 0.01)), 6)
     0.0075
     """
-    e1, h1, e2, h2, m = (np.asarray(x, dtype=float) for x in (e1, h1, e2, h2, misfit))
-    num = 6.0 * e1 * e2 * h1 * h2 * (h1 + h2) * m
-    den = (e1**2 * h1**4 + 4 * e1 * e2 * h1**3 * h2 + 6 * e1 * e2 * h1**2 * h2**2
-           + 4 * e1 * e2 * h1 * h2**3 + e2**2 * h2**4)
-    out = num / den
-    return float(out) if out.ndim == 0 else out
+    e1, h1, e2, h2, m = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (e1, h1, e2, h2, misfit)))
+    return strip_curvature(np.stack([np.zeros_like(m), m], axis=-1), np.stack([h1, h2], axis=-1),
+                           np.stack([e1, e2], axis=-1))
 
 
 def non_euclidean_curvature(growth, beta, thickness):
@@ -207,9 +234,7 @@ def _transverse_state(lam1, layer, bath, plate_strip, s_start):
     ``mu_hat(J) + G Omega J/lam1^4 = mu_e`` (plate strip, ``l3 = J/lam1^2``),
     solved by a bracketed, safeguarded Newton iteration in ``s``.
     """
-    rt = bath.gas_constant * bath.temperature
-    g = layer.modulus * bath.molar_volume / rt
-    m = bath.chemical_potential / rt
+    g, m = bath.reduced_modulus(layer.modulus), bath.reduced_potential
     args = (lam1, g, layer.chi, m, plate_strip)
     # mix(s) <= s + 1 + chi, and the plate's elastic term is <= 2 g/lam1^4 for s <= 0
     lo = np.minimum(m - 2.0 - layer.chi - 2.0 * g / np.minimum(lam1, 1.0) ** 4, -1.0)

@@ -30,11 +30,11 @@ import numpy as np
 
 from ._validate import check_array
 from .errors import ParameterError
-from .models import Bath
+from .models import Bath, bilayer_layers
 from .swelling import fibre_free_swelling, free_swelling_stretch
 
 __all__ = ["swelling_mismatch", "asymptotic_mismatch", "directional_mismatch",
-           "DirectionalMismatch", "ARCHITECTURES"]
+           "DirectionalMismatch", "ARCHITECTURES", "SwollenBilayer", "swollen_bilayer"]
 
 ARCHITECTURES = ("T", "B", "TB")
 """Fibre architectures: fibres in the top layer, the bottom layer, or both (section 4)."""
@@ -81,6 +81,55 @@ def asymptotic_mismatch(alpha):
     1.07394
     """
     return check_array("alpha", alpha, 0, 1e3, lo_open=True) ** -0.2
+
+
+@dataclass(frozen=True)
+class SwollenBilayer:
+    """The layers of a bilayer swollen freely, unbonded: stretches (2.7) and the swollen plate's size (m).
+
+    ``thickness = h [(1 - beta) l_ob + beta l_ot]`` (each layer swells by its
+    own stretch), ``length = l_ob L1`` and ``width = l_ob L2`` (the bottom
+    layer sets the in-plane size).
+    """
+
+    bottom_stretch: float
+    top_stretch: float
+    thickness: float
+    length: float
+    width: float
+
+    @property
+    def mismatch(self):
+        """Exact swelling mismatch ``delta = l_ot / l_ob`` (2.8), each layer with its own ``chi``."""
+        return self.top_stretch / self.bottom_stretch
+
+
+def swollen_bilayer(plate, bath=Bath()):
+    """Free-swelling stretches of both layers of ``plate`` and the swollen dimensions they give.
+
+    Parameters
+    ----------
+    plate : platetheory.models.LayeredPlate
+        Two layers, bottom first (each its own ``chi``).
+    bath : Bath
+
+    Returns
+    -------
+    SwollenBilayer
+
+    Examples
+    --------
+    >>> from platetheory.models import bilayer
+    >>> s = swollen_bilayer(bilayer(1e5, 0.3, 0.6, 7e-4))
+    >>> round(s.mismatch, 4) == round(float(swelling_mismatch(1e5, 0.3)), 4)
+    True
+    """
+    bottom, top = bilayer_layers(plate)
+    l_ob = float(free_swelling_stretch(bottom.shear_modulus, bottom.chi, bath))
+    l_ot = float(free_swelling_stretch(top.shear_modulus, top.chi, bath))
+    beta = top.thickness_fraction
+    return SwollenBilayer(l_ob, l_ot, plate.thickness * ((1.0 - beta) * l_ob + beta * l_ot),
+                          l_ob * plate.length, l_ob * plate.width)
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ import numbers
 
 from .errors import ParameterError
 
-__all__ = ["Bath", "GelLayer", "LayeredPlate", "bilayer"]
+__all__ = ["Bath", "GelLayer", "LayeredPlate", "bilayer", "bilayer_layers", "check_real"]
 
 
 def check_real(name, value, lo=-math.inf, hi=math.inf, *, lo_open=False, hi_open=False, unit=""):
@@ -74,9 +74,27 @@ class Bath:
                            check_real("gas_constant", self.gas_constant, 0, 100, lo_open=True, unit="J/(mol K)"))
 
     @property
+    def molar_thermal_energy(self):
+        """``R T`` (J/mol): the scale of the chemical potentials."""
+        return self.gas_constant * self.temperature
+
+    @property
     def stress_scale(self):
         """``R T / Omega`` (Pa): the natural stress scale of the mixing energy."""
-        return self.gas_constant * self.temperature / self.molar_volume
+        return self.molar_thermal_energy / self.molar_volume
+
+    @property
+    def reduced_potential(self):
+        """``m = mu_e / (R T)``: the bath chemical potential in units of ``R T``."""
+        return self.chemical_potential / self.molar_thermal_energy
+
+    def reduced_modulus(self, shear_modulus):
+        """``g = G Omega / (R T)``: a shear modulus (Pa, scalar or array) in units of :attr:`stress_scale`.
+
+        >>> round(Bath().reduced_modulus(1e7), 5)
+        0.07389
+        """
+        return shear_modulus / self.stress_scale
 
 
 @dataclass(frozen=True)
@@ -197,32 +215,20 @@ class LayeredPlate:
         out[-1] = self.thickness
         return tuple(out)
 
-    def bilayer_layers(self):
-        """``(bottom, top)`` of a two-layer plate.
-
-        Raises
-        ------
-        ParameterError
-            Named ``layers`` unless the plate has exactly two layers.
-        """
-        if len(self.layers) != 2:
-            raise ParameterError("layers", len(self.layers), "exactly 2 layers (a bilayer)")
-        return self.layers
-
     @property
     def alpha(self):
-        """Modulus ratio ``alpha = G_t / G_b`` of a bilayer (:meth:`bilayer_layers` raises otherwise).
+        """Modulus ratio ``alpha = G_t / G_b`` of a bilayer (:func:`bilayer_layers` raises otherwise).
 
         >>> bilayer(1e7, 0.7, 0.6, 7e-4).alpha
         0.7
         """
-        bottom, top = self.bilayer_layers()
+        bottom, top = bilayer_layers(self)
         return top.shear_modulus / bottom.shear_modulus
 
     @property
     def beta(self):
         """Top-layer thickness fraction ``beta = h_t / h`` of a bilayer."""
-        return self.bilayer_layers()[1].thickness_fraction
+        return bilayer_layers(self)[1].thickness_fraction
 
     @property
     def architecture(self):
@@ -272,3 +278,36 @@ def bilayer(bottom_modulus, alpha, beta, thickness, length=1e-2, width=1e-2, *, 
 
     return LayeredPlate((layer(g_b, 1.0 - beta, bottom_fibres), layer(alpha * g_b, beta, top_fibres)),
                         length, width, thickness)
+
+
+def bilayer_layers(plate, model=None):
+    """``(bottom, top)`` of a two-layer plate, for the models that need a bilayer.
+
+    Parameters
+    ----------
+    plate : LayeredPlate
+    model : str, optional
+        Name of the model asking; when given, the layers must also be
+        isotropic (no fibres), and the error names the model.
+
+    Raises
+    ------
+    ParameterError
+        ``plate`` is not a LayeredPlate, has not two layers, or (with
+        ``model``) carries fibres.
+
+    Examples
+    --------
+    >>> bilayer_layers(LayeredPlate((GelLayer(1e6),)), "drained-timoshenko")
+    Traceback (most recent call last):
+    ...
+    platetheory.errors.ParameterError: layers = 1 is invalid; valid: exactly 2 layers for model 'drained-timoshenko'
+    """
+    if not isinstance(plate, LayeredPlate):
+        raise ParameterError("plate", plate, "a LayeredPlate")
+    if len(plate.layers) != 2:
+        raise ParameterError("layers", len(plate.layers),
+                             "exactly 2 layers (a bilayer)" if model is None else f"exactly 2 layers for model {model!r}")
+    if model is not None and any(layer.has_fibres for layer in plate.layers):
+        raise ParameterError("layers", "fibre-reinforced", f"isotropic layers for model {model!r}")
+    return plate.layers

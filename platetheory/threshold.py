@@ -46,9 +46,9 @@ from scipy.optimize import brentq
 from ._validate import check_array
 from .curvature import DEFAULT_MODEL, natural_curvature
 from .errors import NoSolutionError, ParameterError
-from .models import Bath, GelLayer, LayeredPlate, check_real
+from .mismatch import swollen_bilayer
+from .models import Bath, GelLayer, LayeredPlate, bilayer_layers, check_real
 from .shape import shape_factor_rectangle
-from .swelling import free_swelling_stretch
 
 __all__ = ["BIFURCATION_CONSTANT", "READINGS", "DEFAULT_READING", "revision_factor",
            "dimensionless_threshold", "bifurcation_curvature", "Regime", "regime",
@@ -83,14 +83,6 @@ def dimensionless_threshold(eps):
     return BIFURCATION_CONSTANT * check_array("eps", eps, 0, np.inf, lo_open=True) ** 2
 
 
-def _bilayer_parts(plate):
-    if not isinstance(plate, LayeredPlate):
-        raise ParameterError("plate", plate, "a LayeredPlate")
-    if len(plate.layers) != 2:
-        raise ParameterError("layers", len(plate.layers), "exactly 2 layers (a bilayer)")
-    return plate.layers
-
-
 def _check_reading(reading):
     if reading not in READINGS:
         raise ParameterError("reading", reading, f"one of {', '.join(READINGS)}")
@@ -119,20 +111,17 @@ def bifurcation_curvature(plate, reading=DEFAULT_READING, bath=Bath()):
     223.0
     """
     _check_reading(reading)
-    bottom, top = _bilayer_parts(plate)
+    bilayer_layers(plate)
     h = plate.thickness
     s = shape_factor_rectangle(plate.length, plate.width)
     if reading == "dry":
         return float(BIFURCATION_CONSTANT * h / s**2)
-    l_ob = free_swelling_stretch(bottom.shear_modulus, bottom.chi, bath)
-    alpha = top.shear_modulus / bottom.shear_modulus
-    beta = top.thickness_fraction
-    revised = l_ob * revision_factor(alpha, beta) if reading.endswith("-revised") else 1.0
+    swollen = swollen_bilayer(plate, bath)
+    l_ob = swollen.bottom_stretch
+    revised = l_ob * revision_factor(plate.alpha, plate.beta) if reading.endswith("-revised") else 1.0
     if reading.startswith("dry"):
         return float(BIFURCATION_CONSTANT * revised * h / s**2)
-    l_ot = free_swelling_stretch(top.shear_modulus, top.chi, bath)
-    h_s = h * ((1.0 - beta) * l_ob + beta * l_ot)
-    return float(BIFURCATION_CONSTANT * revised * h_s / (l_ob * s) ** 2)
+    return float(BIFURCATION_CONSTANT * revised * swollen.thickness / (l_ob * s) ** 2)
 
 
 @dataclass(frozen=True)
@@ -208,7 +197,7 @@ def critical_alpha(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bat
     0.509
     """
     _check_reading(reading)
-    _bilayer_parts(plate)
+    bilayer_layers(plate)
     try:
         lo, hi = bracket
     except (TypeError, ValueError):
@@ -257,7 +246,7 @@ def critical_aspect_ratio(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, b
     1.598
     """
     _check_reading(reading)
-    _bilayer_parts(plate)
+    bilayer_layers(plate)
     kappa_o = abs(natural_curvature(plate, bath, model))
     if kappa_o == 0:
         raise NoSolutionError("the plate does not bend (natural curvature 0): no critical aspect ratio")

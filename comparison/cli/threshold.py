@@ -45,10 +45,9 @@ def run_threshold(args: argparse.Namespace) -> dict:
     """Result of ``gelsheets threshold`` as a dict."""
     from platetheory.curvature import CURVATURE_MODELS, natural_curvature
     from platetheory.errors import ParameterError
-    from platetheory.mismatch import asymptotic_mismatch
+    from platetheory.mismatch import asymptotic_mismatch, swollen_bilayer
     from platetheory.models import bilayer
     from platetheory.shape import shape_factor_rectangle
-    from platetheory.swelling import free_swelling_stretch
     from platetheory.threshold import READINGS, bifurcation_curvature, regime
 
     if args.model not in CURVATURE_MODELS:
@@ -58,16 +57,14 @@ def run_threshold(args: argparse.Namespace) -> dict:
     bath = bath_from_args(args)
     plate = bilayer(args.bottom_modulus, args.alpha, args.beta, args.thickness, args.length, args.width,
                     chi=args.chi)
-    bottom, top = plate.layers
-    l_ob = float(free_swelling_stretch(bottom.shear_modulus, bottom.chi, bath))
-    l_ot = float(free_swelling_stretch(top.shear_modulus, top.chi, bath))
+    swollen = swollen_bilayer(plate, bath)
     curvature = {m: natural_curvature(plate, bath, m) for m in CURVATURE_MODELS}
     threshold = {r: bifurcation_curvature(plate, r, bath) for r in READINGS}
     verdict = regime(plate, args.reading, args.model, bath, natural_curvature_value=curvature[args.model])
     return {
-        "stretch_bottom": l_ob,
-        "stretch_top": l_ot,
-        "mismatch": l_ot / l_ob,
+        "stretch_bottom": swollen.bottom_stretch,
+        "stretch_top": swollen.top_stretch,
+        "mismatch": swollen.mismatch,
         "asymptotic_mismatch": float(asymptotic_mismatch(plate.alpha)),
         "natural_curvature": curvature,
         "shape_factor": float(shape_factor_rectangle(plate.length, plate.width)),

@@ -25,7 +25,6 @@ import math
 import numpy as np
 import pytest
 
-from fem3d.solve import _strip_curvature
 from platetheory import (CURVATURE_MODELS, READINGS, Bath, GelLayer, GelsheetsError, LayeredPlate,
                          NoSolutionError, ParameterError, asymptotic_mismatch, bifurcation_curvature, bilayer,
                          critical_alpha, critical_aspect_ratio, directional_mismatch, fibre_free_swelling,
@@ -213,9 +212,23 @@ def _contrast_plate(G_b, chi_b, G_t, chi_t, beta, slenderness):
 
 
 def _linear_strip(moduli, thicknesses, eigenstrain):
-    """Independent 2x2 force/moment balance of a linear strip (fem3d's start estimate), sign of platetheory."""
-    return -_strip_curvature(np.asarray(eigenstrain, float), np.asarray(thicknesses, float),
-                             np.asarray(moduli, float))
+    """Independent oracle of a linear strip's curvature: weighted least squares of ``e0 + k z = e_i``.
+
+    Two Gauss points per layer integrate the quadratic strain energy
+    ``sum_i E_i int (e0 + k z - e_i)^2 dz`` exactly; ``numpy.linalg.lstsq``
+    minimises it, so the result does not share the closed-form moment sums of
+    :func:`platetheory.curvature.strip_curvature`.
+    """
+    z_top = np.cumsum(thicknesses)
+    xi = np.array([-1.0, 1.0]) / np.sqrt(3.0)
+    rows, rhs = [], []
+    for E, h, top, e in zip(moduli, thicknesses, z_top, eigenstrain):
+        for z in top - h / 2 + xi * h / 2:
+            w = np.sqrt(E * h / 2)
+            rows.append([w, w * z])
+            rhs.append(w * e)
+    (_, k), *_ = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)
+    return float(k)
 
 
 def _balance_check(plate, bath, model, monkeypatch):
