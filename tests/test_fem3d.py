@@ -12,10 +12,9 @@ from fem3d import ConvergenceError, MeshOptions, solve_steady_state
 from fem3d.assembly import SwellingProblem
 from fem3d.material import energy_density, first_piola, tangent_modulus
 from fem3d.mesh import plate_mesh
+from comparison.paper import K_REFERENCE, appendix_b_plate
 
-APPENDIX_B = bilayer(1e7, 0.7, 0.6, 7e-4)
-#: Independent high-order value of the appendix B centre Gaussian curvature (1/m^2), +- 0.05.
-K_REFERENCE = 1456.35
+APPENDIX_B = appendix_b_plate()
 SMALL = MeshOptions(elements_per_side=4, elements_per_layer=1)
 
 
@@ -129,7 +128,6 @@ def test_appendix_b_default_mesh_is_converged_and_matches_the_reference():
 def test_soft_and_stiff_bilayers_converge(modulus):
     res = solve_steady_state(bilayer(modulus, 0.7, 0.6, 7e-4), mesh=MeshOptions(8, 1))
     assert res.newton_iterations < 30 and res.residual_history[-1] < 1e-6 * res.residual_history[0]
-    assert res.residual_history[-1] < 1e-6 * res.residual_history[0]
     # The more swollen top layer is convex whatever the modulus.
     assert res.kappa_1 < 0 and res.kappa_2 < 0
     lb, lt = free_swelling_stretch([modulus, 0.7 * modulus])
