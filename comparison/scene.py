@@ -22,6 +22,14 @@ A scene is the input of ``gelsheets solve``. All quantities are SI. The format
     elements_per_side = 8        # integer in [1, 512], default 12
     elements_per_layer = 2       # integer in [1, 512], default 1
     element = "hex2"             # "hex2" or "hexs2"
+    symmetry = "auto"            # "auto" (quarter where exact), "quarter" or "full"
+    tolerance = 0.01             # relative error of the principal curvatures to refine to
+
+A scene that gives ``elements_per_side`` or ``elements_per_layer`` has an
+*explicit* mesh: ``gelsheets solve`` solves on it (with error bars) and does not
+refine it, whatever the tolerance. Otherwise the mesh is chosen by the
+tolerance (``tolerance`` here, ``--tol`` on the command line, or the command's
+default), starting from the default mesh.
 
 Every rejection is a :class:`~platetheory.errors.ParameterError` whose ``name``
 is the TOML key path of the offending entry: ``plate.length``,
@@ -41,7 +49,7 @@ import tomllib
 
 from fem3d.options import MeshOptions
 from platetheory.errors import ParameterError
-from platetheory.models import Bath, GelLayer, LayeredPlate
+from platetheory.models import Bath, GelLayer, LayeredPlate, check_real
 
 __all__ = ["Scene", "BUILTIN_SCENES", "load_scene", "parse_scene",
            "builtin_scene", "resolve_scene", "scene_to_dict", "scene_from_dict", "scene_to_toml", "scene_hash"]
@@ -57,7 +65,8 @@ BUILTIN_SCENES = tuple(sorted(p.stem for p in _SCENES_DIR.glob("*.toml")))
 _BATH_KEYS = ("temperature", "chemical_potential", "molar_volume")
 _PLATE_KEYS = ("length", "width", "thickness")
 _LAYER_KEYS = ("thickness_fraction", "shear_modulus", "chi", "fibre_direction", "fibre_stiffness")
-_MESH_KEYS = ("elements_per_side", "elements_per_layer", "element")
+_MESH_KEYS = ("elements_per_side", "elements_per_layer", "element", "symmetry")
+_MESH_COUNTS = ("elements_per_side", "elements_per_layer")
 _TOP_KEYS = ("bath", "plate", "layer", "mesh")
 
 
@@ -80,19 +89,28 @@ class Scene:
     bath : platetheory.models.Bath
         Solvent bath; its gas constant must be the default (scene files do not set it).
     mesh : fem3d.options.MeshOptions
-        The mesh to solve on (its ``symmetry`` is not part of a scene file).
+        The mesh to solve on, or to start refining from.
+    explicit_mesh : bool
+        The element counts were given: solve on ``mesh`` as it is.
+    tolerance : float or None
+        Relative error of the principal curvatures to refine to (``[mesh] tolerance``),
+        in [1e-5, 0.5]; None leaves it to the command.
     """
 
     plate: LayeredPlate
     bath: Bath = field(default_factory=Bath)
     mesh: MeshOptions = field(default_factory=MeshOptions)
+    explicit_mesh: bool = True
+    tolerance: float | None = None
 
     def __post_init__(self):
         for name, kind in (("plate", LayeredPlate), ("bath", Bath), ("mesh", MeshOptions)):
             if not isinstance(getattr(self, name), kind):
                 raise ParameterError(name, getattr(self, name), f"a {kind.__name__}")
-        if self.mesh.symmetry != "auto":
-            raise ParameterError("mesh.symmetry", self.mesh.symmetry, '"auto": scene files cannot set the symmetry')
+        if not isinstance(self.explicit_mesh, bool):
+            raise ParameterError("explicit_mesh", self.explicit_mesh, "True or False")
+        if self.tolerance is not None:
+            object.__setattr__(self, "tolerance", check_real("mesh.tolerance", self.tolerance, 1e-5, 0.5))
         default_r = Bath().gas_constant
         if self.bath.gas_constant != default_r:
             raise ParameterError("bath.gas_constant", self.bath.gas_constant,
@@ -166,8 +184,13 @@ def _parse_layer(index, raw):
 
 
 def _parse_mesh(raw):
-    _table("mesh", raw, _MESH_KEYS)
-    return _build("mesh", MeshOptions, **raw)
+    """``(MeshOptions, explicit, tolerance)`` of a ``[mesh]`` table."""
+    _table("mesh", raw, _MESH_KEYS + ("tolerance",))
+    options = {key: v for key, v in raw.items() if key != "tolerance"}
+    tolerance = None
+    if "tolerance" in raw:
+        tolerance = check_real("mesh.tolerance", _number("mesh.tolerance", raw["tolerance"]), 1e-5, 0.5)
+    return _build("mesh", MeshOptions, **options), any(k in raw for k in _MESH_COUNTS), tolerance
 
 
 def _scene_from_document(doc):
@@ -185,8 +208,8 @@ def _scene_from_document(doc):
     except ParameterError as err:
         name = "layer[*].thickness_fraction" if err.name == "thickness_fraction" else _key("plate", err.name)
         raise ParameterError(name, err.value, err.valid) from err
-    mesh = _parse_mesh(doc["mesh"]) if "mesh" in doc else MeshOptions()
-    return Scene(plate=plate, bath=bath, mesh=mesh)
+    mesh, explicit, tolerance = _parse_mesh(doc["mesh"]) if "mesh" in doc else (MeshOptions(), False, None)
+    return Scene(plate=plate, bath=bath, mesh=mesh, explicit_mesh=explicit, tolerance=tolerance)
 
 
 def parse_scene(text, source="<string>"):
@@ -349,7 +372,9 @@ def scene_to_dict(scene):
             entry["fibre_direction"] = _ray(layer.fibre_direction)
             entry["fibre_stiffness"] = layer.fibre_stiffness
         layers.append(entry)
-    mesh = {key: getattr(scene.mesh, key) for key in _MESH_KEYS}
+    mesh = {key: getattr(scene.mesh, key) for key in _MESH_KEYS if key not in _MESH_COUNTS or scene.explicit_mesh}
+    if scene.tolerance is not None:
+        mesh["tolerance"] = scene.tolerance
     return {
         "bath": {key: getattr(scene.bath, key) for key in _BATH_KEYS},
         "plate": {key: getattr(scene.plate, key) for key in _PLATE_KEYS},
@@ -392,7 +417,10 @@ def scene_from_dict(data):
     try:
         layers = [GelLayer(**layer) for layer in data["layer"]]
         plate = LayeredPlate(layers, **data["plate"])
-        return Scene(plate=plate, bath=Bath(**data["bath"]), mesh=MeshOptions(**data["mesh"]))
+        mesh = dict(data["mesh"])
+        tolerance = mesh.pop("tolerance", None)
+        return Scene(plate=plate, bath=Bath(**data["bath"]), mesh=MeshOptions(**mesh),
+                     explicit_mesh=all(k in mesh for k in _MESH_COUNTS), tolerance=tolerance)
     except (KeyError, TypeError) as exc:
         raise ParameterError("scene", data, f"a scene_to_dict layout ({exc!r})") from exc
 

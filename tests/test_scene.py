@@ -273,7 +273,7 @@ def _finite_content(scene):
             numbers += layer["fibre_direction"]
             assert max(abs(c) for c in layer["fibre_direction"]) == 1.0
     assert all(isinstance(v, float) and math.isfinite(v) for v in numbers)
-    assert all(isinstance(v, int) for k, v in data["mesh"].items() if k != "element")
+    assert all(isinstance(v, int) for k, v in data["mesh"].items() if k.startswith("elements_per"))
     for layer in scene.plate.layers:
         if layer.fibre_direction is not None:
             assert math.fsum(c * c for c in layer.fibre_direction) == pytest.approx(1.0, abs=1e-12)
