@@ -1,4 +1,4 @@
-"""Principal curvatures of the deformed middle surface, by local least-squares fits.
+"""Curvature tensor of the deformed middle surface, by local least-squares fits.
 
 The middle surface is the material surface ``Z = h/2``; its deformed image
 ``r(X, Y)`` is sampled on a patch around a point, each component is fitted by
@@ -7,29 +7,155 @@ fundamental forms of the fitted parametrisation at the point. Parametric
 fitting needs no height function and no choice of frame, so it is unaffected
 by the plate's rigid rotation.
 
-Sign convention (notes §1): with the upward normal ``r_X x r_Y``, a curvature
-is positive where the surface is concave towards +z (centre lower than edges).
+The geometry is separate from the finite elements: :func:`surface_curvature`
+and :func:`midline_curvature` take any callable ``points(X, Y) -> (n, 3)``
+(tested on analytic surfaces); :func:`fit_curvature` and
+:func:`fit_midline_curvature` apply them to a finite-element solution.
+
+Frame and sign convention (notes §1): ``n`` is the upward normal
+``r_X x r_Y / |r_X x r_Y|``, ``e_x = r_X / |r_X|`` the deformed image of the
+material x direction and ``e_y = n x e_x``. A curvature is positive where the
+surface is concave towards +z (centre lower than edges). Everything here is
+nondimensional (lengths in units of the plate width ``L2``); :meth:`SurfaceCurvature.scaled`
+converts to SI.
+
+Examples
+--------
+A cylinder of curvature 2 rolled about the diagonal of the material square:
+
+>>> import numpy as np
+>>> def roll(X, Y, k=2.0, c=np.cos(np.pi / 4), s=np.sin(np.pi / 4)):
+...     xi, eta = c * X + s * Y, -s * X + c * Y
+...     return np.column_stack([np.sin(k * xi) / k * c - eta * s, np.sin(k * xi) / k * s + eta * c,
+...                             (1 - np.cos(k * xi)) / k])
+>>> c = surface_curvature(roll, (0.5, 0.5))
+>>> [round(v, 4) + 0.0 for v in (c.kappa_1, c.kappa_2, c.kappa_xx, c.kappa_yy, c.kappa_xy)]
+[2.0, 0.0, 1.0, 1.0, 1.0]
+>>> c.principal_angle_deg, c.alignment, c.aligned
+(45.0, 'oblique', False)
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+import weakref
 
 import numpy as np
 
-__all__ = ["SurfaceCurvature", "deformed_points", "mid_surface_points", "fit_curvature", "fe_curvature"]
+from platetheory.errors import ParameterError
+
+__all__ = ["SurfaceCurvature", "CurvatureProfile", "MidlineCurvature", "ALIGNMENT_TOLERANCE_DEG",
+           "UMBILIC_TOLERANCE", "DIAGONAL_TIE_DEG", "PATCH_BENDING", "deformed_points", "mid_surface_points",
+           "surface_curvature", "midline_curvature", "fit_curvature", "fit_midline_curvature", "fe_curvature"]
+
+#: Principal directions within this angle (degrees) of e_x and e_y count as "along x / along y".
+ALIGNMENT_TOLERANCE_DEG = 1.0
+#: ``|kappa_1 - kappa_2| <= UMBILIC_TOLERANCE max|kappa|``: every direction is principal (a sphere point).
+UMBILIC_TOLERANCE = 1e-6
+#: Principal directions within this angle (degrees) of the diagonals are treated as exactly diagonal.
+DIAGONAL_TIE_DEG = 1e-2
+#: Largest bending angle ``max|kappa| * radius`` (rad) a fit patch may span (see :func:`surface_curvature`).
+PATCH_BENDING = 1.0
 
 
 @dataclass(frozen=True)
 class SurfaceCurvature:
-    """Curvatures at one point (nondimensional: multiply by ``1/L2``).
+    """Curvature tensor at one point (nondimensional: multiply by ``1/L2``, or use :meth:`scaled`).
 
-    ``kappa_1`` belongs to the principal direction closer to x, ``kappa_2``
-    to the one closer to y.
+    Attributes
+    ----------
+    kappa_1, kappa_2 : float
+        Principal curvatures. ``kappa_1`` belongs to the principal direction
+        closer to ``e_x``: its angle from ``e_x`` lies in (-45, 45] degrees.
+        At a tie (directions within :data:`DIAGONAL_TIE_DEG` of the diagonals)
+        ``kappa_1`` is the curvature along ``e_x + e_y`` (angle +45).
+    gaussian, mean : float
+        ``kappa_1 kappa_2`` and ``(kappa_1 + kappa_2) / 2``.
+    kappa_xx, kappa_yy, kappa_xy : float
+        Components of the curvature tensor (second fundamental form) in the
+        orthonormal frame ``(e_x, e_y)`` of the deformed tangent plane.
+    principal_angle_deg : float
+        Angle of the ``kappa_1`` direction from ``e_x`` towards ``e_y``, in (-45, 45];
+        0 at an umbilic.
+    alignment : {"axes", "oblique", "umbilic"}
+        ``"axes"``: the principal directions are within :data:`ALIGNMENT_TOLERANCE_DEG`
+        of ``e_x, e_y``; ``"umbilic"``: the principal curvatures agree to
+        :data:`UMBILIC_TOLERANCE` (every direction is principal); else ``"oblique"``.
+    patch_radius : (float, float) or None
+        Half-widths along X and Y of the fit patch used (None for :func:`fe_curvature`).
+    patch_bending : float or None
+        Estimated largest bending angle across the patch, ``max|kappa| * max(patch_radius)``
+        (rad); above :data:`PATCH_BENDING` only where the patch reached its smallest size.
     """
 
     kappa_1: float
     kappa_2: float
     gaussian: float
     mean: float
+    kappa_xx: float
+    kappa_yy: float
+    kappa_xy: float
+    principal_angle_deg: float
+    alignment: str
+    patch_radius: float = None
+    patch_bending: float = None
+
+    @property
+    def aligned(self):
+        """True when "kappa_1 along x, kappa_2 along y" is a correct description."""
+        return self.alignment != "oblique"
+
+    def scaled(self, length):
+        """The same curvatures in SI units for a length scale ``length`` (m): 1/m, 1/m^2, m."""
+        inv = 1.0 / length
+        return replace(self, kappa_1=self.kappa_1 * inv, kappa_2=self.kappa_2 * inv, gaussian=self.gaussian * inv**2,
+                       mean=self.mean * inv, kappa_xx=self.kappa_xx * inv, kappa_yy=self.kappa_yy * inv,
+                       kappa_xy=self.kappa_xy * inv,
+                       patch_radius=None if self.patch_radius is None else tuple(r * length for r in self.patch_radius))
+
+
+@dataclass(frozen=True)
+class CurvatureProfile:
+    """Curvature along one mid-line of the plate, from the centre (``s = 0``) to the edge.
+
+    Attributes
+    ----------
+    axis : {"x", "y"}
+        The mid-line ``Y = 0`` ("x") or ``X = 0`` ("y").
+    s : ndarray
+        Dry (material) coordinate of the stations along the line; the last is the plate edge.
+    curvatures : tuple of SurfaceCurvature
+        The curvature tensor at each station.
+    """
+
+    axis: str
+    s: np.ndarray
+    curvatures: tuple
+
+    def _values(self, name):
+        return np.array([getattr(c, name) for c in self.curvatures])
+
+    kappa_xx = property(lambda self: self._values("kappa_xx"), doc="``kappa_xx`` at the stations.")
+    kappa_yy = property(lambda self: self._values("kappa_yy"), doc="``kappa_yy`` at the stations.")
+    kappa_xy = property(lambda self: self._values("kappa_xy"), doc="``kappa_xy`` at the stations.")
+    kappa_1 = property(lambda self: self._values("kappa_1"), doc="``kappa_1`` at the stations.")
+    kappa_2 = property(lambda self: self._values("kappa_2"), doc="``kappa_2`` at the stations.")
+    centre = property(lambda self: self.curvatures[0], doc="The :class:`SurfaceCurvature` at the centre.")
+    edge = property(lambda self: self.curvatures[-1], doc="The :class:`SurfaceCurvature` at the plate edge.")
+
+    def scaled(self, length):
+        """The profile in SI units (stations in m, curvatures in 1/m) for a length scale ``length`` (m)."""
+        return CurvatureProfile(self.axis, self.s * length, tuple(c.scaled(length) for c in self.curvatures))
+
+
+@dataclass(frozen=True)
+class MidlineCurvature:
+    """Curvature profiles along both mid-lines: ``x`` (``Y = 0``) and ``y`` (``X = 0``)."""
+
+    x: CurvatureProfile
+    y: CurvatureProfile
+
+    def scaled(self, length):
+        """Both profiles in SI units (see :meth:`CurvatureProfile.scaled`)."""
+        return MidlineCurvature(self.x.scaled(length), self.y.scaled(length))
 
 
 def deformed_points(problem, u, X, Y, Z):
@@ -51,11 +177,62 @@ def deformed_points(problem, u, X, Y, Z):
     pm = problem.plate_mesh
     sx = np.where(X < 0, -1.0, 1.0) if pm.quarter else np.ones_like(X)
     sy = np.where(Y < 0, -1.0, 1.0) if pm.quarter else np.ones_like(Y)
-    pts = np.vstack([X * sx, Y * sy, Z])
-    disp = problem.basis.probes(pts) @ u.reshape(-1, 3)
+    disp = _interpolate(problem, u.reshape(-1, 3), X * sx, Y * sy, np.asarray(Z, dtype=float))
     disp[:, 0] *= sx
     disp[:, 1] *= sy
     return np.column_stack([X, Y, Z]) + disp
+
+
+_GRIDS = weakref.WeakKeyDictionary()
+
+
+def _interpolate(problem, U, X, Y, Z):
+    """FE field ``U`` (nodal rows) at material points.
+
+    The meshes of :func:`fem3d.mesh.plate_mesh` are tensor grids of boxes, so the
+    element follows from a bisection per axis and the reference coordinates from
+    the element's affine map; scikit-fem's general ``probes`` (a tetrahedral
+    search and a Newton inverse map) costs about 60 ms per call, which every
+    curvature fit would pay. Other meshes fall back to ``probes``.
+    """
+    grid = _GRIDS.get(problem)
+    if grid is None:
+        grid = _GRIDS[problem] = _tensor_grid(problem.basis)
+    if grid is False:
+        return problem.basis.probes(np.vstack([X, Y, Z])) @ U
+    axes, cell_of, origin, inverse = grid
+    idx = [np.clip(np.searchsorted(ax, v, side="right") - 1, 0, len(ax) - 2) for v, ax in zip((X, Y, Z), axes)]
+    cells = cell_of[idx[0], idx[1], idx[2]]
+    ref = np.einsum("nij,nj->in", inverse[cells], np.column_stack([X, Y, Z]) - origin[cells])
+    elem = problem.basis.elem
+    phi = np.array([elem.lbasis(ref, k)[0] for k in range(problem.basis.Nbfun)])  # (nbfun, n)
+    return np.einsum("kn,knc->nc", phi, U[problem.basis.element_dofs[:, cells]])
+
+
+def _tensor_grid(basis):
+    """``(axes, cell index per grid box, map origins, inverse map matrices)`` when the mesh is a
+    tensor grid of axis-aligned boxes with affine element maps, else False."""
+    mesh = basis.mesh
+    axes = [np.unique(c) for c in mesh.p]
+    shape = tuple(len(a) - 1 for a in axes)
+    ne = mesh.t.shape[1]
+    if np.prod(shape) != ne:
+        return False
+    lo = mesh.p[:, mesh.t].min(axis=1)
+    idx = [np.searchsorted(a, l) for a, l in zip(axes, lo)]
+    cell_of = np.full(shape, -1)
+    cell_of[idx[0], idx[1], idx[2]] = np.arange(ne)
+    if (cell_of < 0).any():
+        return False
+    # Affine map x = origin + A xi from the images of the reference origin and unit vectors,
+    # checked at an interior point.
+    ref = np.array([[0.0, 1.0, 0.0, 0.0, 0.3], [0.0, 0.0, 1.0, 0.0, 0.6], [0.0, 0.0, 0.0, 1.0, 0.8]])
+    x = basis.mapping.F(ref)  # (3, ne, 5)
+    origin = x[:, :, 0].T
+    A = (x[:, :, 1:4] - x[:, :, :1]).transpose(1, 0, 2)  # (ne, 3, 3), column k: image of unit vector k
+    if not np.allclose(np.einsum("nij,j->ni", A, ref[:, 4]) + origin, x[:, :, 4].T, rtol=0, atol=1e-12):
+        return False
+    return axes, cell_of, origin, np.linalg.inv(A)
 
 
 def mid_surface_points(problem, u, X, Y):
@@ -67,8 +244,191 @@ def _exponents(degree):
     return [(i, j) for d in range(degree + 1) for i in range(d + 1) for j in [d - i]]
 
 
-def fit_curvature(problem, u, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13):
-    """Principal curvatures of the deformed middle surface at material point ``(X0, Y0)``.
+def _patch_grid(centre, rho, half_extent, samples):
+    """Sample grid of the patch of half-widths ``rho`` around ``centre``, clipped to the plate."""
+    (X0, Y0), (rx, ry), (a, b) = centre, rho, half_extent
+    xs = np.linspace(max(X0 - rx, -a), min(X0 + rx, a), samples)
+    ys = np.linspace(max(Y0 - ry, -b), min(Y0 + ry, b), samples)
+    return np.meshgrid(xs, ys, indexing="ij")
+
+
+def _three_point_bending(r):
+    """Largest curvature of circles through three samples along the rows, columns and diagonals of ``r``.
+
+    Three points fix a circle whose inverse radius ``2 |(q - p) x (s - q)| / (|q - p| |s - q| |s - p|)``
+    is exact on any circle whatever the spacing, so this sees bending that a polynomial fit
+    cannot represent. A curve on a surface curves at least as much as the surface does in its
+    direction. The samples are taken half and a quarter of the patch apart: neighbouring
+    samples would also see the slope jumps of a C0 finite-element field at element faces.
+    """
+    n = r.shape[0]
+    out = 0.0
+    for k in {max(1, (n - 1) // 4), max(1, (n - 1) // 2)}:
+        lines = [(r[:-2 * k], r[k:n - k], r[2 * k:]), (r[:, :-2 * k], r[:, k:n - k], r[:, 2 * k:]),
+                 (r[:-2 * k, :-2 * k], r[k:n - k, k:n - k], r[2 * k:, 2 * k:]),
+                 (r[:-2 * k, 2 * k:], r[k:n - k, k:n - k], r[2 * k:, :-2 * k])]
+        for p, q, s in lines:
+            d1, d2, d3 = q - p, s - q, s - p
+            num = 2.0 * np.linalg.norm(np.cross(d1, d2), axis=-1)
+            den = np.linalg.norm(d1, axis=-1) * np.linalg.norm(d2, axis=-1) * np.linalg.norm(d3, axis=-1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                k3 = num / den
+            out = max(out, float(np.max(k3, initial=0.0, where=np.isfinite(k3))))
+    return out
+
+
+def _fit_patches(points, centres, radii, half_extent, degree, samples):
+    """Fit every patch (one ``points`` call for all); returns curvatures and bending estimates."""
+    grids = [_patch_grid(c, rho, half_extent, samples) for c, rho in zip(centres, radii)]
+    X = np.concatenate([g[0].ravel() for g in grids])
+    Y = np.concatenate([g[1].ravel() for g in grids])
+    r_all = np.asarray(points(X, Y), dtype=float).reshape(len(grids), samples, samples, 3)
+    exps = _exponents(degree)
+    out = []
+    for (gx, gy), r, (X0, Y0), (rx, ry) in zip(grids, r_all, centres, radii):
+        # Coordinates scaled by the patch half-widths keep the Vandermonde matrix well conditioned.
+        tx, ty = ((gx - X0) / rx).ravel(), ((gy - Y0) / ry).ravel()
+        V = np.column_stack([tx**i * ty**j for i, j in exps])
+        coef, *_ = np.linalg.lstsq(V, r.reshape(-1, 3), rcond=None)
+        c = {e: coef[k] for k, e in enumerate(exps)}
+        curv = _from_fundamental_forms(c[(1, 0)] / rx, c[(0, 1)] / ry, 2.0 * c[(2, 0)] / rx**2,
+                                       c[(1, 1)] / (rx * ry), 2.0 * c[(0, 2)] / ry**2)
+        out.append((curv, _three_point_bending(r)))
+    return out
+
+
+def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adaptive, min_radius, bending):
+    a, b = half_extent
+    if radius is None:
+        rho0 = np.array([0.5 * a, 0.5 * b])
+    elif np.ndim(radius) == 0 and float(radius) > 0:
+        rho0 = np.full(2, float(radius))
+    else:
+        raise ParameterError("radius", radius, "a positive patch half-width")
+    if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)) or not 2 <= degree < samples:
+        raise ParameterError("degree", degree, f"an integer in [2, samples - 1 = {samples - 1}]")
+    if not bending > 0:
+        raise ParameterError("bending", bending, "a positive angle (rad)")
+    floor = np.minimum(np.broadcast_to(np.asarray(min_radius, dtype=float), (2,)), rho0)
+    radii = [rho0.copy() for _ in centres]
+    results = [None] * len(centres)
+    todo = list(range(len(centres)))
+    for _ in range(40):
+        fits = _fit_patches(points, [centres[i] for i in todo], [radii[i] for i in todo], half_extent, degree,
+                            samples)
+        again = []
+        for i, (curv, k3) in zip(todo, fits):
+            rho = radii[i]
+            # A fit over too wide a patch can return any curvature, so it only confirms the
+            # three-point estimate; the shrink factor comes from the latter.
+            spans = max(k3, abs(curv.kappa_1), abs(curv.kappa_2)) * rho.max()
+            results[i] = replace(curv, patch_radius=tuple(float(v) for v in rho), patch_bending=spans)
+            if adaptive and spans > bending * (1 + 1e-9) and (rho > floor).any():
+                # Shrink to the bound, and by at least 30 %, so that the loop ends.
+                radii[i] = np.maximum(floor, min(0.7, bending / max(k3 * rho.max(), 1e-300)) * rho)
+                again.append(i)
+        todo = again
+        if not todo:
+            break
+    return results
+
+
+def surface_curvature(points, half_extent, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13, *,
+                      adaptive=True, min_radius=0.0, bending=PATCH_BENDING):
+    """Curvature tensor at material point ``(X0, Y0)`` of the surface ``points(X, Y)``.
+
+    Each component of ``r(X, Y)`` is fitted by a polynomial of total degree
+    ``degree`` on a ``samples x samples`` grid over the rectangular patch
+    around the point, clipped to the plate (one-sided at an edge); the tensor
+    follows from the fit's first and second derivatives at the point.
+
+    The patch adapts to the bending: a degree-6 polynomial cannot follow a
+    patch that turns through several radians (over the fixed default patch a
+    cylinder with ``kappa L2 = 10`` rolled about the diagonal is 3.3 % off, one
+    with ``kappa L2 = 20`` off by a factor 3). After each fit the largest
+    curvature over the patch is estimated (the larger of the fit's principal
+    curvatures and of the circles through samples a quarter and half a patch
+    apart along every grid line and diagonal) and, while it times the larger
+    half-width exceeds ``bending``, the patch shrinks to meet the bound (by at
+    least 30 %) and is refitted.
+
+    Parameters
+    ----------
+    points : callable
+        ``points(X, Y) -> ndarray (n, 3)``: deformed positions of the material
+        points ``(X[i], Y[i])``, nondimensional.
+    half_extent : tuple of float
+        Half-sides ``(a, b)`` of the material rectangle ``[-a, a] x [-b, b]``.
+    X0, Y0 : float
+        Material coordinates of the point.
+    radius : float, optional
+        Largest patch half-width, the same along X and Y. Default: half of each
+        half-side (``(a/2, b/2)``), so a narrow strip is sampled along its length.
+    degree : int
+        Total degree of the fitted polynomials, in [2, samples - 1].
+    samples : int
+        Sample points per patch side.
+    adaptive : bool
+        Shrink the patch to the bending bound (False: use ``radius`` as given).
+    min_radius : float or (float, float)
+        Smallest patch half-widths (along X, Y) the adaptation may use.
+    bending : float
+        Largest ``max|kappa| * max(radius)`` (rad), :data:`PATCH_BENDING` by default:
+        at 1.0 the degree-6 fit of circular rolls up to ``kappa L2 = 50``, along any
+        direction, is exact to 4e-5 relative, and of rolls with ``kappa = k0 (1 + X^2)``
+        to 3e-5 (docs/curvature.md).
+
+    Returns
+    -------
+    SurfaceCurvature
+
+    Raises
+    ------
+    ParameterError
+        Non-positive ``radius`` or ``bending``, or ``degree`` outside [2, samples - 1].
+    """
+    return _adaptive_fits(points, [(float(X0), float(Y0))], half_extent, radius, degree, samples, adaptive,
+                          min_radius, bending)[0]
+
+
+def midline_curvature(points, half_extent, stations=9, radius=None, degree=6, samples=13, *, min_radius=0.0,
+                      bending=PATCH_BENDING):
+    """Curvature tensor along both mid-lines, centre to edge, with adaptive patches.
+
+    Stations are evenly spaced on ``[0, a]`` along ``Y = 0`` and on ``[0, b]``
+    along ``X = 0``; the last station is on the plate edge, where the patch is
+    one-sided. Only the positive halves are sampled: a layered plate is
+    mapped onto itself by the half-turn about the z axis, whatever its fibre
+    directions, so a state with that symmetry has the same profile on both halves.
+    Other arguments as :func:`surface_curvature`.
+
+    Returns
+    -------
+    MidlineCurvature
+    """
+    if isinstance(stations, bool) or not isinstance(stations, (int, np.integer)) or stations < 2:
+        raise ParameterError("stations", stations, "an integer >= 2")
+    a, b = half_extent
+    sx, sy = np.linspace(0.0, a, stations), np.linspace(0.0, b, stations)
+    centres = [(s, 0.0) for s in sx] + [(0.0, s) for s in sy[1:]]
+    fits = _adaptive_fits(points, centres, half_extent, radius, degree, samples, True, min_radius, bending)
+    along_x = tuple(fits[:stations])
+    return MidlineCurvature(CurvatureProfile("x", sx, along_x),
+                            CurvatureProfile("y", sy, (fits[0],) + tuple(fits[stations:])))
+
+
+def _element_size(problem):
+    """Largest in-plane element sizes ``(hx, hy)``."""
+    p = problem.basis.mesh.p
+    return tuple(float(np.max(np.diff(np.unique(c)))) for c in p[:2])
+
+
+def fit_curvature(problem, u, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13, adaptive=True):
+    """Curvature tensor of the deformed middle surface at material point ``(X0, Y0)``.
+
+    :func:`surface_curvature` applied to the finite-element solution, with the
+    patch never smaller than one in-plane element (a smaller patch would see
+    only one element's quadratic field).
 
     Parameters
     ----------
@@ -77,8 +437,8 @@ def fit_curvature(problem, u, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13)
     X0, Y0 : float
         Nondimensional material coordinates of the point.
     radius : float, optional
-        Half-width of the square sampling patch (nondimensional), clipped to
-        the plate. Default: half the smaller half-side.
+        Largest half-width of the square sampling patch (nondimensional), clipped to
+        the plate. Default: half of each half-side.
     degree : int
         Total degree of the fitted polynomials (>= 2).
 
@@ -86,27 +446,32 @@ def fit_curvature(problem, u, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13)
     sphere-like bilayer varies by a factor 1.5 across the plate, so a
     quadratic fit is biased by its patch; degree 6 over half the
     half-side agrees with an independent high-order value (K = 1456.35 1/m^2)
-    to 0.05 % on a fine mesh.
+    to 0.05 % on a fine mesh. That plate bends through 0.1 rad over the patch,
+    far below :data:`PATCH_BENDING`, so the adaptation leaves it alone.
     samples : int
         Sample points per patch side.
+    adaptive : bool
+        Shrink the patch on strongly bent states (:func:`surface_curvature`).
 
     Returns
     -------
     SurfaceCurvature
         In 1/L2 units.
     """
-    a, b = problem.plate_mesh.half_extent
-    rho = 0.5 * min(a, b) if radius is None else radius
-    xs = np.linspace(max(X0 - rho, -a), min(X0 + rho, a), samples)
-    ys = np.linspace(max(Y0 - rho, -b), min(Y0 + rho, b), samples)
-    X, Y = (v.ravel() for v in np.meshgrid(xs, ys, indexing="ij"))
-    r = mid_surface_points(problem, u, X, Y)
-    dx, dy = X - X0, Y - Y0
-    exps = _exponents(degree)
-    V = np.column_stack([dx**i * dy**j for i, j in exps])
-    coef, *_ = np.linalg.lstsq(V, r, rcond=None)
-    c = {e: coef[k] for k, e in enumerate(exps)}
-    return _from_fundamental_forms(c[(1, 0)], c[(0, 1)], 2.0 * c[(2, 0)], c[(1, 1)], 2.0 * c[(0, 2)])
+    return surface_curvature(lambda X, Y: mid_surface_points(problem, u, X, Y), problem.plate_mesh.half_extent,
+                             X0, Y0, radius, degree, samples, adaptive=adaptive, min_radius=_element_size(problem))
+
+
+def fit_midline_curvature(problem, u, stations=9):
+    """Curvature along both mid-lines of the deformed middle surface (:func:`midline_curvature`).
+
+    Returns
+    -------
+    MidlineCurvature
+        Nondimensional (``.scaled(L2)`` for SI).
+    """
+    return midline_curvature(lambda X, Y: mid_surface_points(problem, u, X, Y), problem.plate_mesh.half_extent,
+                             stations, min_radius=_element_size(problem))
 
 
 def fe_curvature(problem, u, X0=0.0, Y0=0.0):
@@ -139,17 +504,32 @@ def fe_curvature(problem, u, X0=0.0, Y0=0.0):
 
 
 def _from_fundamental_forms(rX, rY, rXX, rXY, rYY):
-    """Curvatures from the derivatives of a parametrisation ``r(X, Y)`` at a point."""
+    """Curvature tensor from the derivatives of a parametrisation ``r(X, Y)`` at a point."""
     n = np.cross(rX, rY)
     n /= np.linalg.norm(n)
-    first = np.array([[rX @ rX, rX @ rY], [rX @ rY, rY @ rY]])
+    ex = rX / np.linalg.norm(rX)
+    ey = np.cross(n, ex)
+    # Tangent components in the orthonormal frame: r_X = J[:, 0], r_Y = J[:, 1].
+    J = np.array([[ex @ rX, ex @ rY], [ey @ rX, ey @ rY]])
     second = np.array([[rXX @ n, rXY @ n], [rXY @ n, rYY @ n]])
-    shape_op = np.linalg.solve(first, second)
-    k, vec = np.linalg.eig(shape_op)
-    k, vec = k.real, vec.real
-    # Principal directions as tangent vectors: which is closer to the deformed x axis?
-    tx = np.abs([(vec[0, i] * rX + vec[1, i] * rY) @ rX / np.linalg.norm(vec[0, i] * rX + vec[1, i] * rY)
-                 / np.linalg.norm(rX) for i in range(2)])
-    i1 = int(np.argmax(tx))
-    k1, k2 = float(k[i1]), float(k[1 - i1])
-    return SurfaceCurvature(k1, k2, k1 * k2, 0.5 * (k1 + k2))
+    Jinv = np.linalg.inv(J)
+    C = Jinv.T @ second @ Jinv
+    kxx, kyy, kxy = float(C[0, 0]), float(C[1, 1]), 0.5 * float(C[0, 1] + C[1, 0])
+    mean = 0.5 * (kxx + kyy)
+    half_diff = np.hypot(0.5 * (kxx - kyy), kxy)
+    scale = max(abs(mean) + half_diff, 1e-300)
+    if half_diff <= 0.5 * UMBILIC_TOLERANCE * scale:
+        k1 = k2 = mean
+        angle, alignment = 0.0, "umbilic"
+    else:
+        theta = 0.5 * np.degrees(np.arctan2(2.0 * kxy, kxx - kyy))  # direction of the larger curvature
+        if abs(abs(theta) - 45.0) <= DIAGONAL_TIE_DEG:
+            angle = 45.0
+        else:
+            angle = theta if abs(theta) < 45.0 else theta - np.copysign(90.0, theta)
+        t = np.radians(angle)
+        k1 = kxx * np.cos(t) ** 2 + 2.0 * kxy * np.sin(t) * np.cos(t) + kyy * np.sin(t) ** 2
+        k2 = 2.0 * mean - k1
+        alignment = "axes" if abs(angle) <= ALIGNMENT_TOLERANCE_DEG else "oblique"
+    return SurfaceCurvature(float(k1), float(k2), float(k1 * k2), float(mean), kxx, kyy, kxy, float(angle),
+                            alignment)
