@@ -49,7 +49,7 @@ __all__ = ["SurfaceCurvature", "CurvatureProfile", "MidlineCurvature", "ALIGNMEN
 #: Principal directions within this angle (degrees) of e_x and e_y count as "along x / along y".
 ALIGNMENT_TOLERANCE_DEG = 1.0
 #: ``|kappa_1 - kappa_2| <= UMBILIC_TOLERANCE max|kappa|``: every direction is principal (a sphere point).
-UMBILIC_TOLERANCE = 1e-6
+UMBILIC_TOLERANCE = 1e-4
 #: Principal directions within this angle (degrees) of the diagonals are treated as exactly diagonal.
 DIAGONAL_TIE_DEG = 1e-2
 #: Largest bending angle ``max|kappa| * radius`` (rad) a fit patch may span (see :func:`surface_curvature`).
@@ -322,7 +322,7 @@ def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adapti
             # A fit over too wide a patch can return any curvature, so it only confirms the
             # three-point estimate; the shrink factor comes from the latter.
             spans = max(k3, abs(curv.kappa_1), abs(curv.kappa_2)) * rho.max()
-            results[i] = replace(curv, patch_radius=tuple(float(v) for v in rho), patch_bending=spans)
+            results[i] = replace(curv, patch_radius=tuple(float(v) for v in rho), patch_bending=float(spans))
             if adaptive and spans > bending * (1 + 1e-9) and (rho > floor).any():
                 # Shrink to the bound, and by at least 30 %, so that the loop ends.
                 radii[i] = np.maximum(floor, min(0.7, bending / max(k3 * rho.max(), 1e-300)) * rho)
