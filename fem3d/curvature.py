@@ -13,8 +13,16 @@ and :func:`midline_curvature` take any callable ``points(X, Y) -> (n, 3)``
 :func:`fit_midline_curvature` apply them to a finite-element solution.
 
 Frame and sign convention (notes §1): ``n`` is the upward normal
-``r_X x r_Y / |r_X x r_Y|``, ``e_x = r_X / |r_X|`` the deformed image of the
-material x direction and ``e_y = n x e_x``. A curvature is positive where the
+``r_X x r_Y / |r_X x r_Y|``; the tangent map ``[r_X r_Y]`` from the dry plane
+to the tangent plane factors as ``R U`` (polar decomposition: ``U`` a
+symmetric stretch, ``R`` a rotation), and ``e_x = R E_X``, ``e_y = R E_Y = n x e_x``
+are the material axes carried over by the rotation alone. Without in-plane
+shear (``r_X . r_Y = 0``: every point of the mid-lines of a plate with
+mirror symmetry) ``e_x = r_X / |r_X|``; under shear ``r_X`` is not a
+symmetric reference: a square with fibres at 45 degrees swells into a rhombus
+whose deformed x and y directions are 135 degrees apart, and only the rotated
+frame shows its symmetry about the diagonal (``kappa_xx = kappa_yy``,
+principal directions at 45 degrees). A curvature is positive where the
 surface is concave towards +z (centre lower than edges). Everything here is
 nondimensional (lengths in units of the plate width ``L2``); :meth:`SurfaceCurvature.scaled`
 converts to SI.
@@ -71,7 +79,7 @@ class SurfaceCurvature:
         ``kappa_1 kappa_2`` and ``(kappa_1 + kappa_2) / 2``.
     kappa_xx, kappa_yy, kappa_xy : float
         Components of the curvature tensor (second fundamental form) in the
-        orthonormal frame ``(e_x, e_y)`` of the deformed tangent plane.
+        orthonormal frame ``(e_x, e_y)`` of the deformed tangent plane (module docstring).
     principal_angle_deg : float
         Angle of the ``kappa_1`` direction from ``e_x`` towards ``e_y``, in (-45, 45];
         0 at an umbilic.
@@ -507,13 +515,16 @@ def _from_fundamental_forms(rX, rY, rXX, rXY, rYY):
     """Curvature tensor from the derivatives of a parametrisation ``r(X, Y)`` at a point."""
     n = np.cross(rX, rY)
     n /= np.linalg.norm(n)
-    ex = rX / np.linalg.norm(rX)
-    ey = np.cross(n, ex)
-    # Tangent components in the orthonormal frame: r_X = J[:, 0], r_Y = J[:, 1].
-    J = np.array([[ex @ rX, ex @ rY], [ey @ rX, ey @ rY]])
+    t1 = rX / np.linalg.norm(rX)
+    t2 = np.cross(n, t1)
+    # The tangent map in the orthonormal frame (t1, t2): r_X = J[:, 0], r_Y = J[:, 1].
+    J = np.array([[t1 @ rX, t1 @ rY], [t2 @ rX, t2 @ rY]])
     second = np.array([[rXX @ n, rXY @ n], [rXY @ n, rYY @ n]])
     Jinv = np.linalg.inv(J)
-    C = Jinv.T @ second @ Jinv
+    # (e_x, e_y) = R (E_X, E_Y), R the rotation of the polar decomposition J = R U.
+    w = np.arctan2(J[1, 0] - J[0, 1], J[0, 0] + J[1, 1])
+    Q = np.array([[np.cos(w), -np.sin(w)], [np.sin(w), np.cos(w)]])
+    C = Q.T @ Jinv.T @ second @ Jinv @ Q
     kxx, kyy, kxy = float(C[0, 0]), float(C[1, 1]), 0.5 * float(C[0, 1] + C[1, 0])
     mean = 0.5 * (kxx + kyy)
     half_diff = np.hypot(0.5 * (kxx - kyy), kxy)

@@ -149,13 +149,32 @@ def test_rigid_placement_changes_nothing(field):
         assert getattr(b, name) == pytest.approx(getattr(a, name), rel=1e-7, abs=1e-7)
 
 
-def test_frame_follows_the_deformed_x_direction_under_shear_and_stretch():
-    # The material X line is the rolled one whatever happens to Y: e_x is along the roll, so
-    # kappa_xx = k and kappa_xy = 0 even though the deformed Y direction is oblique to it.
+def test_frame_is_the_polar_rotation_of_the_tangent_map_under_shear():
+    # Roll along X of the sheared, stretched material xi = 1.3 (X + 0.4 Y): in the unrolled tangent
+    # plane r_X = (1.3, 0), r_Y = (0.52, 1), whose polar rotation turns E_X by
+    # atan2(-0.52, 2.3): the roll direction lies that far from e_x, on the other side.
     k = 8.0
     c = surface_curvature(roll(k, 0.0, shear=0.4, stretch=1.3), SQUARE)
-    assert c.kappa_xx == pytest.approx(k, rel=TARGET) and abs(c.kappa_yy) < TARGET * k
-    assert abs(c.kappa_xy) < TARGET * k and c.alignment == "axes"
+    w = -np.arctan2(-0.52, 2.3)
+    assert c.kappa_xx == pytest.approx(k * np.cos(w) ** 2, rel=TARGET)
+    assert c.kappa_yy == pytest.approx(k * np.sin(w) ** 2, rel=TARGET)
+    assert c.kappa_xy == pytest.approx(k * np.sin(w) * np.cos(w), rel=TARGET)
+    assert c.principal_angle_deg == pytest.approx(np.degrees(w), abs=0.05) and c.kappa_1 == pytest.approx(k, rel=TARGET)
+
+
+@pytest.mark.parametrize("k", [5.0, -30.0])
+def test_rhombus_swollen_square_rolled_about_its_diagonal_shows_the_symmetry(k):
+    # A square swollen 2.6x along one diagonal and 1.1x along the other (fibres at 45 degrees)
+    # becomes a rhombus whose deformed x and y directions are 134 degrees apart; rolled about
+    # its diagonal it is symmetric under X <-> Y: kappa_xx = kappa_yy, principal directions at
+    # 45 degrees, the rolled one (+45) being kappa_1 by the tie-break.
+    d = np.array([[1.0, 1.0], [1.0, -1.0]]) / np.sqrt(2.0)
+    U = d @ np.diag([1.1, 2.6]) @ d.T
+    field = roll(k, np.pi / 4)
+    c = surface_curvature(lambda X, Y: field(*(U @ np.vstack([X, Y]))), SQUARE)
+    assert c.kappa_xx == pytest.approx(c.kappa_yy, rel=1e-9)
+    assert (c.kappa_xx, c.kappa_xy) == pytest.approx((k / 2, k / 2), rel=TARGET)
+    assert c.principal_angle_deg == 45.0 and c.kappa_1 == pytest.approx(k, rel=TARGET) and abs(c.kappa_2) < TARGET * abs(k)
 
 
 def test_alignment_tolerance():
