@@ -153,6 +153,11 @@ class CurvatureProfile:
         """The profile in SI units (stations in m, curvatures in 1/m) for a length scale ``length`` (m)."""
         return CurvatureProfile(self.axis, self.s * length, tuple(c.scaled(length) for c in self.curvatures))
 
+    def to_dict(self):
+        """JSON-ready lists: ``s``, the tensor components, principal values and angles at the stations."""
+        names = ("kappa_xx", "kappa_yy", "kappa_xy", "kappa_1", "kappa_2", "principal_angle_deg")
+        return {"s": self.s.tolist(), **{name: self._values(name).tolist() for name in names}}
+
 
 @dataclass(frozen=True)
 class MidlineCurvature:
@@ -313,6 +318,8 @@ def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adapti
         rho0 = np.full(2, float(radius))
     else:
         raise ParameterError("radius", radius, "a positive patch half-width")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 3:
+        raise ParameterError("samples", samples, "an integer >= 3")
     if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)) or not 2 <= degree < samples:
         raise ParameterError("degree", degree, f"an integer in [2, samples - 1 = {samples - 1}]")
     if not bending > 0:
@@ -393,7 +400,7 @@ def surface_curvature(points, half_extent, X0=0.0, Y0=0.0, radius=None, degree=6
     Raises
     ------
     ParameterError
-        Non-positive ``radius`` or ``bending``, or ``degree`` outside [2, samples - 1].
+        Non-positive ``radius`` or ``bending``, ``samples`` below 3, or ``degree`` outside [2, samples - 1].
     """
     return _adaptive_fits(points, [(float(X0), float(Y0))], half_extent, radius, degree, samples, adaptive,
                           min_radius, bending)[0]
@@ -413,6 +420,17 @@ def midline_curvature(points, half_extent, stations=9, radius=None, degree=6, sa
     Returns
     -------
     MidlineCurvature
+
+    Examples
+    --------
+    The paraboloid ``z = X^2 / 2 + Y^2``, where ``kappa_xx = (1 + X^2)^(-3/2)`` on ``Y = 0``
+    and ``kappa_yy = 2 (1 + 4 Y^2)^(-3/2)``, ``kappa_xx = (1 + 4 Y^2)^(-1/2)`` on ``X = 0``:
+
+    >>> m = midline_curvature(lambda X, Y: np.column_stack([X, Y, 0.5 * X**2 + Y**2]), (0.5, 0.5), stations=3)
+    >>> m.x.s.tolist(), np.round(m.x.kappa_xx, 4).tolist(), np.round(m.y.kappa_yy, 4).tolist()
+    ([0.0, 0.25, 0.5], [1.0, 0.9131, 0.7155], [2.0, 1.4311, 0.7071])
+    >>> m.x.edge.alignment, m.y.edge.alignment, m.x.centre is m.y.centre
+    ('axes', 'umbilic', True)
     """
     if isinstance(stations, bool) or not isinstance(stations, (int, np.integer)) or stations < 2:
         raise ParameterError("stations", stations, "an integer >= 2")

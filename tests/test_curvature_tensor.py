@@ -11,8 +11,8 @@ import pytest
 
 from platetheory import ParameterError, bilayer
 from fem3d.assembly import SwellingProblem
-from fem3d.curvature import (ALIGNMENT_TOLERANCE_DEG, PATCH_BENDING, deformed_points, midline_curvature,
-                             surface_curvature)
+from fem3d.curvature import (ALIGNMENT_TOLERANCE_DEG, PATCH_BENDING, deformed_points, fit_curvature,
+                             midline_curvature, surface_curvature)
 from fem3d.mesh import MeshOptions, plate_mesh
 from platetheory.models import Bath
 
@@ -219,11 +219,18 @@ def test_scaled_converts_to_si():
 
 @pytest.mark.parametrize("kwargs, name", [({"radius": 0.0}, "radius"), ({"radius": -1.0}, "radius"),
                                           ({"degree": 1}, "degree"), ({"degree": 13}, "degree"),
-                                          ({"bending": 0.0}, "bending")])
+                                          ({"bending": 0.0}, "bending"), ({"samples": 2}, "samples"),
+                                          ({"samples": 7.0}, "samples")])
 def test_bad_fit_options_name_the_parameter(kwargs, name):
     with pytest.raises(ParameterError) as err:
         surface_curvature(sphere(1.0), SQUARE, **kwargs)
     assert err.value.name == name
+
+
+def test_profile_to_dict_lists_every_station():
+    d = midline_curvature(sphere(2.0), SQUARE, stations=4).x.to_dict()
+    assert set(d) == {"s", "kappa_xx", "kappa_yy", "kappa_xy", "kappa_1", "kappa_2", "principal_angle_deg"}
+    assert d["s"] == pytest.approx([0.0, 0.5 / 3, 1.0 / 3, 0.5]) and d["kappa_1"] == pytest.approx([2.0] * 4, rel=TARGET)
 
 
 @pytest.mark.parametrize("stations", [1, 2.5, True])
@@ -233,11 +240,12 @@ def test_bad_station_count_is_rejected(stations):
     assert err.value.name == "stations"
 
 
-@pytest.mark.parametrize("options", [MeshOptions(4, 2), MeshOptions(3, 1, symmetry="full")])
+@pytest.mark.parametrize("options", [MeshOptions(4, 2), MeshOptions(3, 1, symmetry="full"),
+                                     MeshOptions(4, 1, element="hexs2")])
 def test_tensor_grid_interpolation_matches_scikit_fem_probes(options):
     plate = bilayer(1e7, 0.7, 0.6, 7e-4, length=0.6e-2)
     pm = plate_mesh(plate, options)
-    problem = SwellingProblem(pm, plate, Bath())
+    problem = SwellingProblem(pm, plate, Bath(), options.element)
     rng = np.random.default_rng(0)
     u = rng.standard_normal(problem.ndofs)
     (a, b), h = pm.half_extent, pm.interfaces[-1]
@@ -247,3 +255,20 @@ def test_tensor_grid_interpolation_matches_scikit_fem_probes(options):
     Z = np.abs(Z) + 1e-6
     expected = problem.basis.probes(np.vstack([X, Y, Z])) @ u.reshape(-1, 3) + np.column_stack([X, Y, Z])
     np.testing.assert_allclose(deformed_points(problem, u, X, Y, Z), expected, rtol=0, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_fibres_at_45_degrees_bend_about_the_diagonal():
+    # Top-layer fibres along the diagonal: the state is symmetric under X <-> Y, though
+    # sheared (the deformed x and y directions are about 135 degrees apart), so in the
+    # polar-rotation frame kappa_xx = kappa_yy and the principal directions are the diagonals.
+    from fem3d import solve_steady_state
+
+    c = np.sqrt(0.5)
+    plate = bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(c, c, 0.0), fibre_stiffness=10)
+    state = solve_steady_state(plate, mesh=MeshOptions(6), stability=False)
+    k = fit_curvature(state.problem, state.displacement / state.problem.plate_mesh.length_scale)
+    assert state.symmetry == "full"
+    assert k.kappa_xx == pytest.approx(k.kappa_yy, rel=1e-6)
+    assert abs(abs(k.principal_angle_deg) - 45.0) < 1.0 and k.alignment == "oblique"
+    assert k.kappa_1 * k.kappa_2 < 0  # anticlastic: rolled about one diagonal, slightly saddled
