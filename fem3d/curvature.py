@@ -4,8 +4,8 @@ The middle surface is the material surface ``Z = h/2``; its deformed image
 ``r(X, Y)`` is sampled on a patch around a point, each component is fitted by
 a polynomial in ``(X, Y)``, and the curvatures follow from the first and second
 fundamental forms of the fitted parametrisation at the point. Parametric
-fitting needs no height function and no choice of frame, so it is unaffected
-by the plate's rigid rotation.
+fitting needs no height function, so it is unaffected by the plate's rigid
+rotation.
 
 The geometry is separate from the finite elements: :func:`surface_curvature`
 and :func:`midline_curvature` take any callable ``points(X, Y) -> (n, 3)``
