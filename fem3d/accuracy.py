@@ -197,9 +197,6 @@ def _estimate(ladder, n, m):
     """Error estimate of the solve ``(n, m)`` from its probes (solving the missing ones)."""
     fine = ladder.get(n, m, "reported")
     nc = _level_below(n)
-    if n < MIN_ESTIMATED_LEVEL:
-        raise ParameterError("elements_per_side", n, f"at least {MIN_ESTIMATED_LEVEL} for an error estimate "
-                             f"(its coarser in-plane probe must have at least {_level_below(MIN_ESTIMATED_LEVEL)})")
     coarse = ladder.get(nc, m, "in-plane probe")
     thick = ladder.get(nc, m + 1, "thickness probe")
     v, vc, vz = _values(fine), _values(coarse), _values(thick)
@@ -234,6 +231,9 @@ def estimate_error(plate, bath=Bath(), mesh=MeshOptions(), **solve_kwargs):
     stability = solve_kwargs.pop("stability", True)
     ladder = _Ladder(plate, bath, mesh.element, dict(solve_kwargs, symmetry=mesh.symmetry))
     n, m = mesh.elements_per_side, mesh.elements_per_layer
+    if n < MIN_ESTIMATED_LEVEL:
+        raise ParameterError("elements_per_side", n, f"at least {MIN_ESTIMATED_LEVEL} for an error estimate "
+                             f"(its coarser in-plane probe must have at least {_level_below(MIN_ESTIMATED_LEVEL)})")
     ladder.get(n, m, "reported", stability=stability)
     est, _ = _estimate(ladder, n, m)
     return AccurateState(ladder.states[(n, m)], est, None, True, wall_time_s=time.perf_counter() - t0)
@@ -280,18 +280,26 @@ def solve_to_tolerance(plate, bath=Bath(), tolerance=1e-2, *, mesh=MeshOptions()
         values["floor"] = 1e-3 / plate.width
         rel = est.relative(values)
         worst = max(rel["kappa_1"], rel["kappa_2"])
-        history.append({"elements_per_side": n, "elements_per_layer": m, "relative_error": worst})
+        parts = {q: (est.in_plane[q], est.through_thickness[q], est.fit[q], tolerance * _scale(q, values))
+                 for q in ("kappa_1", "kappa_2")}
+        history.append({"elements_per_side": n, "elements_per_layer": m, "relative_error": worst,
+                        "parts": {q: dict(zip(("in_plane", "through_thickness", "fit", "allowed"), v))
+                                  for q, v in parts.items()}})
         if worst <= tolerance:
             break
-        parts = {q: (SAFETY * est.in_plane[q], SAFETY * est.through_thickness[q], est.fit[q])
-                 for q in ("kappa_1", "kappa_2")}
-        q = max(parts, key=lambda k: rel[k])
-        e_h, e_z, e_fit = parts[q]
-        if e_fit >= max(e_h, e_z):
-            reason = (f"the centre fit's own error ({e_fit:.3g} 1/m on {q}) dominates; a finer mesh "
-                      "does not reduce it")
-            break
-        n_next, m_next = (_level_above(n), m) if e_h >= e_z else (n, m + 1)
+        # Refine every direction whose part alone takes more than half of the allowed error.
+        refine_h = any(e_h > 0.5 * allowed for e_h, _, _, allowed in parts.values())
+        refine_z = any(e_z > 0.5 * allowed for _, e_z, _, allowed in parts.values())
+        if not (refine_h or refine_z):
+            q = max(parts, key=lambda k: rel[k])
+            e_h, e_z, e_fit, _ = parts[q]
+            if e_fit >= max(e_h, e_z):
+                reason = (f"the centre fit's own error ({e_fit:.3g} 1/m on {q}) dominates; a finer mesh "
+                          "does not reduce it")
+                break
+            refine_h, refine_z = e_h >= e_z, e_z > e_h
+        n_next = _level_above(n) if refine_h else n
+        m_next = m + 1 if refine_z else m
         if n_next is None or _estimated_dofs(ladder.states[(n, m)], n, m, n_next, m_next) > max_dofs:
             reason = f"the next mesh ({n_next} per side, {m_next} per layer) exceeds the budget of {max_dofs} DOFs"
             break

@@ -38,7 +38,8 @@ class BranchSwitch:
     mode_eigenvalue : float or None
         Its eigenvalue (Pa/m^2).
     candidates : list of (int, fem3d.solve.SteadyState)
-        ``(sign, state)`` of every solve along the mode.
+        ``(sign, state)`` of every solve along the mode (one sign only for a mode
+        antisymmetric about a mirror plane: the other gives the mirror-image state).
     """
 
     selected: object
@@ -108,11 +109,16 @@ def switch_branch(state, plate, bath=Bath(), amplitude=0.02, *, depth=2, **solve
     full = pm.quarter and name != "SS"
     mesh = MeshOptions(elements_per_side=state.elements_per_side, elements_per_layer=state.elements_per_layer,
                        element=state.element, symmetry="full" if full or not pm.quarter else "quarter")
-    peak = np.abs(mode.reshape(-1, 3)).max()
+    u = state.displacement / ell
+    direction = mode / np.abs(mode.reshape(-1, 3)).max()
+    # A mode antisymmetric about a mirror plane gives mirror-image states for either sign: one suffices.
+    signs = (1.0, -1.0) if name in ("SS", "full") else (1.0,)
     candidates = []
-    for sign in (1.0, -1.0):
-        def start(points, sign=sign):
-            seed = mode_at(problem, mode, name, np.asarray(points) / ell) * (sign * amplitude / peak)
+    for sign in signs:
+        eps = sign * _seed_amplitude(problem, u, direction, name, amplitude)
+
+        def start(points, eps=eps):
+            seed = mode_at(problem, direction, name, np.asarray(points) / ell) * eps
             return state.displacement_at(points) + seed * ell
         candidates.append((int(sign), solve_steady_state(plate, bath, mesh, start=start, stability=True,
                                                          **solve_kwargs)))
@@ -125,3 +131,21 @@ def switch_branch(state, plate, bath=Bath(), amplitude=0.02, *, depth=2, **solve
         result.candidates += deeper.candidates
     return result
 
+
+def _seed_amplitude(problem, u, direction, name, amplitude):
+    """The seed size along ``direction`` with the lowest full-plate energy, halving from ``amplitude``.
+
+    The seeded start must lie below the saddle's energy, or the energy-decreasing
+    Newton iteration may return to the saddle. For a class mode on a quarter model
+    the full plate's energy is evaluated on the quarter: by the mirror symmetry of
+    the state, each quadrant carries the energy of ``u + eps v`` or of ``u - eps v``.
+    """
+    def full_energy(eps):
+        if name in ("SS", "full"):
+            return problem.energy(u + eps * direction)
+        return 0.5 * (problem.energy(u + eps * direction) + problem.energy(u - eps * direction))
+
+    trials = amplitude * 0.5 ** np.arange(13)
+    energies = np.array([full_energy(e) for e in trials])
+    below = energies < full_energy(0.0)
+    return float(trials[np.argmin(np.where(below, energies, np.inf))] if below.any() else trials[-1])

@@ -18,7 +18,7 @@ def _refined_axis(v):
     return np.sort(np.concatenate([v, 0.5 * (v[:-1] + v[1:])]))
 
 
-def write_vtu(path, problem, displacement):
+def write_vtu(path, problem, displacement, fields=None):
     """Write the deformed plate to ``path``.
 
     Point data: ``displacement`` (m). Cell data: ``J`` (volume ratio of the
@@ -32,6 +32,9 @@ def write_vtu(path, problem, displacement):
     problem : fem3d.assembly.SwellingProblem
     displacement : ndarray, shape (ndofs,)
         Displacement in metres, node-major.
+    fields : dict, optional
+        More vector point data, ``{name: ndarray of shape (ndofs,)}`` node-major, written
+        as they are (e.g. mode shapes).
     """
     import meshio
 
@@ -52,8 +55,10 @@ def write_vtu(path, problem, displacement):
     layer = np.searchsorted(pm.interfaces[1:-1], corners[2].mean(axis=0))
     # scikit-fem and VTK number the corners of a hexahedron differently.
     cells = sub.t[[0, 2, 4, 1, 3, 6, 7, 5]].T
-    out = meshio.Mesh((sub.p * ell).T, [("hexahedron", cells)],
-                      point_data={"displacement": u * ell},
+    point_data = {"displacement": u * ell}
+    for name, v in (fields or {}).items():
+        point_data[name] = problem.basis.probes(sub.p) @ np.asarray(v).reshape(-1, 3)
+    out = meshio.Mesh((sub.p * ell).T, [("hexahedron", cells)], point_data=point_data,
                       cell_data={"J": [np.linalg.det(F)], "layer": [layer.astype(np.int32)]})
     with atomic_path(path) as tmp:
         meshio.write(tmp, out, file_format="vtu")

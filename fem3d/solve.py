@@ -17,7 +17,8 @@ from platetheory.models import Bath, check_real
 from platetheory.swelling import fibre_free_swelling, free_swelling_stretch
 
 from .assembly import SwellingProblem
-from .curvature import fe_curvature, fit_curvature, mid_surface_points
+from .contact import self_contact
+from .curvature import fe_curvature, fit_curvature, fit_midline_curvature, mid_surface_points
 from .linsolve import LINEAR_SOLVERS, default_linear_solver
 from .mesh import MeshOptions, plate_mesh
 from .newton import ConvergenceError, minimize_energy
@@ -42,9 +43,23 @@ class SteadyState:
     Attributes
     ----------
     kappa_1, kappa_2 : float
-        Principal curvatures along (closest to) x and y (1/m).
+        Principal curvatures (1/m); ``kappa_1`` is the one whose direction is closer
+        to the deformed x axis (:class:`fem3d.curvature.SurfaceCurvature`). They are
+        "along x" and "along y" only when ``curvature_alignment`` is not "oblique".
     gaussian_curvature : float
         ``kappa_1 kappa_2`` (1/m^2).
+    kappa_xx, kappa_yy, kappa_xy : float
+        The curvature tensor at the centre (1/m) in the frame of the deformed x
+        axis and its normal in the tangent plane.
+    principal_angle_deg : float
+        Angle of the ``kappa_1`` direction from x, in (-45, 45] degrees.
+    curvature_alignment : {"axes", "oblique", "umbilic"}
+        Whether the principal directions lie along x and y.
+    self_contact : bool
+        The deformed sheet (or, on a quarter model, its mirror image) passes through
+        itself: the model has no contact, so such a state is not physical.
+    self_contact_penetration : float
+        Largest overlap of the sheet with itself (m); 0 without contact.
     energy : float
         Energy of the whole plate (J), relative to the dry state in the bath
         (a quarter model's energy times four), for comparing branches.
@@ -78,7 +93,9 @@ class SteadyState:
     deformed_aspect_ratio : float
         Chord of the deformed x mid-line over chord of the y mid-line.
     profile_x, profile_y : dict
-        Curvatures along the mid-lines: ``{"s": dry coordinate (m), "kappa_1": ..., "kappa_2": ...}``.
+        Curvature along the mid-lines ``Y = 0`` and ``X = 0`` from the centre to the edge:
+        ``{"s": dry coordinate (m), "kappa_xx", "kappa_yy", "kappa_xy", "kappa_1", "kappa_2" (1/m),
+        "principal_angle_deg"}``; the last station is the plate edge.
     curvature_fit_spread : float
         Relative change of ``gaussian_curvature`` between the default fit and a
         quartic fit on half the patch: an estimate of the extraction error.
@@ -91,6 +108,13 @@ class SteadyState:
     kappa_1: float
     kappa_2: float
     gaussian_curvature: float
+    kappa_xx: float
+    kappa_yy: float
+    kappa_xy: float
+    principal_angle_deg: float
+    curvature_alignment: str
+    self_contact: bool
+    self_contact_penetration: float
     energy: float
     stable: object
     negative_directions: object
@@ -178,6 +202,34 @@ class SteadyState:
         self.stability_time_s = time.perf_counter() - t0
         self.wall_time_s += self.stability_time_s
         return self
+
+    def write_modes(self, path):
+        """Write the unstable mode shapes to ``path`` (VTU) beside the displacement.
+
+        Each mode is a point field ``mode_<class>_<i>`` (dimensionless, M-normalised;
+        on a quarter model, the quarter of a mode whose parities extend it to the
+        full plate). A stable state gets the lowest mode of every class instead.
+
+        Returns
+        -------
+        list of str
+            The field names written, lowest eigenvalue first.
+        """
+        from .export import write_vtu
+
+        verdict = self.stability
+        if verdict is None:
+            raise ParameterError("modes", path, "a state solved with stability=True")
+        modes = [(name, lam, v) for name, lam, v in verdict.unstable_modes()]
+        if not modes:
+            modes = sorted(((c.name, float(c.eigenvalues[0]) * verdict.eigenvalue_scale, c.modes[:, 0])
+                            for c in verdict.classes if len(c.eigenvalues)), key=lambda m: m[1])
+        fields, count = {}, {}
+        for name, _, v in modes:
+            count[name] = count.get(name, -1) + 1
+            fields[f"mode_{name}_{count[name]}"] = v
+        write_vtu(path, self.problem, self.displacement, fields)
+        return list(fields)
 
     def displacement_at(self, points):
         """Displacement (m), shape (n, 3), at dry material points (m), shape (n, 3).
@@ -294,22 +346,6 @@ def _layer_centre_volume_ratios(problem, u):
     return [float(np.linalg.det(problem.deformation_gradient_at(u, np.array([0.0, 0.0, z])))) for z in zc]
 
 
-def _profiles(problem, u, ell, stations=9):
-    a, b = problem.plate_mesh.half_extent
-    out = []
-    for along_x in (True, False):
-        half = a if along_x else b
-        s = np.linspace(0.0, 0.9 * half, stations)
-        k1, k2 = [], []
-        for si in s:
-            c = fit_curvature(problem, u, si if along_x else 0.0, 0.0 if along_x else si,
-                              radius=0.1 * min(a, b), degree=2, samples=5)
-            k1.append(c.kappa_1 / ell)
-            k2.append(c.kappa_2 / ell)
-        out.append({"s": (s * ell).tolist(), "kappa_1": k1, "kappa_2": k2})
-    return out
-
-
 def _deformed_aspect_ratio(problem, u):
     a, b = problem.plate_mesh.half_extent
     r = mid_surface_points(problem, u, np.array([-a, a, 0.0, 0.0]), np.array([0.0, 0.0, -b, b]))
@@ -361,6 +397,8 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         Newton (and continuation) failed; carries the residual history.
     """
     t_start = time.perf_counter()
+    if not isinstance(bath, Bath):
+        raise ParameterError("bath", bath, "a platetheory.models.Bath")
     imperfection = check_real("imperfection", imperfection, 0.0, 1.0)
     if isinstance(linear_solver, str):
         if linear_solver not in LINEAR_SOLVERS:
@@ -390,15 +428,19 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
     energy_scale = bath.stress_scale * ell**3 * (4.0 if pm.quarter else 1.0)
     verdict = analyse_stability(problem, u, eigenvalue_scale=bath.stress_scale / ell**2) if stability else None
     t_stab = time.perf_counter()
-    c = fit_curvature(problem, u, samples=FIT_SAMPLES)
+    c = fit_curvature(problem, u, samples=FIT_SAMPLES).scaled(ell)
     a, b = pm.half_extent
     c_check = fit_curvature(problem, u, radius=0.25 * min(a, b), degree=4, samples=FIT_SAMPLES)
-    spread = abs(c_check.gaussian - c.gaussian) / max(abs(c.gaussian), 1e-300)
+    spread = abs(c_check.gaussian / ell**2 - c.gaussian) / max(abs(c.gaussian), 1e-300)
     c_fe = fe_curvature(problem, u)
     J_layers = _layer_centre_volume_ratios(problem, u)
-    px, py = _profiles(problem, u, ell)
+    mid = fit_midline_curvature(problem, u).scaled(ell)
+    contact = self_contact(problem, u).scaled(ell)
     return SteadyState(
-        kappa_1=c.kappa_1 / ell, kappa_2=c.kappa_2 / ell, gaussian_curvature=c.gaussian / ell**2,
+        kappa_1=c.kappa_1, kappa_2=c.kappa_2, gaussian_curvature=c.gaussian, kappa_xx=c.kappa_xx,
+        kappa_yy=c.kappa_yy, kappa_xy=c.kappa_xy, principal_angle_deg=c.principal_angle_deg,
+        curvature_alignment=c.alignment, self_contact=contact.detected,
+        self_contact_penetration=contact.penetration,
         energy=res.energy * energy_scale, stable=verdict and verdict.stable,
         negative_directions=verdict and verdict.negative_directions,
         negative_directions_by_class=verdict and verdict.by_class,
@@ -408,7 +450,8 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         elements_per_side=2 * -(-mesh.elements_per_side // 2) if pm.quarter else mesh.elements_per_side,
         elements_per_layer=mesh.elements_per_layer,
         volume_ratio_top=J_layers[-1], volume_ratio_bottom=J_layers[0], volume_ratio_layers=J_layers,
-        deformed_aspect_ratio=_deformed_aspect_ratio(problem, u), profile_x=px, profile_y=py,
+        deformed_aspect_ratio=_deformed_aspect_ratio(problem, u), profile_x=mid.x.to_dict(),
+        profile_y=mid.y.to_dict(),
         curvature_fit_spread=spread, kappa_fe=[c_fe.kappa_1 / ell, c_fe.kappa_2 / ell], assembly_time_s=res.assembly_time, linear_solve_time_s=res.solve_time,
         stability_time_s=t_stab - t_solved, wall_time_s=time.perf_counter() - t_start,
         problem=problem, displacement=u * ell, stability=verdict)

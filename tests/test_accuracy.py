@@ -1,0 +1,96 @@
+"""Error bars of the 3D answer: they must cover the truth, and the mesh loop must refine only what they ask for.
+
+References: the appendix-B Gaussian curvature of an independent high-order FEM
+(``comparison.paper.K_REFERENCE``), and for the other cases a solve of our own
+on a mesh much finer in the direction that matters.
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from comparison.paper import K_REFERENCE, K_REFERENCE_UNCERTAINTY
+from fem3d import MeshOptions, solve_steady_state
+from fem3d.accuracy import AccuracyWarning, estimate_error, solve_to_tolerance
+from platetheory import bilayer
+from platetheory.errors import ParameterError
+
+APPENDIX_B = bilayer(1e7, 0.7, 0.6, 7e-4)
+ARCHITECTURE_T = bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(0.0, 1.0, 0.0), fibre_stiffness=10.0)
+
+
+def _covers(accurate, reference, quantities=("kappa_1", "kappa_2", "gaussian_curvature"), slack=0.0):
+    for q in quantities:
+        value, bar = getattr(accurate.state, q), accurate.estimate.errors[q]
+        assert abs(value - reference[q]) <= bar + slack, (q, value, bar, reference[q])
+
+
+@pytest.fixture(scope="module")
+def appendix_b_estimate():
+    return estimate_error(APPENDIX_B, mesh=MeshOptions(12, 1), stability=False)
+
+
+def test_appendix_b_error_bar_covers_the_independent_reference(appendix_b_estimate):
+    # The non-monotone ladder of the issue (8 undershoots by 0.6 %, 12 overshoots): the bar must hold.
+    kappa = -np.sqrt(K_REFERENCE)  # a dome: both principal curvatures equal and negative
+    reference = {"kappa_1": kappa, "kappa_2": kappa, "gaussian_curvature": K_REFERENCE}
+    _covers(appendix_b_estimate, reference, slack=K_REFERENCE_UNCERTAINTY)
+    # ... and is an estimate, not a blanket: below 2 % of K here
+    assert appendix_b_estimate.estimate.errors["gaussian_curvature"] < 0.02 * K_REFERENCE
+
+
+def test_estimate_lists_its_probes_and_parts(appendix_b_estimate):
+    meshes = [(m["elements_per_side"], m["elements_per_layer"], m["role"]) for m in appendix_b_estimate.estimate.meshes]
+    assert meshes == [(12, 1, "reported"), (8, 1, "in-plane probe"), (8, 2, "thickness probe")]
+    d = appendix_b_estimate.to_dict()
+    for q in ("kappa_1", "kappa_2", "gaussian_curvature"):
+        parts = d["error_estimate"]
+        assert d[f"{q}_error"] == pytest.approx(parts["in_plane"][q] + parts["through_thickness"][q] + parts["fit"][q])
+
+
+@pytest.fixture(scope="module")
+def fibre_reference():
+    """Architecture T on a mesh finer than every probe, through the thickness above all (its error is there)."""
+    return solve_steady_state(ARCHITECTURE_T, mesh=MeshOptions(18, 3), stability=False)
+
+
+def test_fibre_error_bar_covers_a_finer_solve(fibre_reference):
+    accurate = estimate_error(ARCHITECTURE_T, mesh=MeshOptions(12, 1), stability=False)
+    reference = {q: getattr(fibre_reference, q) for q in ("kappa_1", "kappa_2", "gaussian_curvature")}
+    _covers(accurate, reference)
+    # the anticlastic direction is the hard one: its error is dominated by the thickness
+    assert accurate.estimate.through_thickness["kappa_1"] > accurate.estimate.in_plane["kappa_1"]
+
+
+def test_soft_bilayer_error_bar_covers_a_finer_solve():
+    plate = bilayer(1e5, 0.7, 0.6, 7e-4)
+    accurate = estimate_error(plate, mesh=MeshOptions(12, 1), stability=False)
+    fine = solve_steady_state(plate, mesh=MeshOptions(28, 2), stability=False)
+    _covers(accurate, {q: getattr(fine, q) for q in ("kappa_1", "kappa_2", "gaussian_curvature")})
+
+
+def test_tolerance_loop_refines_only_where_the_estimate_asks(fibre_reference):
+    # Appendix B meets 1 % on the start mesh: nothing refined.
+    easy = solve_to_tolerance(APPENDIX_B, tolerance=0.01, stability=False)
+    assert [(h["elements_per_side"], h["elements_per_layer"]) for h in easy.history] == [(12, 1)] and easy.met
+    # Architecture T: the thickness dominates, so the loop adds elements per layer, not per side.
+    hard = solve_to_tolerance(ARCHITECTURE_T, tolerance=0.1, stability=False)
+    steps = [(h["elements_per_side"], h["elements_per_layer"]) for h in hard.history]
+    assert steps[0] == (12, 1) and steps[1] == (12, 2) and hard.met
+    assert hard.history[-1]["relative_error"] <= 0.1
+
+
+def test_tolerance_loop_warns_when_the_budget_stops_it():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = solve_to_tolerance(APPENDIX_B, tolerance=1e-5, max_dofs=3000, stability=False)
+    assert not result.met and "budget" in result.stopped_because
+    assert any(issubclass(w.category, AccuracyWarning) and "not met" in str(w.message) for w in caught)
+
+
+def test_bad_tolerance_and_too_coarse_mesh_are_refused():
+    with pytest.raises(ParameterError, match="tolerance"):
+        solve_to_tolerance(APPENDIX_B, tolerance=0.0)
+    with pytest.raises(ParameterError, match="elements_per_side"):
+        estimate_error(APPENDIX_B, mesh=MeshOptions(8, 1))
