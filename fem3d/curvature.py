@@ -47,6 +47,7 @@ from dataclasses import dataclass, replace
 import weakref
 
 import numpy as np
+from numpy.polynomial import legendre
 
 from platetheory.errors import ParameterError
 
@@ -290,22 +291,38 @@ def _three_point_bending(r):
     return out
 
 
+def _legendre_derivatives(sigma, degree):
+    """``P_i^(m)(sigma)`` for ``m = 0, 1, 2`` and ``i <= degree``, shape (3, degree + 1)."""
+    eye = np.eye(degree + 1)  # column i: the coefficients of P_i
+    return np.array([legendre.legval(sigma, legendre.legder(eye, m)) for m in range(3)])
+
+
 def _fit_patches(points, centres, radii, half_extent, degree, samples):
-    """Fit every patch (one ``points`` call for all); returns curvatures and bending estimates."""
+    """Fit every patch (one ``points`` call for all); returns curvatures and bending estimates.
+
+    The basis is the products ``P_i(sigma_x) P_j(sigma_y)``, ``i + j <= degree``, of Legendre
+    polynomials of the coordinates mapped onto [-1, 1] over the sampled (possibly clipped)
+    patch: nearly orthogonal on the sample grid, so the normal equations are well conditioned
+    and cost a small fraction of an SVD-based least-squares solve.
+    """
     grids = [_patch_grid(c, rho, half_extent, samples) for c, rho in zip(centres, radii)]
     X = np.concatenate([g[0].ravel() for g in grids])
     Y = np.concatenate([g[1].ravel() for g in grids])
     r_all = np.asarray(points(X, Y), dtype=float).reshape(len(grids), samples, samples, 3)
-    exps = _exponents(degree)
+    exps = np.array(_exponents(degree))
+    i, j = exps[:, 0], exps[:, 1]
     out = []
-    for (gx, gy), r, (X0, Y0), (rx, ry) in zip(grids, r_all, centres, radii):
-        # Coordinates scaled by the patch half-widths keep the Vandermonde matrix well conditioned.
-        tx, ty = ((gx - X0) / rx).ravel(), ((gy - Y0) / ry).ravel()
-        V = np.column_stack([tx**i * ty**j for i, j in exps])
-        coef, *_ = np.linalg.lstsq(V, r.reshape(-1, 3), rcond=None)
-        c = {e: coef[k] for k, e in enumerate(exps)}
-        curv = _from_fundamental_forms(c[(1, 0)] / rx, c[(0, 1)] / ry, 2.0 * c[(2, 0)] / rx**2,
-                                       c[(1, 1)] / (rx * ry), 2.0 * c[(0, 2)] / ry**2)
+    for (gx, gy), r, (X0, Y0) in zip(grids, r_all, centres):
+        (x0, x1), (y0, y1) = (gx[0, 0], gx[-1, 0]), (gy[0, 0], gy[0, -1])
+        sx, sy = 2.0 / (x1 - x0), 2.0 / (y1 - y0)  # d sigma / dX, d sigma / dY
+        Lx = legendre.legvander(sx * (gx.ravel() - x0) - 1.0, degree)
+        Ly = legendre.legvander(sy * (gy.ravel() - y0) - 1.0, degree)
+        V = Lx[:, i] * Ly[:, j]
+        coef = np.linalg.solve(V.T @ V, V.T @ r.reshape(-1, 3))
+        dx, dy = _legendre_derivatives(sx * (X0 - x0) - 1.0, degree), _legendre_derivatives(sy * (Y0 - y0) - 1.0,
+                                                                                            degree)
+        d = lambda mx, my: (dx[mx, i] * dy[my, j]) @ coef * sx**mx * sy**my  # noqa: E731
+        curv = _from_fundamental_forms(d(1, 0), d(0, 1), d(2, 0), d(1, 1), d(0, 2))
         out.append((curv, _three_point_bending(r)))
     return out
 
