@@ -105,7 +105,9 @@ def test_slender_plate_x_y_swap_swaps_curvatures():
     ra, rb = solve(a, stability=False), solve(b, stability=False)
     assert_converged(ra)
     assert_converged(rb)
-    assert abs(ra.kappa_1 - ra.kappa_2) > 0.05 * abs(ra.kappa_2)  # the slender plate is anisotropic
+    # The 1 mm wide strip bends nearly like a beam both ways (within 2-3 % on converged meshes, 0.5 %
+    # at 4 per side); what matters here is that the two curvatures are distinct, so the swap is tested.
+    assert abs(ra.kappa_1 - ra.kappa_2) > 2e-3 * abs(ra.kappa_2)
     assert rb.kappa_1 == pytest.approx(ra.kappa_2, rel=1e-6)
     assert rb.kappa_2 == pytest.approx(ra.kappa_1, rel=1e-6)
 
