@@ -14,7 +14,7 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import Basis, ElementHex2, ElementHexS2
 
-from .material import energy_density, fibre_energy, fibre_stress, fibre_tangent, first_piola, tangent_modulus
+from .material import gel_material
 
 __all__ = ["SwellingProblem"]
 
@@ -153,33 +153,28 @@ class SwellingProblem:
         ue = u[self.element_dofs[elem[0]]].reshape(-1, 3)
         return np.eye(3) + ue.T @ grad
 
-    def _fibre_data(self, F):
-        idx = self.fibre_elements
-        Ff = F[idx]
-        return idx, (Ff, self.g[idx, None], self.fibre_gamma, np.broadcast_to(self.fibre_e, Ff.shape[:-1]))
+    def material(self):
+        """The gel of every element as one composed material (:func:`fem3d.material.gel_material`).
+
+        Built from the current per-element data, so it follows :meth:`set_contrast`;
+        the fibre term acts on the reinforced elements only.
+        """
+        if not len(self.fibre_elements):
+            return gel_material(self.g[:, None], self.chi[:, None], self.m)
+        return gel_material(self.g[:, None], self.chi[:, None], self.m, self.fibre_gamma, self.fibre_e,
+                            fibre_elements=self.fibre_elements)
 
     # -- energy and derivatives -------------------------------------------
     def energy(self, u):
         """Total nondimensional energy ``E(u) / (R T L2^3 / Omega)``; ``+inf`` if ``J <= 1`` anywhere."""
-        F = self.deformation_gradient(u)
-        w = energy_density(F, self.g[:, None], self.chi[:, None], self.m)
+        w = self.material().energy(self.deformation_gradient(u))
         if not np.all(np.isfinite(w)):
             return np.inf
-        if len(self.fibre_elements):
-            idx, args = self._fibre_data(F)
-            w[idx] += fibre_energy(*args)
         return float(np.sum(w * self.dx))
 
     def _stress_and_tangent(self, F, with_tangent):
-        g, chi = self.g[:, None], self.chi[:, None]
-        P = first_piola(F, g, chi, self.m)
-        A = tangent_modulus(F, g, chi, self.m) if with_tangent else None
-        if len(self.fibre_elements):
-            idx, args = self._fibre_data(F)
-            P[idx] += fibre_stress(*args)
-            if with_tangent:
-                A[idx] += fibre_tangent(*args)
-        return P, A
+        material = self.material()
+        return material.stress(F), material.tangent(F) if with_tangent else None
 
     def residual(self, u):
         """Gradient of the energy with respect to the free DOFs."""

@@ -14,26 +14,183 @@ Everything here is nondimensional: stresses in units of ``R T / Omega``, so
 Arrays of deformation gradients have shape ``(..., 3, 3)``; the material
 parameters broadcast against the leading axes. ``J <= 1`` is outside the
 domain of ``W`` (the dry state is a barrier): the energy is ``+inf`` there.
+
+The three terms are material objects with ``energy``, ``stress`` (``dW/dF``)
+and ``tangent`` (``d^2W/dF dF``) in one place, composed with ``&`` into a
+:class:`CompositeMaterial` that sums them; a term may act on a subset of the
+elements only (the fibres of the reinforced layers). The solver
+(:class:`fem3d.assembly.SwellingProblem`) and the tests use the same objects;
+:func:`energy_density`, :func:`first_piola` and :func:`tangent_modulus` are the
+gel of eq. (2.2) composed from them.
+
+>>> F = 1.5 * np.eye(3)
+>>> gel = NeoHooke(0.1) & FloryHuggins(0.4, 0.0)
+>>> bool(np.isclose(gel.energy(F), NeoHooke(0.1).energy(F) + FloryHuggins(0.4, 0.0).energy(F)))
+True
 """
 
 import numpy as np
 
-__all__ = ["energy_density", "first_piola", "tangent_modulus",
-           "fibre_energy", "fibre_stress", "fibre_tangent"]
+__all__ = ["Material", "CompositeMaterial", "NeoHooke", "FloryHuggins", "Fibres", "gel_material",
+           "energy_density", "first_piola", "tangent_modulus"]
+
+_EYE = np.eye(3)
 
 
-def _volumetric(J, chi, m):
-    """``W_v(J)``, ``W_v'(J)``, ``W_v''(J)`` of the mixing-plus-bath part."""
-    inv = 1.0 / J
-    log_term = np.log1p(-inv)
-    w = (J - 1.0) * log_term + chi * (1.0 - inv) - m * (J - 1.0)
-    dw = log_term + inv + chi * inv**2 - m
-    d2w = inv**2 / (J - 1.0) - 2.0 * chi * inv**3
-    return w, dw, d2w
+class Material:
+    """A term of the energy density: ``energy(F)``, ``stress(F) = dW/dF``, ``tangent(F) = d^2W/dF^2``.
+
+    ``elements`` (index array into the leading axis of ``F``), when not None,
+    restricts the term to those entries: its methods then take ``F[elements]``
+    and :class:`CompositeMaterial` adds the result there only.
+    """
+
+    elements = None
+
+    def energy(self, F):
+        raise NotImplementedError
+
+    def stress(self, F):
+        raise NotImplementedError
+
+    def tangent(self, F):
+        raise NotImplementedError
+
+    def __and__(self, other):
+        return CompositeMaterial(self, other)
+
+
+class CompositeMaterial(Material):
+    """The sum of material terms (``a & b & c``), evaluated term by term."""
+
+    def __init__(self, *terms):
+        self.terms = tuple(t for term in terms for t in (term.terms if isinstance(term, CompositeMaterial)
+                                                         else (term,)))
+
+    def _sum(self, method, F):
+        whole = [t for t in self.terms if t.elements is None]
+        if not whole:
+            raise ValueError("a composite material needs a term acting on every element")
+        out = getattr(whole[0], method)(F)
+        for term in whole[1:]:
+            out = out + getattr(term, method)(F)
+        for term in self.terms:
+            if term.elements is not None and len(term.elements):
+                out[term.elements] += getattr(term, method)(F[term.elements])
+        return out
+
+    def energy(self, F):
+        return self._sum("energy", F)
+
+    def stress(self, F):
+        return self._sum("stress", F)
+
+    def tangent(self, F):
+        return self._sum("tangent", F)
+
+
+class NeoHooke(Material):
+    """Network term ``g/2 (F:F - 3)`` (units of ``R T / Omega``)."""
+
+    def __init__(self, g):
+        self.g = np.asarray(g, dtype=float)
+
+    def energy(self, F):
+        return 0.5 * self.g * (np.einsum("...ij,...ij->...", F, F) - 3.0)
+
+    def stress(self, F):
+        return self.g[..., None, None] * F
+
+    def tangent(self, F):
+        return self.g[..., None, None, None, None] * _EYE[:, None, :, None] * _EYE[None, :, None, :]
+
+
+class FloryHuggins(Material):
+    """Mixing and bath term ``(J - 1) ln(1 - 1/J) + chi (1 - 1/J) - m (J - 1)``; ``+inf`` for ``J <= 1``."""
+
+    def __init__(self, chi, m):
+        self.chi, self.m = np.asarray(chi, dtype=float), m
+
+    def _derivatives(self, J):
+        """``W_v(J)``, ``W_v'(J)``, ``W_v''(J)``."""
+        inv = 1.0 / J
+        log_term = np.log1p(-inv)
+        w = (J - 1.0) * log_term + self.chi * (1.0 - inv) - self.m * (J - 1.0)
+        dw = log_term + inv + self.chi * inv**2 - self.m
+        d2w = inv**2 / (J - 1.0) - 2.0 * self.chi * inv**3
+        return w, dw, d2w
+
+    def energy(self, F):
+        J = np.linalg.det(F)
+        ok = J > 1.0
+        w, _, _ = self._derivatives(np.where(ok, J, 2.0))
+        return np.where(ok, w, np.inf)
+
+    def stress(self, F):
+        """``W' J F^{-T}``; requires ``J > 1``."""
+        J = np.linalg.det(F)
+        _, dw, _ = self._derivatives(J)
+        return (dw * J)[..., None, None] * np.linalg.inv(F).swapaxes(-1, -2)
+
+    def tangent(self, F):
+        """With ``H = F^{-T}``: ``(W'' J^2 + W' J) H_iJ H_kL - W' J H_iL H_kJ``."""
+        J = np.linalg.det(F)
+        Finv = np.linalg.inv(F)
+        H = Finv.swapaxes(-1, -2)
+        _, dw, d2w = self._derivatives(J)
+        a = (d2w * J**2 + dw * J)[..., None, None, None, None]
+        b = (dw * J)[..., None, None, None, None]
+        return a * H[..., :, :, None, None] * H[..., None, None, :, :] \
+            - b * H[..., :, None, None, :] * Finv[..., None, :, :, None]
+
+
+class Fibres(Material):
+    """Fibre term ``g gamma/2 (|F e|^2 - 1)^2`` of eq. (2.2); ``e`` unit, shape ``(..., 3)``."""
+
+    def __init__(self, g, gamma, e, elements=None):
+        self.c = np.asarray(g, dtype=float) * np.asarray(gamma, dtype=float)
+        self.e = np.asarray(e, dtype=float)
+        self.elements = elements
+
+    def _invariant(self, F):
+        e = np.broadcast_to(self.e, F.shape[:-1])
+        Fe = np.einsum("...ij,...j->...i", F, e)
+        return e, Fe, np.einsum("...i,...i->...", Fe, Fe)
+
+    def energy(self, F):
+        _, _, I4 = self._invariant(F)
+        return 0.5 * self.c * (I4 - 1.0) ** 2
+
+    def stress(self, F):
+        """``2 g gamma (|F e|^2 - 1) F e (x) e`` (2.5)."""
+        e, Fe, I4 = self._invariant(F)
+        return (2.0 * self.c * (I4 - 1.0))[..., None, None] * Fe[..., :, None] * e[..., None, :]
+
+    def tangent(self, F):
+        """``c [2 (Fe (x) e) (x) (Fe (x) e) + (I4 - 1) delta_ik e_J e_L]``, ``c = 2 g gamma``."""
+        e, Fe, I4 = self._invariant(F)
+        N = Fe[..., :, None] * e[..., None, :]
+        c = (2.0 * self.c)[..., None, None, None, None]
+        return 2.0 * c * N[..., :, :, None, None] * N[..., None, None, :, :] \
+            + c * (I4 - 1.0)[..., None, None, None, None] * _EYE[:, None, :, None] \
+            * e[..., None, :, None, None] * e[..., None, None, None, :]
+
+
+def gel_material(g, chi, m, gamma=None, e=None, fibre_elements=None):
+    """The gel of eq. (2.2): ``NeoHooke(g) & FloryHuggins(chi, m)``, ``& Fibres`` when ``gamma`` is given.
+
+    ``fibre_elements`` restricts the fibre term to those leading indices of
+    ``F``; ``g`` is then indexed with them for the fibre stiffness.
+    """
+    material = NeoHooke(g) & FloryHuggins(chi, m)
+    if gamma is None:
+        return material
+    g_fibre = np.asarray(g) if fibre_elements is None else np.asarray(g)[fibre_elements]
+    return material & Fibres(g_fibre, gamma, e, fibre_elements)
 
 
 def energy_density(F, g, chi, m, gamma=None, e=None):
-    """Nondimensional energy ``W(F) / (R T / Omega)`` per unit dry volume.
+    """Nondimensional energy ``W(F) / (R T / Omega)`` per unit dry volume (:func:`gel_material`).
 
     Parameters
     ----------
@@ -51,21 +208,15 @@ def energy_density(F, g, chi, m, gamma=None, e=None):
 
     Examples
     --------
+    >>> from platetheory.models import Bath
     >>> from platetheory.swelling import free_swelling_stretch
-    >>> g = 1e7 * 1.8e-5 / (8.314 * 293)
+    >>> g = Bath().reduced_modulus(1e7)
     >>> l = free_swelling_stretch(1e7)
     >>> P = first_piola(l * np.eye(3), g, 0.4, 0.0)
     >>> bool(np.abs(P).max() < 1e-12)       # free swelling is stress free
     True
     """
-    J = np.linalg.det(F)
-    ok = J > 1.0
-    Jsafe = np.where(ok, J, 2.0)
-    w_v, _, _ = _volumetric(Jsafe, chi, m)
-    w = 0.5 * g * (np.einsum("...ij,...ij->...", F, F) - 3.0) + w_v
-    if gamma is not None:
-        w = w + fibre_energy(F, g, gamma, e)
-    return np.where(ok, w, np.inf)
+    return gel_material(g, chi, m, gamma, e).energy(F)
 
 
 def first_piola(F, g, chi, m, gamma=None, e=None):
@@ -73,60 +224,9 @@ def first_piola(F, g, chi, m, gamma=None, e=None):
 
     Arguments as in :func:`energy_density`; requires ``J > 1`` everywhere.
     """
-    J = np.linalg.det(F)
-    FinvT = np.linalg.inv(F).swapaxes(-1, -2)
-    _, dw, _ = _volumetric(J, chi, m)
-    g_ = np.asarray(g)[..., None, None]
-    P = g_ * F + (dw * J)[..., None, None] * FinvT
-    if gamma is not None:
-        P = P + fibre_stress(F, g, gamma, e)
-    return P
+    return gel_material(g, chi, m, gamma, e).stress(F)
 
 
 def tangent_modulus(F, g, chi, m, gamma=None, e=None):
-    """``A_iJkL = d^2 W / dF_iJ dF_kL``, shape ``(..., 3, 3, 3, 3)``.
-
-    With ``H = F^{-T}``: the volumetric part is
-    ``(W'' J^2 + W' J) H_iJ H_kL - W' J H_iL H_kJ``.
-    """
-    J = np.linalg.det(F)
-    Finv = np.linalg.inv(F)
-    H = Finv.swapaxes(-1, -2)
-    _, dw, d2w = _volumetric(J, chi, m)
-    a = (d2w * J**2 + dw * J)[..., None, None, None, None]
-    b = (dw * J)[..., None, None, None, None]
-    A = a * H[..., :, :, None, None] * H[..., None, None, :, :] \
-        - b * H[..., :, None, None, :] * Finv[..., None, :, :, None]
-    eye = np.eye(3)
-    A = A + np.asarray(g)[..., None, None, None, None] * eye[:, None, :, None] * eye[None, :, None, :]
-    if gamma is not None:
-        A = A + fibre_tangent(F, g, gamma, e)
-    return A
-
-
-def _fibre_invariant(F, e):
-    Fe = np.einsum("...ij,...j->...i", F, e)
-    return Fe, np.einsum("...i,...i->...", Fe, Fe)
-
-
-def fibre_energy(F, g, gamma, e):
-    """Fibre term ``g gamma/2 (|F e|^2 - 1)^2`` of eq. (2.2), shape ``F.shape[:-2]``."""
-    _, I4 = _fibre_invariant(F, e)
-    return 0.5 * g * gamma * (I4 - 1.0) ** 2
-
-
-def fibre_stress(F, g, gamma, e):
-    """Fibre part of ``P``: ``2 g gamma (|F e|^2 - 1) F e (x) e`` (2.5)."""
-    Fe, I4 = _fibre_invariant(F, e)
-    return (2.0 * g * gamma * (I4 - 1.0))[..., None, None] * Fe[..., :, None] * e[..., None, :]
-
-
-def fibre_tangent(F, g, gamma, e):
-    """Fibre part of ``A``: ``c [2 (Fe (x) e) (x) (Fe (x) e) + (I4 - 1) delta_ik e_J e_L]``, ``c = 2 g gamma``."""
-    Fe, I4 = _fibre_invariant(F, e)
-    N = Fe[..., :, None] * e[..., None, :]
-    c = np.asarray(2.0 * g * gamma)[..., None, None, None, None]
-    eye = np.eye(3)
-    return 2.0 * c * N[..., :, :, None, None] * N[..., None, None, :, :] \
-        + c * (I4 - 1.0)[..., None, None, None, None] * eye[:, None, :, None] \
-        * e[..., None, :, None, None] * e[..., None, None, None, :]
+    """``A_iJkL = d^2 W / dF_iJ dF_kL``, shape ``(..., 3, 3, 3, 3)`` (:func:`gel_material`)."""
+    return gel_material(g, chi, m, gamma, e).tangent(F)

@@ -68,8 +68,7 @@ def test_symbolic_matches_fem3d_material(iso, fib, fibres, seed):
     F = random_F(seed, 1.8)
     extra = (gamma, *e) if fibres else ()
     params = (g_mod, RT, 1.0, OMEGA, chi, mu_e, *extra)
-    # np.float64: fem3d.material.fibre_tangent indexes 2 g gamma, which fails for a Python float gamma
-    kw = dict(gamma=np.float64(gamma), e=e) if fibres else {}
+    kw = dict(gamma=gamma, e=e) if fibres else {}
     g, m = g_mod * OMEGA / RT, mu_e / RT
     assert energy(F, *params) / SCALE == pytest.approx(float(energy_density(F, g, chi, m, **kw)), rel=1e-9)
     np.testing.assert_allclose(piola(F, *params) / SCALE, first_piola(F, g, chi, m, **kw), rtol=1e-9, atol=1e-12)
