@@ -46,6 +46,7 @@ from . import rows as row_io
 from .classify import classify_state, plate_parameters
 from .paper import BETA as _BETA, REFERENCE_ALPHA as _ALPHA, SIDE as _L, SLENDERNESS, appendix_b_plate
 from .paper import SOFT_MODULUS as _G_SOFT, STIFF_MODULUS as _G_STIFF
+from .results import as_point_result
 from .scene import scene_from_dict
 from .tables import relative_difference
 from .workprecision import mesh_of
@@ -254,28 +255,29 @@ def _close(value, target, rel=_FEM_MATCH):
 class _Record:
     def __init__(self, result):
         self.result = result
-        self.fem = result["fem"]
-        plate = scene_from_dict(result["scene"]).plate
+        self.fem = result.fem
+        plate = scene_from_dict(result.scene).plate
         self.plate = plate
         self.p = plate_parameters(plate)
-        self.shape = classify_state(self.fem["kappa_1"], self.fem["kappa_2"], self.fem.get("gaussian_curvature"),
+        self.shape = classify_state(self.fem.kappa_1, self.fem.kappa_2, self.fem.gaussian_curvature,
                                     plate.width)
         # A saddle of the energy is not a shape anyone observes: say so wherever the shape is quoted.
-        if self.fem.get("stable") is False:
+        if self.fem.stable is False:
             self.shape += " (unstable)"
         self.mesh = mesh_of(result)
-        scene = {k: v for k, v in result["scene"].items() if k != "mesh"}
+        scene = {k: v for k, v in result.scene.items() if k != "mesh"}
         self.key = repr(sorted((k, repr(v)) for k, v in scene.items()))
 
     @property
     def K(self):
-        return self.fem["gaussian_curvature"]
+        return self.fem.gaussian_curvature
 
 
 def _records(fem_results):
     out = []
     for result in fem_results or ():
-        if result.get("fem") is None:
+        result = as_point_result(result)
+        if result.fem is None:
             continue
         try:
             out.append(_Record(result))
@@ -287,7 +289,7 @@ def _records(fem_results):
 def _best_per_scene(records):
     best = {}
     for r in records:
-        rank = (r.fem.get("stable") is not False, r.fem.get("dofs") or 0)
+        rank = (r.fem.stable is not False, r.fem.dofs or 0)
         if r.key not in best or rank > best[r.key][0]:
             best[r.key] = (rank, r)
     return [r for _, r in best.values()]
@@ -357,7 +359,7 @@ def fig2_claims(audit, records):
 
 
 def _gap(r):
-    k1, k2 = r.fem["kappa_1"], r.fem["kappa_2"]
+    k1, k2 = r.fem.kappa_1, r.fem.kappa_2
     return abs(k1 - k2) / max(abs(k1), abs(k2), 1e-300)
 
 
@@ -374,7 +376,7 @@ def fig3_claims(audit, records):
         for claim in claims:
             audit.add(claim, where, None, None, reading, "not computed", "fem")
         return
-    text = ", ".join(f"AR={r.p['aspect_ratio']:.3g}: k1={r.fem['kappa_1']:.4g}, k2={r.fem['kappa_2']:.4g} "
+    text = ", ".join(f"AR={r.p['aspect_ratio']:.3g}: k1={r.fem.kappa_1:.4g}, k2={r.fem.kappa_2:.4g} "
                      f"({r.shape})" for r in group)
     gaps = [_gap(r) for r in group]
     audit.add(claims[0], where, "gap grows as AR decreases", text, reading,
@@ -408,10 +410,10 @@ def fig45_claims(audit, records):
             audit.add(claim, where, f"sign(kappa_2) = {'+' if sign > 0 else '-'}", None, reading, "not computed",
                       "fem")
             continue
-        odd = [f"gamma={r.p['fibre_stiffness']:.3g}: k1={r.fem['kappa_1']:.4g}, k2={r.fem['kappa_2']:.4g}"
-               for r in group if not (sign * r.fem["kappa_2"] > 0
-                                      and abs(r.fem["kappa_1"]) <= _SMALL_KAPPA * abs(r.fem["kappa_2"]))]
-        text = ", ".join(f"gamma={r.p['fibre_stiffness']:.3g}: k1={r.fem['kappa_1']:.4g}, k2={r.fem['kappa_2']:.4g}"
+        odd = [f"gamma={r.p['fibre_stiffness']:.3g}: k1={r.fem.kappa_1:.4g}, k2={r.fem.kappa_2:.4g}"
+               for r in group if not (sign * r.fem.kappa_2 > 0
+                                      and abs(r.fem.kappa_1) <= _SMALL_KAPPA * abs(r.fem.kappa_2))]
+        text = ", ".join(f"gamma={r.p['fibre_stiffness']:.3g}: k1={r.fem.kappa_1:.4g}, k2={r.fem.kappa_2:.4g}"
                          for r in group)
         audit.add(claim, where, f"sign(kappa_2) = {'+' if sign > 0 else '-'}", text, reading,
                   _check(not odd, "; ".join(odd)), "fem")
@@ -425,10 +427,10 @@ def _architecture_comparisons(audit, records, where):
                 and r.p["fibre_axis"] == 1 and _close(r.p["aspect_ratio"], aspect_ratio)}
 
     def k(r):
-        return f"k1={r.fem['kappa_1']:.4g}, k2={r.fem['kappa_2']:.4g}"
+        return f"k1={r.fem.kappa_1:.4g}, k2={r.fem.kappa_2:.4g}"
 
     def anticlastic(r):
-        return abs(abs(r.fem["kappa_1"]) - abs(r.fem["kappa_2"]))
+        return abs(abs(r.fem.kappa_1) - abs(r.fem.kappa_2))
 
     for ar in (1.0, 0.6):
         t, b, tb = at("T", ar), at("B", ar), at("TB", ar)
@@ -451,15 +453,15 @@ def _architecture_comparisons(audit, records, where):
         return
     text = "; ".join(f"gamma={g:.3g}: T {k(t[g])}, B {k(b[g])}" for g in gammas)
     odd = [f"gamma={g:.3g}" for g in gammas
-           if not (t[g].fem["kappa_1"] * t[g].fem["kappa_2"] < 0 and b[g].fem["kappa_1"] * b[g].fem["kappa_2"] < 0
-                   and t[g].fem["kappa_1"] * b[g].fem["kappa_1"] < 0 and t[g].fem["kappa_2"] * b[g].fem["kappa_2"] < 0)]
+           if not (t[g].fem.kappa_1 * t[g].fem.kappa_2 < 0 and b[g].fem.kappa_1 * b[g].fem.kappa_2 < 0
+                   and t[g].fem.kappa_1 * b[g].fem.kappa_1 < 0 and t[g].fem.kappa_2 * b[g].fem.kappa_2 < 0)]
     audit.add(claim, where, "k1 k2 < 0; signs flip", text, reading, _check(not odd, "fails at " + ", ".join(odd)),
               "fem")
 
 
 def figb6_claims(audit, records):
     """Audit rows of the paper's statements on the Fig. B.6 mesh ladder, from the stable FEM records."""
-    all_records = [r for r in records if r.fem.get("stable") is not False]
+    all_records = [r for r in records if r.fem.stable is not False]
     where = "appendix B, Fig. B.6"
     group = [r for r in _bilayers(all_records, bottom_modulus=_G_STIFF, alpha=_ALPHA, slenderness=SLENDERNESS,
                                   aspect_ratio=1.0)]
@@ -469,7 +471,7 @@ def figb6_claims(audit, records):
     claim = "K at the centre stable for n >= 5 elements"
     reading = ("FEM ladder in elements_per_side n (the paper's n counts elements along all three sides); "
                f"stable: consecutive levels with n >= 5 within {100 * _B6_STABLE:g} %")
-    dofs = sorted(r.fem.get("dofs") or 0 for r in group)
+    dofs = sorted(r.fem.dofs or 0 for r in group)
     audit.add("degrees of freedom from 7000 (n = 2) to 350000 (n = 8)", where, "7000 - 350000",
               f"{dofs[0]} - {dofs[-1]}" if dofs else None, "fem3d quadratic hexahedra",
               "not reproducible: the counts are of the paper's COMSOL discretisation (quintic Lagrange u and c, "

@@ -12,6 +12,8 @@ Examples
 
 from platetheory.models import GelLayer, LayeredPlate
 
+from .results import FemSummary
+
 __all__ = ["SPHERE_TOLERANCE", "DEVELOPABLE_TOLERANCE", "FLAT_TOLERANCE", "classify_state", "fem_state",
            "plate_parameters"]
 
@@ -92,15 +94,12 @@ def classify_state(kappa_1: float, kappa_2: float, gaussian_curvature: float | N
     return "anticlastic" if gauss < 0 else "dome"
 
 
-def fem_state(fem: dict, width: float | None = None) -> tuple[str, str]:
-    """Shape class and stability of a FEM result dict, e.g. ``("sphere-like", "stable")``.
+def fem_state(fem: FemSummary, width: float | None = None) -> tuple[str, str]:
+    """Shape class and stability of a FEM summary, e.g. ``("sphere-like", "stable")``.
 
     Returns
     -------
     (str, str)
-        The shape class of :func:`classify_state` and ``"stable"``,
-        ``"unstable"`` or ``"stability not checked"``.
+        The shape class of :func:`classify_state` and :attr:`FemSummary.stability`.
     """
-    shape = classify_state(fem["kappa_1"], fem["kappa_2"], fem.get("gaussian_curvature"), width)
-    stable = fem.get("stable")
-    return shape, ("stability not checked" if stable is None else "stable" if stable else "unstable")
+    return classify_state(fem.kappa_1, fem.kappa_2, fem.gaussian_curvature, width), fem.stability

@@ -18,10 +18,12 @@ import numpy as np
 from platetheory import CURVATURE_MODELS, Bath, natural_curvature
 from platetheory.errors import GelsheetsError, ParameterError
 from platetheory.files import atomic_write_text, writable_directory
+from fem3d.options import DEFAULT_ELEMENTS_PER_LAYER, DEFAULT_ELEMENTS_PER_SIDE
 
 from . import audit, rows as row_io, tables
+from .results import as_point_result
 from .paper import K_REFERENCE, REFERENCE_ALPHA, SOFT_MODULUS, STIFF_MODULUS, STUDY_DATA, paper_plate
-from .studies import STUDIES, study_points
+from .studies import NARROW_ELEMENTS, QUICK_ELEMENTS, STUDIES, study_points
 from .sweep import executor_for, run_sweep
 from .workprecision import work_precision_table
 
@@ -63,11 +65,11 @@ def _model_grid(study):
 
 
 def _solved(results, **params):
-    return [r for r in results if r.get("fem") and all(r["params"].get(k) == v for k, v in params.items())]
+    return [r for r in results if r.fem is not None and all(r.params.get(k) == v for k, v in params.items())]
 
 
 def _series_fem(results, x_key, y):
-    pts = sorted(((r["params"][x_key], y(r["fem"]), r["fem"].get("stable")) for r in results), key=lambda t: t[0])
+    pts = sorted(((r.params[x_key], y(r.fem), r.fem.stable) for r in results), key=lambda t: t[0])
     return [p[0] for p in pts], [p[1] for p in pts], [p[2] for p in pts]
 
 
@@ -87,7 +89,7 @@ def _branch_series(results, x_key, y, label, **style):
     """FEM series of each branch present in ``results`` (symmetric: circles, seeded: triangles)."""
     out = []
     for branch, marker, line in (("symmetric", "o", "-"), ("seeded", "^", ":")):
-        sub = [r for r in results if r["params"].get("branch", "symmetric") == branch]
+        sub = [r for r in results if r.params.get("branch", "symmetric") == branch]
         if sub:
             xs, ys, st = _series_fem(sub, x_key, y)
             out.append({"label": f"{label} ({branch})", "x": xs, "y": ys, "stable": st, "kind": "fem",
@@ -99,14 +101,14 @@ def _preferred(results):
     """One state per point: the first stable one (symmetric before seeded), else the first."""
     by_point = {}
     for r in results:
-        key = json.dumps({k: v for k, v in r["params"].items() if k != "branch"}, sort_keys=True)
+        key = json.dumps({k: v for k, v in r.params.items() if k != "branch"}, sort_keys=True)
         by_point.setdefault(key, []).append(r)
-    return [next((r for r in group if r["fem"].get("stable") is not False), group[0]) for group in by_point.values()]
+    return [next((r for r in group if r.fem.observable), group[0]) for group in by_point.values()]
 
 
 def _k_panel(results, x_key, xlabel, plates, title):
     """Panel of K at the centre vs a parameter: FEM markers and ``kappa_o^2`` of every reduced model."""
-    series = _branch_series(results, x_key, lambda f: f["gaussian_curvature"], "3D FEM", color="k")
+    series = _branch_series(results, x_key, lambda f: f.gaussian_curvature, "3D FEM", color="k")
     for k, model in enumerate(CURVATURE_MODELS):
         mx, mk = _model_curve(plates, model)
         series.append({"label": f"{model} $\\kappa_o^2$", "x": mx, "y": np.square(mk), "kind": "model",
@@ -129,9 +131,9 @@ def _fig1(results, figdir, figures):
     if panels:
         figures.curve_figure(_figure_path(figdir, "fig1", 0), panels,
                              "Fig. 1: K at the centre vs alpha (reduced models: K = kappa_o^2)")
-    gallery = [{"title": f"alpha = {r['params']['alpha']}, G_b = {r['params']['bottom_modulus']:.0e} Pa",
-                "surface": r["fem"].get("surface")}
-               for r in sorted(_preferred(_solved(results, bottom_modulus=STIFF_MODULUS)), key=lambda r: -r["params"]["alpha"])]
+    gallery = [{"title": f"alpha = {r.params['alpha']}, G_b = {r.params['bottom_modulus']:.0e} Pa",
+                "surface": r.fem.surface}
+               for r in sorted(_preferred(_solved(results, bottom_modulus=STIFF_MODULUS)), key=lambda r: -r.params["alpha"])]
     if gallery:
         figures.shape_gallery(_figure_path(figdir, "fig1", 1), gallery[:3] if len(gallery) <= 3 else
                               [gallery[0], gallery[len(gallery) // 2], gallery[-1]],
@@ -146,9 +148,9 @@ def _fig2(results, figdir, figures):
     panel = _k_panel(sub, "slenderness", "slenderness h/L", plates, r"$G_b$ = 1e5 Pa, $\alpha$ = 0.7, square")
     figures.curve_figure(_figure_path(figdir, "fig2", 0), [panel],
                          "Fig. 2: K at the centre vs h/L")
-    ordered = sorted(_preferred(sub), key=lambda r: r["params"]["slenderness"])
+    ordered = sorted(_preferred(sub), key=lambda r: r.params["slenderness"])
     figures.shape_gallery(_figure_path(figdir, "fig2", 1),
-                          [{"title": f"h/L = {r['params']['slenderness']}", "surface": r["fem"].get("surface")}
+                          [{"title": f"h/L = {r.params['slenderness']}", "surface": r.fem.surface}
                            for r in [ordered[0], ordered[len(ordered) // 2], ordered[-1]]],
                           title="Fig. 2: deformed top faces coloured by J")
 
@@ -156,7 +158,7 @@ def _fig2(results, figdir, figures):
 def _fig3(results, figdir, figures):
     sub = _solved(results)
     series = [s for key, color in (("kappa_1", "C0"), ("kappa_2", "C3"))
-              for s in _branch_series(sub, "aspect_ratio", lambda f, key=key: f[key], f"FEM {key}", color=color)]
+              for s in _branch_series(sub, "aspect_ratio", lambda f, key=key: getattr(f, key), f"FEM {key}", color=color)]
     if not series:
         return
     ars = _model_grid("fig3")
@@ -178,10 +180,10 @@ def _fig3(results, figdir, figures):
                          [{"xlabel": "aspect ratio AR = L1/L2", "ylabel": r"principal curvature (1/m); dome < 0",
                            "series": series, "title": r"$G_b$ = 1e7 Pa, $\alpha$ = 0.7, h/L = 0.07"}],
                          "Fig. 3: centre curvatures vs AR (open markers: unstable states)")
-    chosen = sorted(_preferred(sub), key=lambda r: -r["params"]["aspect_ratio"])
+    chosen = sorted(_preferred(sub), key=lambda r: -r.params["aspect_ratio"])
     figures.shape_gallery(_figure_path(figdir, "fig3", 1),
-                          [{"title": f"AR = {r['params']['aspect_ratio']} ({r['params']['branch']})",
-                            "surface": r["fem"].get("surface")} for r in chosen],
+                          [{"title": f"AR = {r.params['aspect_ratio']} ({r.params['branch']})",
+                            "surface": r.fem.surface} for r in chosen],
                           ncols=min(4, len(chosen)), title="Fig. 3: deformed top faces coloured by J")
 
 
@@ -193,12 +195,12 @@ def _fig45(results, figdir, figures):
             continue
         series = []
         for key, color in (("kappa_1", "C0"), ("kappa_2", "C3")):
-            xs, ys, st = _series_fem(sub, "aspect_ratio", lambda f, key=key: f[key])
+            xs, ys, st = _series_fem(sub, "aspect_ratio", lambda f, key=key: getattr(f, key))
             series.append({"label": f"FEM {key}", "x": xs, "y": ys, "stable": st, "kind": "fem", "color": color})
         panels.append({"xlabel": "aspect ratio AR = L1/L2", "ylabel": "principal curvature (1/m)",
                        "series": series, "title": f"architecture {arch}"})
-        gallery += [{"title": f"{arch}, AR = {r['params']['aspect_ratio']}", "surface": r["fem"].get("surface")}
-                    for r in sorted(sub, key=lambda r: -r["params"]["aspect_ratio"])]
+        gallery += [{"title": f"{arch}, AR = {r.params['aspect_ratio']}", "surface": r.fem.surface}
+                    for r in sorted(sub, key=lambda r: -r.params["aspect_ratio"])]
     if panels:
         figures.curve_figure(_figure_path(figdir, "fig45", 1), panels,
                              "Fig. 5: centre curvatures of the fibre architectures (fibres along y)")
@@ -208,10 +210,10 @@ def _fig45(results, figdir, figures):
 
 def _figB6(results, figdir, figures, wp_rows):
     series = []
-    families = sorted({(r["params"]["element"], r["params"]["elements_per_layer"]) for r in _solved(results)})
+    families = sorted({(r.params["element"], r.params["elements_per_layer"]) for r in _solved(results)})
     for k, (element, per_layer) in enumerate(families):
         sub = _solved(results, element=element, elements_per_layer=per_layer)
-        xs, ys, st = _series_fem(sub, "elements_per_side", lambda f: f["gaussian_curvature"])
+        xs, ys, st = _series_fem(sub, "elements_per_side", lambda f: f.gaussian_curvature)
         series.append({"label": f"{element}, {per_layer} el./layer", "x": xs, "y": ys, "stable": st,
                        "kind": "fem", "color": f"C{k}"})
     if not series:
@@ -240,14 +242,12 @@ FIGURES = {"fig1": _fig1, "fig2": _fig2, "fig3": _fig3, "fig45": _fig45}
 
 def _fem_rows(results):
     rows = []
+    keys = ("kappa_1", "kappa_2", "gaussian_curvature", "stable", "negative_directions", "deformed_aspect_ratio",
+            "dofs", "newton_iterations", "wall_time_s")
     for r in results:
-        f = r.get("fem") or {}
-        rows.append({"study": r["study"], "params": r["params"], "kappa_1": f.get("kappa_1"),
-                     "kappa_2": f.get("kappa_2"), "gaussian_curvature": f.get("gaussian_curvature"),
-                     "stable": f.get("stable"), "negative_directions": f.get("negative_directions"),
-                     "deformed_aspect_ratio": f.get("deformed_aspect_ratio"), "dofs": f.get("dofs"),
-                     "newton_iterations": f.get("newton_iterations"), "wall_time_s": f.get("wall_time_s"),
-                     "error": (r.get("error") or {}).get("message")})
+        rows.append({"study": r.study, "params": r.params,
+                     **{key: None if r.fem is None else getattr(r.fem, key) for key in keys},
+                     "error": None if r.error is None else r.error.message})
     return rows
 
 
@@ -310,7 +310,7 @@ def build_report(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None,
     executor = executor_for(scheduler, jobs) if scheduler else None
     flat = [p for name in names for p in points[name]]
     before = time.perf_counter()
-    solved = run_sweep(flat, cache_dir, executor=executor, jobs=jobs, progress=progress)
+    solved = [as_point_result(r) for r in run_sweep(flat, cache_dir, executor=executor, jobs=jobs, progress=progress)]
     sweep_time = time.perf_counter() - before
     results, k = {}, 0
     for name in names:
@@ -321,10 +321,10 @@ def build_report(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None,
     from . import figures
 
     files = []
-    rows = tables.disagreement_rows([r for r in all_results if r["study"] != "figB6"])
+    rows = tables.disagreement_rows([r for r in all_results if r.study != "figB6"])
     audit_rows = audit.seed_audit(all_results)
     wp_rows = []
-    if "figB6" in results and any(r.get("fem") for r in results["figB6"]):
+    if "figB6" in results and any(r.fem is not None for r in results["figB6"]):
         wp_rows = work_precision_table(results["figB6"], reference_K=K_REFERENCE)
     for name, draw in FIGURES.items():
         if name in results:
@@ -343,8 +343,8 @@ def build_report(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None,
             "sweep_wall_time_s": sweep_time, "python": platform.python_version(),
             "machine": f"{platform.machine()}, {os.cpu_count()} CPUs"}
     atomic_write_text(os.path.join(out, "results.json"),
-                             json.dumps({"meta": meta, "results": all_results, "disagreement": rows,
-                                         "seed_audit": audit_rows, "work_precision": wp_rows}, indent=1))
+                      json.dumps({"meta": meta, "results": [r.to_dict() for r in all_results], "disagreement": rows,
+                                  "seed_audit": audit_rows, "work_precision": wp_rows}, indent=1))
 
     summary = _model_summary(rows, all_results)
     row_io.write_csv(summary, os.path.join(tabdir, "model_summary.csv"))
@@ -368,7 +368,7 @@ def _model_summary(rows, results):
     comparing a reduced model with it says little; those rows stay in the
     full table.
     """
-    stable = {(r["study"], json.dumps(r["params"], sort_keys=True)): (r.get("fem") or {}).get("stable")
+    stable = {(r.study, json.dumps(r.params, sort_keys=True)): r.fem is not None and r.fem.stable
               for r in results}
     groups = {}
     for row in rows:
@@ -383,11 +383,12 @@ def _model_summary(rows, results):
 
 
 def _sections(rows, audit_rows, wp_rows, fem_rows, summary, figdir, quick):
-    accuracy = ("Quick report: coarse meshes (6 elements per side; narrow plates 12); the mesh-convergence "
-                "study (Fig. B.6 below) shows their error in K, a few percent." if quick else
-                "Full report: the solver's default mesh (12 elements per side, one quadratic element per "
-                "layer; narrow plates 16), within 0.1 % of an independent high-order value of K on the "
-                "appendix B case.")
+    accuracy = (f"Quick report: coarse meshes ({QUICK_ELEMENTS} elements per side; narrow plates "
+                f"{NARROW_ELEMENTS[True]}); the mesh-convergence study (Fig. B.6 below) shows their error in K, "
+                "a few percent." if quick else
+                f"Full report: the solver's default mesh ({DEFAULT_ELEMENTS_PER_SIDE} elements per side, "
+                f"{DEFAULT_ELEMENTS_PER_LAYER} quadratic element per layer; narrow plates {NARROW_ELEMENTS[False]}), "
+                "within 0.1 % of an independent high-order value of K on the appendix B case.")
     flagged = [r for r in rows if r.get("flag")]
     intro = (f"<p>{html.escape(accuracy)} Sign convention of the curvatures: positive where the middle surface is "
              "concave towards +z, so a dome whose softer top swells more has negative curvatures; the reduced "

@@ -31,11 +31,12 @@ import types
 import warnings
 import weakref
 
-from platetheory.errors import ParameterError
+from platetheory.errors import GelsheetsError, ParameterError
 from platetheory.files import atomic_write_text, writable_directory
 
 from fem3d.options import check_imperfection
 
+from .results import PointError
 from .scene import Scene, scene_from_dict, scene_hash, scene_to_dict
 
 __all__ = ["CACHE_VERSION", "SOLVER_OPTIONS", "SYMMETRIES", "SweepPoint", "point_to_dict",
@@ -129,11 +130,14 @@ def solve_point(point_dict):
     Returns
     -------
     dict
-        ``{"study", "params", "scene", "options", "fem", "error"}``: ``fem`` is
+        ``{"study", "params", "scene", "options", "fem", "error"}``
+        (:class:`comparison.results.PointResult` reads it): ``fem`` is
         :meth:`fem3d.SteadyState.to_dict` with the deformed surface and
-        ``error`` is None; when Newton fails (:class:`fem3d.ConvergenceError`)
-        ``fem`` is None and ``error`` is ``{"type", "message", "iterations",
-        "residual_history"}``.
+        ``error`` is None; when the solve raises any
+        :class:`~platetheory.errors.GelsheetsError` (non-convergence, a failed
+        stability analysis...) ``fem`` is None and ``error`` is
+        :meth:`comparison.results.PointError.to_dict`, so one failed point
+        never aborts a sweep or a report.
     """
     import fem3d
 
@@ -143,10 +147,9 @@ def solve_point(point_dict):
     result = {key: point_dict[key] for key in ("study", "params", "scene", "options")}
     try:
         state = fem3d.solve_steady_state(scene.plate, scene.bath, mesh, **options)
-    except fem3d.ConvergenceError as exc:
+    except GelsheetsError as exc:  # non-convergence, a failed stability analysis, a mesh refused...
         result["fem"] = None
-        result["error"] = {"type": type(exc).__name__, "message": str(exc), "iterations": exc.iterations,
-                           "residual_history": [float(r) for r in exc.residual_history]}
+        result["error"] = PointError.from_exception(exc).to_dict()
     else:
         result["fem"] = state.to_dict(surface=True)
         result["error"] = None

@@ -1,9 +1,7 @@
-"""Disagreement tables: every reduced model next to the 3D FEM, point by point (issue 4, item 2).
+"""Disagreement tables: every reduced model next to the 3D FEM, point by point.
 
-Input: sweep results, plain dicts ``{"study", "params", "scene", "options",
-"fem", "error"}`` with ``scene`` from :func:`comparison.scene.scene_to_dict`
-and ``fem`` from :meth:`fem3d.SteadyState.to_dict` (or ``None`` when the solve
-failed). Output: long-format rows, one per (point, quantity, model)::
+Input: sweep results (:class:`comparison.results.PointResult`, or the sweep's
+dicts, which it reads). Output: long-format rows, one per (point, quantity, model)::
 
     {"study", "params", "quantity", "model", "reduced", "fem",
      "rel_diff", "flag", "tolerance", "note"}
@@ -22,7 +20,7 @@ Quantities, for a two-layer isotropic plate:
     Each natural-curvature model of :data:`platetheory.CURVATURE_MODELS`
     (model ``natural/<name>``) against the FEM centre curvatures. The models
     give a positive magnitude when the top layer is convex; the FEM's sign
-    convention (notes §1: positive where concave towards +z) makes that dome
+    convention (positive where concave towards +z) makes that dome
     negative, so magnitudes are compared and the FEM sign is stated in ``note``.
 ``kappa_1``, ``kappa_2``, ``K``, ``branch``
     The uniform-curvature Ritz model of a rectangle (model
@@ -63,6 +61,7 @@ from platetheory.mismatch import swollen_bilayer
 from platetheory.ritz import stretching_coefficient_rectangle
 
 from .classify import fem_state, plate_parameters
+from .results import as_point_result
 from .scene import scene_from_dict
 
 __all__ = ["DEFAULT_TOLERANCE", "COLUMNS", "RITZ_CURVATURE_MODEL", "RITZ_LENGTHS", "ritz_state",
@@ -102,7 +101,7 @@ class _Point:
     """Row factory for one sweep point."""
 
     def __init__(self, result, tolerance):
-        self.base = {"study": result.get("study"), "params": result.get("params") or {}}
+        self.base = {"study": result.study, "params": result.params}
         self.tolerance = tolerance
         self.rows = []
 
@@ -135,9 +134,9 @@ def _natural_rows(point, plate, bath, fem, spherical_fem):
     the smaller one of a rolled or anticlastic plate is no prediction of any
     natural-curvature model (a free strip bends to ``kappa_o`` in one direction).
     """
-    k1, k2, gauss = fem["kappa_1"], fem["kappa_2"], fem["gaussian_curvature"]
+    k1, k2, gauss = fem.kappa_1, fem.kappa_2, fem.gaussian_curvature
     sign_note = (f"FEM magnitudes; FEM signs kappa_1 {_sign(k1)}, kappa_2 {_sign(k2)}, K {_sign(gauss)} "
-                 "(notes §1: a dome with the top convex has negative FEM curvatures)")
+                 "(a dome with the top convex has negative FEM curvatures)")
     if spherical_fem:
         compared = (("|kappa_1|", abs(k1)), ("|kappa_2|", abs(k2)), ("sqrt|K|", math.sqrt(abs(gauss))))
     else:
@@ -193,8 +192,8 @@ def ritz_state(plate, bath, natural_curvature_value, lengths="swollen"):
 
 
 def _ritz_rows(point, plate, bath, fem, kappa_o, spherical_fem):
-    big = max(abs(fem["kappa_1"]), abs(fem["kappa_2"]))
-    small = min(abs(fem["kappa_1"]), abs(fem["kappa_2"]))
+    big = max(abs(fem.kappa_1), abs(fem.kappa_2))
+    small = min(abs(fem.kappa_1), abs(fem.kappa_2))
     for lengths in RITZ_LENGTHS:
         model = f"ritz-rectangle/{lengths}"
         if kappa_o is None:
@@ -209,7 +208,7 @@ def _ritz_rows(point, plate, bath, fem, kappa_o, spherical_fem):
                 "Ritz kappa_1 >= kappa_2 vs the larger/smaller FEM magnitude")
         point.number("kappa_1", model, state.kappa_1, big, note)
         point.number("kappa_2", model, state.kappa_2, small, note)
-        point.number("K", model, state.kappa_1 * state.kappa_2, abs(fem["gaussian_curvature"]),
+        point.number("K", model, state.kappa_1 * state.kappa_2, abs(fem.gaussian_curvature),
                      note + "; FEM |K|")
         point.category("branch", model, f"{state.branch} ({'stable' if state.stable else 'unstable'})",
                        "sphere-like" if spherical_fem else "not sphere-like",
@@ -232,7 +231,7 @@ def _regime_rows(point, plate, bath, fem_label, spherical_fem, kappa_o):
 def _mismatch_rows(point, plate, bath, fem):
     bottom, top = plate.layers
     exact = swollen_bilayer(plate, bath).mismatch
-    j_t, j_b = fem.get("volume_ratio_top"), fem.get("volume_ratio_bottom")
+    j_t, j_b = fem.volume_ratio_top, fem.volume_ratio_bottom
     fem_delta = (j_t / j_b) ** (1.0 / 3.0) if j_t and j_b else None
     fem_note = "FEM (J_top/J_bottom)^(1/3) at the layer centres (bonded layers, not free swelling)"
     point.number("delta", "mismatch/exact (2.7)", exact, fem_delta, fem_note)
@@ -262,27 +261,26 @@ def _fibre_rows(point, plate, bath, fem, params):
     for axis in (0, 1):
         key = f"kappa_{axis + 1}"
         predicted = "-" if deltas[axis] > 1 else "+" if deltas[axis] < 1 else "0"
-        observed = _sign(fem[key])
+        observed = _sign(getattr(fem, key))
         direction = "along" if axis == along else "across"
         point.category(f"sign of {key}", model, predicted, observed, predicted == observed,
                        f"delta {direction} the fibres = {deltas[axis]:.5g}: top swells "
                        f"{'more' if deltas[axis] > 1 else 'less'} than the bottom along {'xy'[axis]}, so the FEM "
-                       f"curvature should be {'negative (dome)' if deltas[axis] > 1 else 'positive'} (notes §1)")
+                       f"curvature should be {'negative (dome)' if deltas[axis] > 1 else 'positive'}")
 
 
 def _point_rows(result, tolerance):
     point = _Point(result, tolerance)
-    fem = result.get("fem")
+    fem = result.fem
     if fem is None:
-        error = result.get("error") or {}
-        point.missing("fem", "fem3d", f"no FEM result ({error.get('message', error) or 'not solved'})")
+        point.missing("fem", "fem3d", f"no FEM result ({result.error.message if result.error else 'not solved'})")
         return point.rows
-    scene = scene_from_dict(result["scene"])
+    scene = scene_from_dict(result.scene)
     plate, bath = scene.plate, scene.bath
     params = plate_parameters(plate)
     shape, stability = fem_state(fem, plate.width)
     # an unstable symmetric state is not the shape the plate takes (module docstring)
-    spherical_fem = shape in ("sphere-like", "flat") and fem.get("stable") is not False
+    spherical_fem = shape in ("sphere-like", "flat") and fem.stable is not False
     fem_label = f"{shape}, {stability}"
     if params["layers"] != 2:
         for quantity in ("natural curvature", "kappa_1, kappa_2", "regime", "delta"):
@@ -326,7 +324,7 @@ def disagreement_rows(results, tolerance=DEFAULT_TOLERANCE):
         raise ParameterError("tolerance", tolerance, "a real >= 0")
     rows = []
     for result in results:
-        rows.extend(_point_rows(result, float(tolerance)))
+        rows.extend(_point_rows(as_point_result(result), float(tolerance)))
     return rows
 
 

@@ -1,4 +1,4 @@
-"""Error against run time: the data of the work-precision diagram (issue 4, item 4).
+"""Error against run time: the data of the work-precision diagram.
 
 For the FEM, a *mesh ladder* is a list of sweep results of one physical scene
 that differ only in the mesh. Results are grouped into discretisation
@@ -29,9 +29,10 @@ itself.
 
 Examples
 --------
->>> ladder = [{"kappa_1": 0.0, "kappa_2": 0.0, "gaussian_curvature": 100.0 + 50.0 * n**-2.0,
-...            "dofs": 10 * n * n, "wall_time_s": 0.01 * n * n, "element": "hex2",
-...            "elements_per_side": n, "elements_per_layer": 1} for n in (4, 8, 16)]
+>>> from comparison.results import FemSummary, PointResult
+>>> ladder = [PointResult("ladder", {"n": n}, {"mesh": {"elements_per_side": n}}, {},
+...                       FemSummary(0.0, 0.0, 100.0 + 50.0 * n**-2.0, dofs=10 * n * n, wall_time_s=0.01 * n * n))
+...           for n in (4, 8, 16)]
 >>> rows = fem_error_estimates(ladder)
 >>> rows[-1]["method"], round(rows[-1]["observed_order"], 6), round(rows[-1]["K_extrapolated"], 6)
 ('richardson', 2.0, 100.0)
@@ -45,14 +46,14 @@ from scipy.optimize import brentq
 from platetheory import CURVATURE_MODELS, natural_curvature
 from platetheory.errors import GelsheetsError, ParameterError
 
+from fem3d.options import MeshOptions
+
+from .results import as_point_result
 from .scene import Scene, scene_from_dict
 from .tables import RITZ_CURVATURE_MODEL, RITZ_LENGTHS, relative_difference, ritz_state
 
-__all__ = ["DEFAULT_MESH", "ORDER_RANGE", "mesh_of", "family_of", "richardson", "fem_error_estimates",
+__all__ = ["ORDER_RANGE", "mesh_of", "family_of", "richardson", "fem_error_estimates",
            "reduced_model_points", "work_precision_table", "WORK_PRECISION_COLUMNS"]
-
-DEFAULT_MESH = {"elements_per_side": 12, "elements_per_layer": 1, "element": "hex2"}
-"""The solver's mesh defaults (:class:`fem3d.MeshOptions`), used where a scene leaves a count to it."""
 
 ORDER_RANGE = (0.25, 12.0)
 """Observed orders accepted by the Richardson estimate."""
@@ -62,25 +63,16 @@ WORK_PRECISION_COLUMNS = ("kind", "family", "element", "elements_per_side", "ele
 """Column order of :func:`work_precision_table`."""
 
 
-def _fem(result):
-    """The FEM dict of a sweep result, or the argument itself when it already is one."""
-    return result["fem"] if "fem" in result else result
-
-
 def mesh_of(result):
-    """``(element, elements_per_side, elements_per_layer)`` of a sweep result or FEM dict.
+    """``(element, elements_per_side, elements_per_layer)`` of a sweep result (dict or PointResult).
 
-    Read from the result itself (keys ``element``, ``elements_per_side``,
-    ``elements_per_layer``), else from its scene's ``mesh`` table, else
-    :data:`DEFAULT_MESH`; the FEM dict's ``element`` wins over the scene's.
+    Read from its scene's ``mesh`` table, with :class:`fem3d.options.MeshOptions`'
+    defaults for counts it leaves out; the FEM summary's ``element`` wins over the scene's.
     """
-    mesh = dict(DEFAULT_MESH)
-    mesh.update((result.get("scene") or {}).get("mesh") or {})
-    mesh.update({k: result[k] for k in DEFAULT_MESH if k in result})
-    fem = _fem(result) or {}
-    if fem.get("element"):
-        mesh["element"] = fem["element"]
-    return mesh["element"], int(mesh["elements_per_side"]), int(mesh["elements_per_layer"])
+    result = as_point_result(result)
+    mesh = MeshOptions(**result.scene.get("mesh", {}))
+    element = result.fem.element if result.fem is not None and result.fem.element else mesh.element
+    return element, mesh.elements_per_side, mesh.elements_per_layer
 
 
 def family_of(result):
@@ -134,9 +126,8 @@ def fem_error_estimates(ladder_results):
 
     Parameters
     ----------
-    ladder_results : sequence of dict
-        Sweep results (or FEM dicts carrying the mesh keys of :func:`mesh_of`)
-        of one scene and one family, with distinct ``elements_per_side``;
+    ladder_results : sequence of dict or PointResult
+        Sweep results of one scene and one family, with distinct ``elements_per_side``;
         failed points (``fem`` None) are skipped.
 
     Returns
@@ -154,7 +145,7 @@ def fem_error_estimates(ladder_results):
     platetheory.errors.ParameterError
         Results of several families, or two results at the same level.
     """
-    solved = [r for r in ladder_results if _fem(r) is not None]
+    solved = [r for r in map(as_point_result, ladder_results) if r.fem is not None]
     families = {family_of(r) for r in solved}
     if len(families) > 1:
         raise ParameterError("ladder_results", sorted(families), "results of one discretisation family")
@@ -162,7 +153,7 @@ def fem_error_estimates(ladder_results):
     levels = [mesh_of(r)[1] for r in solved]
     if len(set(levels)) != len(levels):
         raise ParameterError("ladder_results", levels, "one result per elements_per_side")
-    values = [float(_fem(r)["gaussian_curvature"]) for r in solved]
+    values = [float(r.fem.gaussian_curvature) for r in solved]
     fit = richardson(levels[-3:], values[-3:]) if len(solved) >= 3 else None
     if fit is not None:
         method, order, reference = "richardson", fit[0], fit[1]
@@ -179,9 +170,8 @@ def fem_error_estimates(ladder_results):
         else:
             error = relative_difference(value, reference)
         element, per_side, per_layer = mesh_of(result)
-        fem = _fem(result)
         rows.append({"element": element, "elements_per_side": per_side, "elements_per_layer": per_layer,
-                     "dofs": fem.get("dofs"), "wall_time_s": fem.get("wall_time_s"), "K": value,
+                     "dofs": result.fem.dofs, "wall_time_s": result.fem.wall_time_s, "K": value,
                      "K_extrapolated": reference, "rel_error": None if error is None else abs(error),
                      "method": method, "observed_order": order})
     return rows
@@ -247,7 +237,7 @@ def reduced_model_points(scene, converged_fem_K, repeats=3):
 
 
 def _physics_key(result):
-    scene = dict(result["scene"])
+    scene = dict(result.scene)
     scene.pop("mesh", None)
     return repr(sorted((k, repr(v)) for k, v in scene.items()))
 
@@ -284,7 +274,7 @@ def work_precision_table(results, reference_K=None, reduced=True, repeats=3):
     platetheory.errors.ParameterError
         No solved result, or results of different physical scenes.
     """
-    solved = [r for r in results if r.get("fem") is not None]
+    solved = [r for r in map(as_point_result, results) if r.fem is not None]
     if not solved:
         raise ParameterError("results", len(results), "at least one solved result")
     if len({_physics_key(r) for r in solved}) > 1:
@@ -314,7 +304,7 @@ def work_precision_table(results, reference_K=None, reduced=True, repeats=3):
                           "rel_error_estimate": row["rel_error"], "method": row["method"] + order,
                           "note": f"reference K: {source}"})
     if reduced:
-        for point in reduced_model_points(solved[0]["scene"], reference_K, repeats):
+        for point in reduced_model_points(solved[0].scene, reference_K, repeats):
             table.append({"kind": "reduced", "family": point["model"], "element": None,
                           "elements_per_side": None, "elements_per_layer": None, "dofs": None,
                           "wall_time_s": point["wall_time_s"], "K": point["K"], "K_reference": reference_K,

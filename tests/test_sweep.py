@@ -193,6 +193,23 @@ def test_convergence_error_is_captured_and_cached(tmp_path, monkeypatch):
     assert len(calls) == 1
 
 
+def test_every_solver_error_is_recorded_per_point(tmp_path, monkeypatch):
+    from fem3d.stability import StabilityError
+
+    real = fem3d.solve_steady_state
+
+    def stability_fails_for_the_first(plate, bath, mesh, **options):
+        if plate.layers[1].shear_modulus == 0.5e7:
+            raise StabilityError("shift-invert Lanczos did not converge")
+        return real(plate, bath, mesh, **options)
+
+    monkeypatch.setattr(fem3d, "solve_steady_state", stability_fails_for_the_first)
+    failed, solved = run_sweep([tiny_point(0), tiny_point(1)], tmp_path, jobs=1, progress=False)
+    assert failed["fem"] is None and failed["error"]["type"] == "StabilityError"
+    assert failed["error"]["iterations"] is None and "Lanczos" in failed["error"]["message"]
+    assert solved["error"] is None and solved["fem"]["kappa_1"] < 0   # the sweep went on
+
+
 def test_scene_from_dict_round_trip_with_fibres():
     plate = bilayer(1e5, 0.7, 0.6, 7e-4, 6e-3, 1e-2, top_fibres=(0, 1, 0), fibre_stiffness=10.0)
     scene = Scene(plate, mesh=MeshOptions(6, 2, "hexs2"))
