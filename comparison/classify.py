@@ -29,9 +29,9 @@ FLAT_TOLERANCE = 1e-3
 
 def _fibre_axis(layer: GelLayer) -> int | str | None:
     """0 or 1 when the layer's fibres run along x or y, None for other directions, "" without fibres."""
-    if not layer.has_fibres:
-        return ""
     e = layer.fibre_direction
+    if e is None or not layer.has_fibres:
+        return ""
     for axis in (0, 1):
         if abs(abs(e[axis]) - 1.0) < 1e-9:
             return axis

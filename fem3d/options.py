@@ -83,8 +83,8 @@ class MeshOptions:
     element per layer through the thickness suffices; refine in-plane.
     """
 
-    elements_per_side: int = None
-    elements_per_layer: int = None
+    elements_per_side: int | None = None
+    elements_per_layer: int | None = None
     element: str = "hex2"
     symmetry: str = "auto"
 

@@ -119,7 +119,7 @@ class GelLayer:
     shear_modulus: float
     chi: float = 0.4
     thickness_fraction: float = 1.0
-    fibre_direction: tuple = None
+    fibre_direction: tuple | None = None
     fibre_stiffness: float = 0.0
 
     def __post_init__(self):

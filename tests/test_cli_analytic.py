@@ -1,4 +1,4 @@
-"""The gelsheets CLI end to end, by subprocess: swell and threshold."""
+"""The gelsheets CLI: swell and threshold in-process, with one subprocess smoke test of each."""
 import json
 import re
 import subprocess
@@ -7,6 +7,7 @@ import sys
 import pytest
 
 from comparison.cli import main
+from conftest import run_cli, run_cli_subprocess
 from platetheory.curvature import CURVATURE_MODELS
 from platetheory.threshold import READINGS
 
@@ -14,13 +15,11 @@ REF = ["threshold", "--bottom-modulus", "1e7", "--alpha", "0.7", "--beta", "0.6"
        "--length", "1e-2", "--width", "1e-2"]
 
 
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "comparison.cli", *args], capture_output=True, text=True,
-                          timeout=60)
+run = run_cli
 
 
 def test_threshold_json_reference_case():
-    out = run(*REF, "--json")
+    out = run_cli_subprocess(*REF, "--json")
     assert out.returncode == 0, out.stderr
     r = json.loads(out.stdout)
     assert set(r["natural_curvature"]) == set(CURVATURE_MODELS)

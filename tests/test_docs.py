@@ -3,10 +3,10 @@ import json
 import pathlib
 import re
 import shlex
-import subprocess
-import sys
 
 import pytest
+
+from conftest import run_cli
 
 DOCS = pathlib.Path(__file__).resolve().parent.parent / "docs"
 
@@ -46,8 +46,7 @@ def assert_close(shown, actual, where="$"):
 @pytest.mark.parametrize("command, shown", EXAMPLES)
 def test_doc_command(command, shown):
     args = shlex.split(command)[1:]
-    result = subprocess.run([sys.executable, "-m", "comparison.cli", *args], capture_output=True, text=True,
-                            timeout=60)
+    result = run_cli(*args)
     assert result.returncode == 0, result.stderr
     if shown.lstrip().startswith("{"):
         assert_close(json.loads(shown), json.loads(result.stdout))

@@ -2,14 +2,13 @@
 
 import json
 import os
-import subprocess
-import sys
 
 import pytest
 
 from platetheory import ParameterError
 from fem3d.options import MeshOptions
 from comparison import report
+from conftest import run_cli, run_cli_subprocess
 from comparison.scene import Scene
 from comparison.paper import K_REFERENCE, paper_plate
 from comparison.sweep import SweepPoint
@@ -56,15 +55,10 @@ def test_unknown_study_is_rejected_before_anything_is_written(tmp_path):
     assert not (tmp_path / "rep").exists()
 
 
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "comparison.cli", *args], capture_output=True, text=True,
-                          timeout=120)
-
-
 def test_cli_unwritable_output_directory(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("not a directory")
-    proc = _cli("report", "--quick", "--out", str(blocker / "rep"), "--jobs", "1")
+    proc = run_cli_subprocess("report", "--quick", "--out", str(blocker / "rep"), "--jobs", "1")
     assert proc.returncode == 2 and proc.stdout == ""
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("gelsheets: error: --out")
@@ -72,5 +66,5 @@ def test_cli_unwritable_output_directory(tmp_path):
 
 
 def test_cli_unknown_study():
-    proc = _cli("report", "--study", "nope")
+    proc = run_cli("report", "--study", "nope")
     assert proc.returncode == 2 and "study" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1

@@ -14,24 +14,11 @@ import types
 import pytest
 
 from comparison.cli import main as gelsheets
+from conftest import APPENDIX_B_TOML
 from fem3d.options import MeshOptions
 from platetheory.errors import SolverError
 
-GOOD = """\
-[plate]
-length = 1e-2
-width = 1e-2
-thickness = 7e-4
-[[layer]]
-thickness_fraction = 0.4
-shear_modulus = 1e7
-[[layer]]
-thickness_fraction = 0.6
-shear_modulus = 7e6
-[mesh]
-elements_per_side = 2
-elements_per_layer = 1
-"""
+GOOD = APPENDIX_B_TOML + "[mesh]\nelements_per_side = 2\nelements_per_layer = 1\n"
 
 
 @pytest.fixture

@@ -1,10 +1,10 @@
-"""Bad input, nothing lost (issue 5, item 4): the scene parser through the CLI, and the CLI end to end.
+"""Bad input, nothing lost: the scene parser through the CLI, and the CLI end to end.
 
 ``tests/test_scene.py`` fuzzes :func:`comparison.scene.parse_scene` itself; here
 every rejected scene is pushed through ``gelsheets solve`` (in process, with
 ``fem3d`` made unimportable so that nothing can be solved by accident), and a
-handful of representative bad inputs per class run the installed CLI in a
-subprocess. Each must exit with status 2, print exactly one line
+handful of representative bad inputs per class run the whole command
+in-process (an interrupted solve runs in a subprocess). Each must exit with status 2, print exactly one line
 ``gelsheets: error: ...`` on stderr naming the offending key, print nothing on
 stdout, and leave no file behind (in particular no partial ``--vtu`` output).
 """
@@ -21,25 +21,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from comparison.cli import main as gelsheets
+from conftest import APPENDIX_B_TOML, run_cli
 from comparison.scene import parse_scene
 from platetheory.errors import ParameterError
 
-GOOD = """\
-[plate]
-length = 1e-2
-width = 1e-2
-thickness = 7e-4
-[[layer]]
-thickness_fraction = 0.4
-shear_modulus = 1e7
-[[layer]]
-thickness_fraction = 0.6
-shear_modulus = 7e6
-fibre_direction = [0.0, 1.0, 0.0]
-fibre_stiffness = 1.0
-[mesh]
-elements_per_side = 4
-"""
+GOOD = APPENDIX_B_TOML + "fibre_direction = [0.0, 1.0, 0.0]\nfibre_stiffness = 1.0\n[mesh]\nelements_per_side = 4\n"
 
 #: Values that are wrong for every numeric key: wrong types, non-finite, negative, out of range.
 BAD_VALUES = ['"stiff"', "true", "nan", "inf", "-inf", "-1.0", "0", "1e400", "[1.0]", "{ a = 1 }", "1e12",
@@ -121,10 +107,9 @@ def test_fuzzed_documents_through_the_cli(capsys, monkeypatch, lines, noise):
     _assert_rejected(text, capsys, monkeypatch)
 
 
-# ---- end to end, in a subprocess ------------------------------------------------------
-def _cli(args, cwd, timeout=120):
-    return subprocess.run([sys.executable, "-m", "comparison.cli", *args], cwd=cwd, capture_output=True,
-                          text=True, timeout=timeout)
+# ---- end to end (in-process; the interrupted solve in a subprocess) ---------------------
+def _cli(args, cwd):
+    return run_cli(*args, cwd=cwd)
 
 
 def _no_fibres(text):
