@@ -52,6 +52,7 @@ Reference case (notes §4): ``G_b = 1e7`` Pa, ``alpha = 0.7``, ``beta = 0.6``,
 """
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 from scipy.optimize import root
@@ -60,7 +61,7 @@ from .errors import NoSolutionError, ParameterError
 from .models import Bath, LayeredPlate, bilayer_layers
 from .swelling import reduced_chemical_potential, bracketed_newton, free_swelling_stretch
 
-__all__ = ["natural_curvature", "CURVATURE_MODELS", "DEFAULT_MODEL", "strip_curvature", "timoshenko_curvature",
+__all__ = ["natural_curvature", "natural_curvature_result", "CurvatureResult", "CURVATURE_MODELS", "DEFAULT_MODEL", "strip_curvature", "timoshenko_curvature",
            "non_euclidean_curvature", "drained_moduli", "DrainedModuli"]
 
 DEFAULT_MODEL = "nonlinear-drained-beam"
@@ -305,21 +306,54 @@ def _nonlinear_drained(plate, bath, plate_strip):
     # The residuals carry a noise floor of ~1e-12 (inner iterations): ask for 1e-11 in x, and
     # judge success by the residual itself rather than by the solver's progress test.
     sol = root(residual, x0, method="hybr", options={"xtol": 1e-11})
-    if np.max(np.abs(sol.fun)) > 1e-9:
+    if np.max(np.abs(sol.fun)) > _BALANCE_TOLERANCE:
         sol = root(residual, sol.x if np.all(np.isfinite(sol.x)) else x0, method="lm", options={"xtol": 1e-12})
-    if np.max(np.abs(sol.fun)) > 1e-9:
-        raise NoSolutionError(f"{name}: force/moment balance not solved ({sol.message})")
+    balance = float(np.max(np.abs(sol.fun)))
+    if not balance <= _BALANCE_TOLERANCE:
+        return CurvatureResult(math.nan, balance, False, f"{name}: force/moment balance not solved ({sol.message})",
+                               name)
     k = sol.x[1] / h
     h_s = resultants(sol.x)[2]
-    return sign * k / (1.0 + 0.5 * k * h_s)
+    return CurvatureResult(float(sign * k / (1.0 + 0.5 * k * h_s)), balance, True, "force/moment balance solved", name)
 
+
+@dataclass(frozen=True)
+class CurvatureResult:
+    """A natural curvature and how well its equations were solved (in the manner of SciPy's ``OptimizeResult``).
+
+    Attributes
+    ----------
+    curvature : float
+        Natural curvature (1/m), sign as :func:`natural_curvature`; NaN when ``success`` is False.
+    residual : float
+        Largest residual of the model's equations at the solution: force and
+        moment balance per ``G_b h`` and ``G_b h^2`` for the nonlinear strips,
+        0 for the closed-form models.
+    success : bool
+    message : str
+    model : str
+    """
+
+    curvature: float
+    residual: float
+    success: bool
+    message: str
+    model: str
+
+
+def _closed_form(function, name):
+    return lambda plate, bath: CurvatureResult(float(function(plate, bath)), 0.0, True, "closed form", name)
+
+
+_BALANCE_TOLERANCE = 1e-9
+"""Largest accepted force/moment residual of the nonlinear strips (above their noise floor of ~1e-12)."""
 
 _MODELS = {
     "nonlinear-drained-beam": lambda plate, bath: _nonlinear_drained(plate, bath, plate_strip=False),
     "nonlinear-drained-plate": lambda plate, bath: _nonlinear_drained(plate, bath, plate_strip=True),
-    "drained-timoshenko": _drained_timoshenko,
-    "non-euclidean-plate": _non_euclidean,
-    "classical-timoshenko-dry": _classical_timoshenko_dry,
+    "drained-timoshenko": _closed_form(_drained_timoshenko, "drained-timoshenko"),
+    "non-euclidean-plate": _closed_form(_non_euclidean, "non-euclidean-plate"),
+    "classical-timoshenko-dry": _closed_form(_classical_timoshenko_dry, "classical-timoshenko-dry"),
 }
 
 CURVATURE_MODELS = tuple(_MODELS)
@@ -358,8 +392,31 @@ def natural_curvature(plate, bath=Bath(), model=DEFAULT_MODEL):
     >>> round(natural_curvature(plate, model="classical-timoshenko-dry"), 1)
     98.3
     """
+    result = natural_curvature_result(plate, bath, model)
+    if not result.success:
+        raise NoSolutionError(result.message)
+    return result.curvature
+
+
+def natural_curvature_result(plate, bath=Bath(), model=DEFAULT_MODEL):
+    """:func:`natural_curvature` with the residual of the model's equations (:class:`CurvatureResult`).
+
+    An unsolved balance is reported (``success`` False) rather than raised.
+
+    >>> from platetheory.models import bilayer
+    >>> r = natural_curvature_result(bilayer(1e7, 0.7, 0.6, 7e-4))
+    >>> r.success, r.residual < 1e-9, round(r.curvature, 1)
+    (True, True, 69.7)
+
+    Raises
+    ------
+    ParameterError
+        Unknown model, or a plate that is not a two-layer isotropic bilayer.
+    NoSolutionError
+        Inner equations (a fibre's transverse state) without a solution.
+    """
     if model not in _MODELS:
         raise ParameterError("model", model, f"one of {', '.join(CURVATURE_MODELS)}")
     if not isinstance(bath, Bath):
         raise ParameterError("bath", bath, "a Bath")
-    return float(_MODELS[model](plate, bath))
+    return _MODELS[model](plate, bath)

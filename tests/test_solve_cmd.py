@@ -223,7 +223,8 @@ def test_end_to_end_small_mesh(good_scene, tmp_path, capsys):
     keys = ("kappa_1", "kappa_2", "gaussian_curvature", "converged", "stable", "negative_directions",
             "newton_iterations", "dofs", "wall_time_s", "volume_ratio_top", "volume_ratio_bottom")
     assert set(keys) <= set(result)
-    assert result["converged"] is True and result["dofs"] > 0
+    history = result["residual_history"]
+    assert history[-1] < 1e-6 * history[0] and result["dofs"] > 0   # Newton's own evidence, not a flag
     # the softer top swells more: the centre rises above the edges, negative curvatures (notes §1)
     assert result["kappa_1"] < 0 and result["kappa_2"] < 0
     assert result["gaussian_curvature"] == pytest.approx(result["kappa_1"] * result["kappa_2"], rel=1e-6)

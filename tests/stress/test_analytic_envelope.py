@@ -31,8 +31,7 @@ from platetheory import (CURVATURE_MODELS, READINGS, Bath, GelLayer, GelsheetsEr
                          free_swelling_stretch, natural_curvature, regime, ritz_curvatures,
                          shape_factor_disk, shape_factor_ellipse, shape_factor_polygon, shape_factor_rectangle,
                          swelling_mismatch)
-from platetheory import curvature as curvature_module
-from platetheory.curvature import drained_moduli, timoshenko_curvature
+from platetheory.curvature import drained_moduli, natural_curvature_result, timoshenko_curvature
 from platetheory.ritz import pitchfork_curvature, ritz_energy, stretching_coefficient_rectangle
 from platetheory.threshold import BIFURCATION_CONSTANT, revision_factor
 
@@ -231,24 +230,14 @@ def _linear_strip(moduli, thicknesses, eigenstrain):
     return float(k)
 
 
-def _balance_check(plate, bath, model, monkeypatch):
-    """Curvature of a nonlinear strip model and its force/moment residual at the solver's (l0, k)."""
-    captured = []
-    real_root = curvature_module.root
-
-    def recording_root(fun, x0, **kwargs):
-        sol = real_root(fun, x0, **kwargs)
-        captured.append((fun, sol.x))
-        return sol
-
-    monkeypatch.setattr(curvature_module, "root", recording_root)
-    kappa = natural_curvature(plate, bath, model)
-    monkeypatch.setattr(curvature_module, "root", real_root)
-    fun, x = captured[-1]
-    return kappa, float(np.max(np.abs(fun(x))))
+def _balance_check(plate, bath, model):
+    """Curvature of a nonlinear strip model and the force/moment residual it reports."""
+    result = natural_curvature_result(plate, bath, model)
+    assert result.success, result.message
+    return result.curvature, result.residual
 
 
-def _check_curvature_models(plate, bath, monkeypatch=None):
+def _check_curvature_models(plate, bath):
     """Every model at one plate: finite, correctly signed, matching its defining balance."""
     bottom, top = plate.layers
     lb = free_swelling_stretch(bottom.shear_modulus, bottom.chi, bath)
@@ -257,8 +246,8 @@ def _check_curvature_models(plate, bath, monkeypatch=None):
     hb, ht = bottom.thickness_fraction * h, top.thickness_fraction * h
     out = {}
     for model in CURVATURE_MODELS:
-        if model.startswith("nonlinear") and monkeypatch is not None:
-            kappa, balance = _balance_check(plate, bath, model, monkeypatch)
+        if model.startswith("nonlinear"):
+            kappa, balance = _balance_check(plate, bath, model)
             assert balance < STRIP_BALANCE
         else:
             kappa = natural_curvature(plate, bath, model)
@@ -297,11 +286,11 @@ def _check_drained_moduli(G, chi, bath):
 
 
 @pytest.mark.parametrize("G, alpha, beta, chi, mu", design(MODULI, ALPHAS, BETAS, CHIS, MUS))
-def test_natural_curvature_models(G, alpha, beta, chi, mu, monkeypatch):
+def test_natural_curvature_models(G, alpha, beta, chi, mu):
     bath = Bath(chemical_potential=mu)
     _check_drained_moduli(G, chi, bath)
     plate = _plate(G, alpha, beta, 0.07, chi)
-    out = _check_curvature_models(plate, bath, monkeypatch)
+    out = _check_curvature_models(plate, bath)
     # kappa h does not depend on h (no length scale in the strip models): exact scaling.
     thick = _plate(G, alpha, beta, 0.3, chi)
     for model in ("nonlinear-drained-plate", "drained-timoshenko"):
@@ -319,11 +308,11 @@ CONTRASTS = [(1e9, 1.2, 1e3, 0.0), (1e6, 1.2, 1e3, 0.0), (1e9, 1.2, 1e5, 0.0), (
 
 @pytest.mark.parametrize("beta", (0.05, 0.5, 0.95))
 @pytest.mark.parametrize("G_b, chi_b, G_t, chi_t", CONTRASTS)
-def test_natural_curvature_with_volume_ratios_10x_apart(G_b, chi_b, G_t, chi_t, beta, monkeypatch):
+def test_natural_curvature_with_volume_ratios_10x_apart(G_b, chi_b, G_t, chi_t, beta):
     bath = Bath()
     J_b, J_t = free_swelling_stretch([G_b, G_t], [chi_b, chi_t]) ** 3
     assert max(J_b, J_t) > 10.0 * min(J_b, J_t)  # the case the issue asks for
-    out = _check_curvature_models(_contrast_plate(G_b, chi_b, G_t, chi_t, beta, 0.07), bath, monkeypatch)
+    out = _check_curvature_models(_contrast_plate(G_b, chi_b, G_t, chi_t, beta, 0.07), bath)
     # Turning the plate over (layers swapped, beta -> 1 - beta) flips the sign of the exact strip
     # curvature. The linear models measure the misfit from the bottom layer (O(misfit^2) asymmetry,
     # a factor ~10 at these stretch ratios) and the non-Euclidean one works in the bottom's metric.
@@ -476,12 +465,12 @@ def test_random_sweep_free_swelling_and_fibres():
 
 
 @pytest.mark.slow
-def test_random_sweep_curvature_threshold_ritz(monkeypatch):
+def test_random_sweep_curvature_threshold_ritz():
     for p in _random_points(150, 2):
         bath = Bath(chemical_potential=p["mu"])
         ar = max(p["aspect_ratio"], p["slenderness"])
         plate = _plate(p["G"], p["alpha"], p["beta"], p["slenderness"], p["chi"], ar)
-        out = _check_curvature_models(plate, bath, monkeypatch)
+        out = _check_curvature_models(plate, bath)
         _check_critical_aspect_ratio(plate, "nonlinear-drained-plate", bath)
         q = stretching_coefficient_rectangle(plate.length, plate.width)
         _check_ritz(abs(out["nonlinear-drained-plate"]), plate.thickness, q)
