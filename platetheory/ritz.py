@@ -43,6 +43,7 @@ which side the plate rolls: ``kappa_1`` is the larger principal curvature.
 """
 
 from dataclasses import dataclass
+import functools
 import math
 
 import numpy as np
@@ -88,11 +89,14 @@ def _integral(p):
     return q(1.0) - q(-1.0)
 
 
-_BASIS = _legendre_basis()
-_M00 = np.array([[_integral(p * q) for q in _BASIS] for p in _BASIS])
-_M20 = np.array([[_integral(p.deriv(2) * q) for q in _BASIS] for p in _BASIS])
-_M22 = np.array([[_integral(p.deriv(2) * q.deriv(2)) for q in _BASIS] for p in _BASIS])
-_F = np.array([_integral(p) for p in _BASIS])
+@functools.cache
+def _ritz_matrices():
+    """Mass-like, mixed and bending matrices of the 1D basis and its load vector (built on first use)."""
+    basis = _legendre_basis()
+    m00 = np.array([[_integral(p * q) for q in basis] for p in basis])
+    m20 = np.array([[_integral(p.deriv(2) * q) for q in basis] for p in basis])
+    m22 = np.array([[_integral(p.deriv(2) * q.deriv(2)) for q in basis] for p in basis])
+    return m00, m20, m22, np.array([_integral(p) for p in basis])
 
 
 def stretching_coefficient_rectangle(length, width):
@@ -111,9 +115,10 @@ def stretching_coefficient_rectangle(length, width):
     a, b = l1 / 2.0, l2 / 2.0
     # lap(P(x/a) Q(y/b)) = P'' Q / a^2 + P Q'' / b^2; the complementary energy is stationary at
     # Phi = -E h K  K^-1 f, where U_s = (E h K^2 / 2) f^T K^-1 f.
-    stiffness = (np.kron(_M22, _M00) / a**4 + (np.kron(_M20, _M20.T) + np.kron(_M20.T, _M20)) / (a * b) ** 2
-                 + np.kron(_M00, _M22) / b**4) * a * b
-    load = np.kron(_F, _F) * a * b
+    m00, m20, m22, f = _ritz_matrices()
+    stiffness = (np.kron(m22, m00) / a**4 + (np.kron(m20, m20.T) + np.kron(m20.T, m20)) / (a * b) ** 2
+                 + np.kron(m00, m22) / b**4) * a * b
+    load = np.kron(f, f) * a * b
     return float(0.5 * load @ np.linalg.solve(stiffness, load) / (l1 * l2))
 
 

@@ -6,8 +6,8 @@ __all__ = ["add_report", "run_report", "report_text"]
 
 
 def add_report(subparsers) -> argparse.ArgumentParser:
-    """Register ``gelsheets report`` on ``subparsers``; the study names come from the study registry."""
-    from ..studies import STUDIES
+    """Register ``gelsheets report`` on ``subparsers``; the study names come from :mod:`comparison.paper`."""
+    from ..paper import STUDY_NAMES
     from ..sweep import add_sweep_arguments
 
     p = subparsers.add_parser(
@@ -18,7 +18,7 @@ def add_report(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="coarse meshes and fewer points (~40 s on 2 cores)")
     p.add_argument("--out", default="gelsheets-report", metavar="DIR", help="output directory (default gelsheets-report)")
     p.add_argument("--study", action="append", default=None, metavar="NAME", dest="studies",
-                   help=f"restrict to this study (repeatable): {', '.join(STUDIES)}")
+                   help=f"restrict to this study (repeatable): {', '.join(STUDY_NAMES)}")
     add_sweep_arguments(p)
     p.add_argument("--json", action="store_true", help="machine-readable summary")
     p.set_defaults(run=run_report, text=report_text)
