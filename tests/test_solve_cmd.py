@@ -14,24 +14,11 @@ import types
 import pytest
 
 from comparison.cli import main as gelsheets
+from conftest import APPENDIX_B_TOML
 from fem3d.options import MeshOptions
 from platetheory.errors import SolverError
 
-GOOD = """\
-[plate]
-length = 1e-2
-width = 1e-2
-thickness = 7e-4
-[[layer]]
-thickness_fraction = 0.4
-shear_modulus = 1e7
-[[layer]]
-thickness_fraction = 0.6
-shear_modulus = 7e6
-[mesh]
-elements_per_side = 2
-elements_per_layer = 1
-"""
+GOOD = APPENDIX_B_TOML + "[mesh]\nelements_per_side = 2\nelements_per_layer = 1\n"
 
 
 @pytest.fixture
@@ -236,7 +223,8 @@ def test_end_to_end_small_mesh(good_scene, tmp_path, capsys):
     keys = ("kappa_1", "kappa_2", "gaussian_curvature", "energy", "stable", "negative_directions",
             "newton_iterations", "dofs", "wall_time_s", "volume_ratio_top", "volume_ratio_bottom")
     assert set(keys) <= set(result)
-    assert result["negative_directions"] == 0 and result["dofs"] > 0
+    history = result["residual_history"]
+    assert history[-1] < 1e-6 * history[0] and result["dofs"] > 0   # Newton's own evidence, not a flag
     # the softer top swells more: the centre rises above the edges, negative curvatures (notes §1)
     assert result["kappa_1"] < 0 and result["kappa_2"] < 0
     assert result["gaussian_curvature"] == pytest.approx(result["kappa_1"] * result["kappa_2"], rel=1e-6)
