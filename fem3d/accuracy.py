@@ -38,7 +38,6 @@ import warnings
 
 import numpy as np
 
-from platetheory.errors import ParameterError
 from platetheory.models import Bath, check_real
 
 from .curvature import fit_curvature
@@ -54,6 +53,8 @@ IN_PLANE_LEVELS = (8, 12, 18, 28, 42, 64, 96)
 MIN_ESTIMATED_LEVEL = 12
 #: Safety factor ``C`` of the estimate (module docstring).
 SAFETY = 2.0
+#: In-plane safety factor of a mesh coarser than :data:`MIN_ESTIMATED_LEVEL`, probed by a finer level.
+COARSE_SAFETY = 3.0
 #: Scalars of :class:`~fem3d.solve.SteadyState` that get an error bar.
 ESTIMATED_QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature", "volume_ratio_top", "volume_ratio_bottom",
                         "deformed_aspect_ratio", "energy")
@@ -196,15 +197,22 @@ class _Ladder:
 def _estimate(ladder, n, m):
     """Error estimate of the solve ``(n, m)`` from its probes (solving the missing ones)."""
     fine = ladder.get(n, m, "reported")
-    nc = _level_below(n)
-    coarse = ladder.get(nc, m, "in-plane probe")
-    thick = ladder.get(nc, m + 1, "thickness probe")
-    v, vc, vz = _values(fine), _values(coarse), _values(thick)
+    if n >= MIN_ESTIMATED_LEVEL:
+        nc = _level_below(n)
+        probe, thick, base = ladder.get(nc, m, "in-plane probe"), ladder.get(nc, m + 1, "thickness probe"), None
+        c_h = SAFETY
+    else:
+        # Below the asymptotic range the probe is the next finer level, and the reported (coarser)
+        # value's error is d / (1 - rho): COARSE_SAFETY covers rho <= 2/3, first order at ratio 1.5.
+        probe = ladder.get(_level_above(n), m, "in-plane probe")
+        thick, base, c_h = ladder.get(n, m + 1, "thickness probe"), fine, COARSE_SAFETY
+    v, vp, vz = _values(fine), _values(probe), _values(thick)
+    vb = vp if base is None else _values(base)
     e_fit = _fit_error(fine)
     e_h, e_z, errors = {}, {}, {}
     for q in ESTIMATED_QUANTITIES:
-        e_h[q] = SAFETY * abs(v[q] - vc[q])
-        e_z[q] = SAFETY * abs(vz[q] - vc[q])
+        e_h[q] = c_h * abs(v[q] - vp[q])
+        e_z[q] = SAFETY * abs(vz[q] - vb[q])
         errors[q] = e_h[q] + e_z[q] + e_fit.get(q, 0.0)
     return ErrorEstimate(errors, e_h, e_z, e_fit, list(ladder.log)), v
 
@@ -212,8 +220,10 @@ def _estimate(ladder, n, m):
 def estimate_error(plate, bath=Bath(), mesh=MeshOptions(), **solve_kwargs):
     """Solve on ``mesh`` and estimate the discretisation error of every reported scalar.
 
-    Costs two extra solves on the next coarser in-plane level (one with an extra
-    element per layer), warm-started from the first.
+    Costs two extra solves, warm-started from the first: on the next coarser in-plane
+    level, with the same and with one more element per layer. A mesh coarser than
+    :data:`MIN_ESTIMATED_LEVEL` per side (not yet in the asymptotic range) is probed on
+    the next finer level instead, with the larger safety factor :data:`COARSE_SAFETY`.
 
     Parameters
     ----------
@@ -231,9 +241,6 @@ def estimate_error(plate, bath=Bath(), mesh=MeshOptions(), **solve_kwargs):
     stability = solve_kwargs.pop("stability", True)
     ladder = _Ladder(plate, bath, mesh.element, dict(solve_kwargs, symmetry=mesh.symmetry))
     n, m = mesh.elements_per_side, mesh.elements_per_layer
-    if n < MIN_ESTIMATED_LEVEL:
-        raise ParameterError("elements_per_side", n, f"at least {MIN_ESTIMATED_LEVEL} for an error estimate "
-                             f"(its coarser in-plane probe must have at least {_level_below(MIN_ESTIMATED_LEVEL)})")
     ladder.get(n, m, "reported", stability=stability)
     est, _ = _estimate(ladder, n, m)
     return AccurateState(ladder.states[(n, m)], est, None, True, wall_time_s=time.perf_counter() - t0)

@@ -89,8 +89,13 @@ def test_tolerance_loop_warns_when_the_budget_stops_it():
     assert any(issubclass(w.category, AccuracyWarning) and "not met" in str(w.message) for w in caught)
 
 
-def test_bad_tolerance_and_too_coarse_mesh_are_refused():
-    with pytest.raises(ParameterError, match="tolerance"):
+def test_bad_tolerance_is_refused_with_its_range():
+    with pytest.raises(ParameterError, match=r"tolerance = 0.0 is invalid; valid: finite real in \[1e-05, 0.5\]"):
         solve_to_tolerance(APPENDIX_B, tolerance=0.0)
-    with pytest.raises(ParameterError, match="elements_per_side"):
-        estimate_error(APPENDIX_B, mesh=MeshOptions(8, 1))
+
+
+def test_a_mesh_below_the_asymptotic_range_is_probed_finer_and_still_covered():
+    accurate = estimate_error(APPENDIX_B, mesh=MeshOptions(8, 1), stability=False)
+    roles = [(m["elements_per_side"], m["elements_per_layer"], m["role"]) for m in accurate.estimate.meshes]
+    assert roles == [(8, 1, "reported"), (12, 1, "in-plane probe"), (8, 2, "thickness probe")]
+    assert abs(accurate.state.gaussian_curvature - K_REFERENCE) <= accurate.estimate.errors["gaussian_curvature"]

@@ -1,8 +1,8 @@
 """``gelsheets solve``: argument handling and every error path, without the FEM.
 
 The error tests make ``import fem3d`` fail, which proves that each rejection
-happens before the solve. The tests of what follows a solve use a stand-in
-``fem3d`` module with the solver's interface.
+happens before the solve. The tests of what follows a solve replace
+``fem3d.accuracy``'s entry points by a stand-in with their interface.
 """
 
 from dataclasses import asdict, dataclass
@@ -124,14 +124,25 @@ def test_help_mentions_every_option(capsys):
 # ---------------------------------------------------------------- after the solve (stand-in solver)
 @dataclass
 class StandInResult:
-    converged: bool = True
-    kappa_1: float = 38.2
-    kappa_2: float = 38.1
+    kappa_1: float = -38.2
+    kappa_2: float = -38.1
     gaussian_curvature: float = 1455.4
+    kappa_xx: float = -38.2
+    kappa_yy: float = -38.1
+    kappa_xy: float = 0.0
+    principal_angle_deg: float = 0.0
+    curvature_alignment: str = "axes"
+    self_contact: bool = False
+    self_contact_penetration: float = 0.0
     stable: bool = True
     negative_directions: int = 0
+    negative_directions_by_class: dict = None
     newton_iterations: int = 7
+    continuation_steps: int = 0
     dofs: int = 375
+    symmetry: str = "quarter"
+    elements_per_side: int = 2
+    elements_per_layer: int = 1
     wall_time_s: float = 0.01
     volume_ratio_top: float = 2.1
     volume_ratio_bottom: float = 1.9
@@ -149,59 +160,93 @@ class StandInResult:
             f.write("<VTKFile/>")
 
 
+@dataclass
+class StandInAccurate:
+    state: StandInResult
+    tolerance: object = None
+
+    def to_dict(self):
+        errors = {f"{q}_error": 0.1 for q in ("kappa_1", "kappa_2", "gaussian_curvature")}
+        meshes = [{"elements_per_side": 2, "elements_per_layer": 1, "role": "reported"}]
+        return {**self.state.to_dict(), **errors,
+                "error_estimate": {"tolerance": self.tolerance, "met": True, "meshes": meshes}}
+
+
 class StandInConvergenceError(SolverError):
     """Like fem3d.ConvergenceError, a failed solve of valid input."""
 
 
 @pytest.fixture
 def stand_in(monkeypatch):
-    """A ``fem3d`` module with the solver's interface; records each call in ``calls``."""
-    module = types.ModuleType("fem3d")
-    module.calls = []
-    module.result = StandInResult()
-    module.ConvergenceError = StandInConvergenceError
+    """``fem3d.accuracy``'s two entry points replaced; each call is recorded in ``calls``."""
+    import fem3d.accuracy
 
-    def solve_steady_state(plate, bath, *, mesh, imperfection):
-        module.calls.append({"plate": plate, "bath": bath, "mesh": mesh, "imperfection": imperfection})
+    module = types.SimpleNamespace(calls=[], result=StandInResult())
+
+    def run(kind, plate, bath, mesh, tolerance=None):
+        module.calls.append({"kind": kind, "plate": plate, "bath": bath, "mesh": mesh, "tolerance": tolerance})
         if module.result is None:
             raise StandInConvergenceError("Newton stalled after 40 iterations\nresidual history: 1, 0.5")
-        return module.result
+        return StandInAccurate(module.result, tolerance)
 
-    module.solve_steady_state = solve_steady_state
-    monkeypatch.setitem(sys.modules, "fem3d", module)
+    monkeypatch.setattr(fem3d.accuracy, "estimate_error", lambda plate, bath, mesh: run("explicit", plate, bath, mesh))
+    monkeypatch.setattr(fem3d.accuracy, "solve_to_tolerance",
+                        lambda plate, bath, tol, *, mesh: run("tolerance", plate, bath, mesh, tol))
     return module
 
 
 def test_arguments_reach_the_solver(good_scene, stand_in, capsys):
-    assert gelsheets(["solve", good_scene, "--imperfection", "0.01"]) == 0
+    assert gelsheets(["solve", good_scene, "--symmetry", "full"]) == 0
     (call,) = stand_in.calls
-    assert call["mesh"] == MeshOptions(2, 1, "hex2")
-    assert call["imperfection"] == 0.01
+    assert call["kind"] == "explicit" and call["mesh"] == MeshOptions(2, 1, "hex2", "full")
     assert [layer.shear_modulus for layer in call["plate"].layers] == [1e7, 7e6]
     out = capsys.readouterr().out
-    assert "38.2" in out and "stable" in out
+    assert "-38.2 +- 0.1 1/m   (along x)" in out and "stable" in out
 
 
-def test_builtin_scene_by_name(stand_in, capsys):
+def test_builtin_scene_by_name_is_refined_to_the_tolerance(stand_in, capsys):
     assert gelsheets(["solve", "appendix_b"]) == 0
-    (call,) = stand_in.calls
-    assert call["mesh"] == MeshOptions()            # the scene leaves the mesh to the defaults
-    assert call["imperfection"] == 0.0
+    assert gelsheets(["solve", "appendix_b", "--tol", "1e-3"]) == 0
+    first, second = stand_in.calls
+    assert first["kind"] == second["kind"] == "tolerance"
+    assert first["mesh"] == MeshOptions()            # the scene leaves the mesh to the defaults
+    assert (first["tolerance"], second["tolerance"]) == (0.01, 1e-3)
     assert "appendix_b" in capsys.readouterr().out
 
 
 def test_json_output(good_scene, stand_in, capsys):
     assert gelsheets(["solve", good_scene, "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out == {**stand_in.result.to_dict(), "scene": good_scene, "vtu": None,
-                   "scene_sha256": out["scene_sha256"]}
+    expected = StandInAccurate(stand_in.result).to_dict()
+    assert {k: out[k] for k in expected} == expected
+    assert out["scene"] == good_scene and out["vtu"] is None and out["branch"] is None
     assert len(out["scene_sha256"]) == 64
+
+
+def test_oblique_principal_directions_are_named_by_their_angle(good_scene, stand_in, capsys):
+    stand_in.result = StandInResult(curvature_alignment="oblique", principal_angle_deg=45.0)
+    assert gelsheets(["solve", good_scene]) == 0
+    out = capsys.readouterr().out
+    assert "(principal, at +45.0 deg from x)" in out and "(principal, at +135.0 deg from x)" in out
+    assert "along x" not in out
+
+
+def test_self_contact_is_reported(good_scene, stand_in, capsys):
+    stand_in.result = StandInResult(self_contact=True, self_contact_penetration=6e-4)
+    assert gelsheets(["solve", good_scene]) == 0
+    assert "self-contact  YES" in capsys.readouterr().out
 
 
 def test_convergence_error_is_one_line(good_scene, stand_in, capsys):
     stand_in.result = None
     assert gelsheets(["solve", good_scene]) == 1       # a failed solve, not bad input
     assert "residual history" in one_error_line(capsys)
+
+
+@pytest.mark.parametrize("tol", ["0", "1", "x", "nan"])
+def test_bad_tolerance_is_rejected_before_the_solve(good_scene, no_fem, tol, capsys):
+    assert gelsheets(["solve", good_scene, f"--tol={tol}"]) == 2
+    assert one_error_line(capsys).startswith("gelsheets: error: --tol")
 
 
 def test_vtu_written_then_reported(tmp_path, good_scene, stand_in, capsys):

@@ -216,13 +216,12 @@ def run_solve(args):
                 branch = {"mode_class": switch.mode_class, "mode_eigenvalue": switch.mode_eigenvalue,
                           "candidates": len(switch.candidates)}
     result = accurate.state
-    for path, write in ((args.vtu, result.write_vtu), (args.modes, result.write_modes)):
+    for path, option, writer in ((args.vtu, "--vtu", "write_vtu"), (args.modes, "--modes", "write_modes")):
         if path is None:
             continue
         try:
-            write(path)
+            getattr(result, writer)(path)
         except OSError as exc:
-            option = "--vtu" if path == args.vtu else "--modes"
             raise ParameterError(option, path, f"a writable file path ({exc.strerror or exc})") from exc
     messages = [str(w.message) for w in caught]
     for message in messages:
