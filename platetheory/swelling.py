@@ -66,11 +66,12 @@ def reduced_chemical_potential(s, chi):
     excess = np.exp(s)  # s stays below ~10 in every bracket used here: no overflow
     inv_J = 1.0 / (1.0 + excess)
     excess_over_J = excess * inv_J
-    # ln((J-1)/J) without cancellation on either side of J = 2.
-    log_excess_over_J = np.where(s > 0, -np.log1p(np.exp(-np.abs(s))), s - np.log1p(excess))
-    value = log_excess_over_J + inv_J + chi * inv_J**2
-    slope = inv_J - excess_over_J * (inv_J + 2.0 * chi * inv_J**2)
-    size = np.abs(log_excess_over_J) + inv_J + chi * inv_J**2
+    # ln((J-1)/J) = min(s, 0) - ln(1 + e^-|s|): no cancellation on either side of J = 2.
+    log_excess_over_J = np.minimum(s, 0.0) - np.log1p(np.exp(-np.abs(s)))
+    chi_term = chi * inv_J**2
+    value = log_excess_over_J + inv_J + chi_term
+    slope = inv_J - excess_over_J * (inv_J + 2.0 * chi_term)
+    size = np.abs(log_excess_over_J) + inv_J + chi_term
     return value, slope, size, inv_J, excess_over_J
 
 
@@ -129,7 +130,48 @@ def _isotropic_residual(s, g, chi, m):
     return mix + elastic - m, dmix - excess_over_J * elastic / 3.0, size + elastic + np.abs(m)
 
 
+#: Arrays of at least this many moduli sharing one ``chi`` and bath take the tabulated path.
+TABLE_FROM = 4096
+_TABLE_NODES = 2049
+
+
 def _isotropic_log_excess(g, chi, m):
+    """``s = ln(J - 1)`` solving (2.7), for flat arrays of equal length."""
+    if g.size >= TABLE_FROM and chi.min() == chi.max() and m.min() == m.max():
+        return _tabulated_log_excess(g, chi, m)
+    return _bracketed_log_excess(g, chi, m)
+
+
+def _tabulated_log_excess(g, chi, m):
+    """Many moduli, one ``chi`` and bath: interpolate the root in ``ln g``, then two Newton steps.
+
+    The root is a smooth function of ``ln g``; linear interpolation between
+    :data:`_TABLE_NODES` bracketed solves is within ~1e-5 of it, so two
+    Newton steps reach rounding level (quadratic convergence). The residual
+    is then checked like the bracketed solve's stopping test, and any entry
+    that fails it is re-solved by the bracketed solve: 3 residual evaluations
+    instead of ~11, for the same backward error.
+    """
+    u = np.log(g)
+    lo, hi = float(u.min()), float(u.max())
+    nodes = np.linspace(lo, hi, _TABLE_NODES)
+    table = _bracketed_log_excess(np.exp(nodes), np.full(_TABLE_NODES, chi[0]), np.full(_TABLE_NODES, m[0]))
+    pos = (u - lo) * ((_TABLE_NODES - 1) / (hi - lo)) if hi > lo else np.zeros_like(u)
+    i = np.minimum(pos.astype(np.intp), _TABLE_NODES - 2)
+    s = table[i] + (pos - i) * np.diff(table)[i]
+    args = (g, float(chi[0]), float(m[0]))
+    with np.errstate(all="ignore"):  # an entry a step throws far out is caught by the check below
+        for _ in range(2):
+            f, df, _ = _isotropic_residual(s, *args)
+            s -= f / df
+        f, _, size = _isotropic_residual(s, *args)
+    redo = ~(np.abs(f) <= 8.0 * np.finfo(float).eps * size)
+    if np.any(redo):
+        s[redo] = _bracketed_log_excess(g[redo], chi[redo], m[redo])
+    return s
+
+
+def _bracketed_log_excess(g, chi, m):
     # Guaranteed bracket for m <= 0 (proof in docs/theory.md): ln((J-1)/J) <= s and the
     # other terms sum to at most 1 + chi + g; for x = 1/J <= 1/2, ln(1-x) + x >= -x^2.
     s_lo = m - 2.0 - chi - g
@@ -185,7 +227,9 @@ def free_swelling_stretch(shear_modulus, chi=0.4, bath=Bath()):
         s = np.linspace(-60.0, 40.0, 2001)[:, None]
         _no_root(np.max(_isotropic_residual(s, g.ravel(), chi_b.ravel(), m.ravel())[0], axis=0), bath)
     s = _isotropic_log_excess(g.ravel(), chi_b.ravel(), m.ravel())
-    stretch = np.exp(np.logaddexp(0.0, s) / 3.0).reshape(g.shape)
+    # cbrt(J) directly unless e^s would overflow (only for a nearly solvent-free bath).
+    J = np.cbrt(1.0 + np.exp(s)) if s.max() < 700.0 else np.exp(np.logaddexp(0.0, s) / 3.0)
+    stretch = J.reshape(g.shape)
     return stretch if stretch.ndim else float(stretch)
 
 
