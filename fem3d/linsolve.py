@@ -23,16 +23,25 @@ import functools
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["superlu", "pardiso", "auto", "default_linear_solver", "LINEAR_SOLVERS", "PARDISO_FROM"]
+__all__ = ["superlu", "pardiso", "auto", "default_linear_solver", "LINEAR_SOLVERS", "PARDISO_FROM",
+           "SUPERLU_OPTIONS"]
+
+#: Options of :func:`superlu` (also the ones to use for any other factorisation of a tangent).
+SUPERLU_OPTIONS = dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.01, options=dict(SymmetricMode=True))
 
 #: Size (DOFs) from which :func:`auto` prefers PARDISO (measured crossover, module docstring).
 PARDISO_FROM = 3000
 
 
 def superlu(K):
-    """SciPy SuperLU factorisation (always available)."""
-    lu = spla.splu(K.tocsc(), permc_spec="COLAMD")
-    return lu.solve
+    """SciPy SuperLU with a symmetric ordering (always available).
+
+    The tangent is symmetric: minimum degree on ``K + K^T`` with SuperLU's
+    symmetric mode (diagonal pivots preferred, threshold 0.01 for the
+    indefinite tangents) fills about half as much as COLAMD, which orders for
+    an unsymmetric ``K``.
+    """
+    return spla.splu(K.tocsc(), **SUPERLU_OPTIONS).solve
 
 
 _PARDISO = {}
