@@ -15,7 +15,8 @@ MMD_AT_PLUS_A in symmetric mode (:func:`fem3d.linsolve.superlu`), PARDISO
 (``pypardiso``, if installed) and GMRES preconditioned by pyamg smoothed
 aggregation on the rigid-motion near-null space (if installed; its set-up is
 counted as the factorisation). A candidate is dropped for the larger sizes once
-one factorisation exceeds ``--max-factor-s``. Relative residuals
+one factorisation (for the Krylov path: one set-up or one solve) exceeds
+``--max-factor-s``. Relative residuals
 ``|K x - b| / |b|`` are reported; Krylov rows also give iterations (``-`` when
 GMRES did not reach 1e-8 in 300 iterations).
 
@@ -125,6 +126,8 @@ def main():
     ap.add_argument("--max-dofs", type=int, default=200_000)
     ap.add_argument("--max-factor-s", type=float, default=60.0)
     ap.add_argument("--cases", default="appB,fibT3")
+    ap.add_argument("--min-dofs", type=int, default=0)
+    ap.add_argument("--skip", default="", help="comma-separated candidate names to leave out")
     args = ap.parse_args()
     print("| case | n | DOFs | nnz | solver | factorise s | solve s | rel. residual | iterations |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -134,10 +137,12 @@ def main():
             K, X = tangent(case, n, args.cache)
             if K.shape[0] > args.max_dofs:
                 break
+            if K.shape[0] < args.min_dofs:
+                continue
             free = np.load(os.path.join(args.cache, f"free_{case}_n{n}_start.npy"))
             b = np.random.default_rng(0).standard_normal(K.shape[0])
             for name, factorize in candidates().items():
-                if name in dropped:
+                if name in dropped or name in args.skip.split(","):
                     continue
                 stats = {}
                 t0 = time.perf_counter()
@@ -149,7 +154,7 @@ def main():
                 its = stats.get("iterations", "") if factorize == "amg" else ""
                 print(f"| {case} | {n} | {K.shape[0]} | {K.nnz} | {name} | {t1 - t0:.2f} | {t2 - t1:.3f} "
                       f"| {res:.1e} | {'-' if its is None else its} |", flush=True)
-                if t1 - t0 > args.max_factor_s or (factorize == "amg" and its is None):
+                if t1 - t0 > args.max_factor_s or (factorize == "amg" and (its is None or t2 - t1 > args.max_factor_s)):
                     dropped.add(name)
 
 

@@ -7,15 +7,41 @@ with that behaviour can be passed as ``linear_solver=`` to the solver.
 
 Why a direct solver: the tangent of a thin plate is badly conditioned
 (bending stiffness ~ (h/L)^2 times the membrane stiffness, condition numbers
-1e6–1e13 across the validated envelope) and the systems are small, so
-factorisation beats preconditioned iterations here.
+1e6-1e13 across the validated envelope), and indefinite away from a minimum.
+Measured (``benchmarks/bench_linear_solvers.py``, start tangents, 2 cores
+shared with other jobs, so each time is noisy by up to 2x; factorisation s /
+solve s):
 
-The default, :func:`auto`, was measured on the appendix B mesh ladder
-(``benchmarks/bench_appendix_b.py``, 2 cores, time of the 8 factorisations of
-one solve): SuperLU and PARDISO tie up to ~2,400 DOFs (0.38 vs 0.36 s), PARDISO
-wins above (4,164 DOFs: 0.31 vs 1.00 s; 9,124: 0.76 vs 4.19 s; 16,004: 1.70 vs
-12.25 s). So PARDISO is used from :data:`PARDISO_FROM` DOFs on when
-``pypardiso`` is installed; SciPy's SuperLU (COLAMD ordering) otherwise.
+========  ======  ===========  ============  =========  ==========================
+case      DOFs    SuperLU      SuperLU       PARDISO    pyamg SA + GMRES 1e-8
+                  COLAMD       MMD sym                  (set-up + solve, its)
+========  ======  ===========  ============  =========  ==========================
+appB      2,404   0.36 / .007  0.27 / .007   0.57 / .2  0.5 + 2.7 (104)
+appB      9,124   3.9 / .04    1.7 / .03     1.1 / .2   1.6 + 6.6 (72)
+appB      16,004  10.2 / .11   4.0 / .10     1.6 / .15  7.7 + 22.9 (59)
+appB      35,524  71.8 / .39   14.5 / .11    5.6 / .66  15.5 + 35.7 (75)
+appB      62,724  --           12.5 / .14    3.1 / .44  --
+appB      140,164 --           136 / .83     28 / 3.9   --
+fibT3     6,252   3.3 / .04    1.5 / .04     1.8 / .13  1.3 + 6.8 (116)
+fibT3     23,724  26.2 / .20   17.2 / .25    3.5 / .22  > 120 (stopped)
+========  ======  ===========  ============  =========  ==========================
+
+``appB``: appendix B plate, quarter, one hex2 per layer; ``fibT3``: fibres
+along y, three hex2 per layer. SuperLU "MMD sym" is :func:`superlu`
+(:data:`SUPERLU_OPTIONS`): 2-5x faster than COLAMD, with half the fill.
+Smoothed aggregation (rigid-motion near-null space) does converge on the
+indefinite tangents, but needs 60-120 GMRES iterations and is 5-10x slower
+than SuperLU at every size measured. CHOLMOD (scikit-sparse) has no wheel on
+PyPI for any platform and the tangent is indefinite (LDL^T would be needed);
+MUMPS (``python-mumps``) has one wheel, for Linux x86-64 and numpy 1 only.
+So the default that installs everywhere with ``pip install .`` is SuperLU with
+the symmetric ordering; PARDISO (``gelsheets[fast]``, MKL, x86-64 only) is
+3-5x faster from ~6k DOFs on. Neither grows linearly: a direct factorisation of
+these plate meshes costs about ``nnz^1.5``.
+
+The default, :func:`auto`, uses PARDISO from :data:`PARDISO_FROM` DOFs on when
+``pypardiso`` is installed (below it SuperLU ties or wins: 2,404 DOFs 0.27 vs
+0.57 s), SciPy's SuperLU otherwise.
 """
 
 import functools
@@ -27,21 +53,31 @@ __all__ = ["superlu", "pardiso", "auto", "default_linear_solver", "LINEAR_SOLVER
            "SUPERLU_OPTIONS"]
 
 #: Options of :func:`superlu` (also the ones to use for any other factorisation of a tangent).
-SUPERLU_OPTIONS = dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.01, options=dict(SymmetricMode=True))
+SUPERLU_OPTIONS = dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=1e-3, options=dict(SymmetricMode=True))
 
 #: Size (DOFs) from which :func:`auto` prefers PARDISO (measured crossover, module docstring).
-PARDISO_FROM = 3000
+PARDISO_FROM = 6000
 
 
 def superlu(K):
     """SciPy SuperLU with a symmetric ordering (always available).
 
     The tangent is symmetric: minimum degree on ``K + K^T`` with SuperLU's
-    symmetric mode (diagonal pivots preferred, threshold 0.01 for the
-    indefinite tangents) fills about half as much as COLAMD, which orders for
-    an unsymmetric ``K``.
+    symmetric mode fills about half as much as COLAMD, which orders for an
+    unsymmetric ``K``, but only while the diagonal pivots are kept. At a
+    converged thin-plate state a pivot threshold of 0.01 already swaps enough
+    rows to double the fill (measured 9.8M against 4.2M entries at 9k DOFs),
+    so the threshold is 1e-3 (5.0M), and one step of iterative refinement
+    restores the accuracy that the small pivots cost (a solve is ~1 % of a
+    factorisation).
     """
-    return spla.splu(K.tocsc(), **SUPERLU_OPTIONS).solve
+    lu = spla.splu(K.tocsc(), **SUPERLU_OPTIONS)
+
+    def solve(b):
+        x = lu.solve(b)
+        return x + lu.solve(b - K @ x)
+
+    return solve
 
 
 _PARDISO = {}

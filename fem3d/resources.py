@@ -1,0 +1,239 @@
+"""Memory and time of a 3D solve, predicted before anything is allocated.
+
+Everything here is arithmetic on the mesh sizes: no scikit-fem import, no
+mesh. The estimate has three parts, each calibrated on measured runs
+(``benchmarks/bench_scaling.py`` prints predicted against measured):
+
+* **assembly**: the vectorised assembly (:mod:`fem3d.assembly`) keeps per
+  element and quadrature point the basis gradients (``grad``, ``gradw`` and a
+  transposed copy, each ``(nq, nb, 3)``), scikit-fem's basis values and
+  gradients ``(nb, 4, nq)`` and the scatter map of the element matrices
+  ``(3 nb)^2``; a tangent assembly holds on top the tangent modulus ``A``
+  ``(nq, 81)`` twice and the contraction ``T`` ``(nq, nb, 27)`` twice
+  (:data:`assembly_words`). For the 27-node hexahedron that is ~0.54 MB per
+  element, measured 0.53 MB per element (peak RSS, 2k-6k elements).
+* **factorisation**: entries of the factors from power laws in the tangent's
+  nonzeros fitted per solver (:data:`FILL_FIT`), 12 bytes each (value and
+  index) plus the solver's work space (:data:`FACTOR_OVERHEAD`).
+* **time**: assembly at :data:`ASSEMBLY_S_PER_ELEMENT` and factorisation
+  from power laws in the nonzeros (:data:`FACTOR_TIME_FIT`), measured on 2
+  busy cores: a rough guide (a factor ~2 either way), not a promise.
+
+:func:`check_resources` refuses a mesh whose estimate exceeds the available
+memory, before the solver builds it.
+"""
+
+from dataclasses import dataclass
+import math
+import os
+import sys
+
+from platetheory.errors import ParameterError
+
+__all__ = ["ResourceEstimate", "estimate_resources", "check_resources", "available_memory_mb", "peak_memory_mb",
+           "assembly_words", "FILL_FIT", "FACTOR_TIME_FIT", "BASELINE_MB"]
+
+_NODES_PER_ELEMENT = {"hex2": 27, "hexs2": 20}
+#: Quadrature points per element (``fem3d.assembly.INTORDER`` = 4: 3 x 3 x 3 Gauss points).
+_NQ = 27
+_MB = 2.0**20
+
+
+def assembly_words(nb, nq=_NQ):
+    """8-byte words per element held by the assembly: ``(persistent, extra during a tangent)``.
+
+    Persistent: ``grad``, ``gradw``, ``_grad_qL_b`` (``3 nq nb 3``), scikit-fem's
+    basis values and gradients (``nb nq 4``), the int64 scatter map and its
+    boolean mask (``(3 nb)^2 (1 + 1/8)``). Tangent: ``A`` and its reshaped copy
+    (``2 nq 81``) and the contraction ``T`` and its transposed copy (``2 nq nb 27``).
+    """
+    persistent = 3 * nq * nb * 3 + nb * nq * 4 + (3 * nb) ** 2 * 9 / 8
+    return persistent, 2 * nq * 81 + 2 * nq * nb * 27
+
+
+#: Memory (MB) of the process before the solve: interpreter, numpy, scipy, scikit-fem (measured 105 MB).
+BASELINE_MB = 110.0
+#: ``factor entries = c * nnz(K)^p`` per solver (L and U for SuperLU, L for PARDISO), fitted on the
+#: start tangents of ``benchmarks/bench_linear_solvers.py`` (2.4k-190k DOFs, both mesh families).
+FILL_FIT = {"superlu": (0.155, 1.13), "pardiso": (0.10, 1.10)}
+#: Solver work space as a multiple of the factor's storage (SuperLU's supernodal copies, MKL's buffers).
+FACTOR_OVERHEAD = {"superlu": 1.3, "pardiso": 1.5}
+#: Factorisation seconds ``c * nnz(K)^p`` per solver, measured on 2 busy cores.
+FACTOR_TIME_FIT = {"superlu": (1.2e-9, 1.45), "pardiso": (2.0e-8, 1.15)}
+#: Assembly seconds per element for one residual and tangent (27-node hexahedra, 2 busy cores).
+ASSEMBLY_S_PER_ELEMENT = 4e-3
+
+
+@dataclass(frozen=True)
+class ResourceEstimate:
+    """Predicted size, memory and time of one Newton iteration of a solve.
+
+    Attributes
+    ----------
+    elements_per_side : int
+        As requested (``MeshOptions.elements_per_side``).
+    elements, nodes, dofs : int
+        Mesh elements, nodes and free displacement DOFs (exact for ``hex2``).
+    nonzeros : int
+        Nonzeros of the tangent on the free DOFs (within a few % of the assembled one).
+    linear_solver : str
+        ``"superlu"`` or ``"pardiso"``: the solver the estimate is for.
+    assembly_mb, factor_mb, peak_mb : float
+        Assembly arrays, factorisation (factors and work space), and the
+        predicted peak resident memory of the process.
+    seconds_per_iteration : float
+        Rough time of one Newton iteration (assembly plus factorisation).
+    """
+
+    elements_per_side: int
+    elements: int
+    nodes: int
+    dofs: int
+    nonzeros: int
+    linear_solver: str
+    assembly_mb: float
+    factor_mb: float
+    peak_mb: float
+    seconds_per_iteration: float
+    _inputs: tuple = None
+
+    def __str__(self):
+        return (f"{self.dofs:,} DOFs, {self.nonzeros:,} nonzeros: about {self.peak_mb / 1024:.2g} GB and "
+                f"{self.seconds_per_iteration:.2g} s per Newton iteration with {self.linear_solver}")
+
+
+def _grid(n, quarter):
+    return -(-n // 2) if quarter else n
+
+
+def _counts(nx, nz, element, quarter):
+    """(elements, nodes, free DOFs, tangent nonzeros) of an ``nx x nx x nz`` structured hexahedral mesh."""
+    elements = nx * nx * nz
+    if element == "hex2":
+        nodes = (2 * nx + 1) ** 2 * (2 * nz + 1)
+        # Two nodes couple iff they share an element in each direction; in 1D a
+        # quadratic mesh of n elements has 9 n - (n - 1) such ordered pairs.
+        pairs = (8 * nx + 1) ** 2 * (8 * nz + 1)
+    else:
+        vertices = (nx + 1) ** 2 * (nz + 1)
+        nodes = vertices + 2 * nx * (nx + 1) * (nz + 1) + (nx + 1) ** 2 * nz
+        # Serendipity: 20-node elements, measured pairs per node ~ those of hex2 scaled by (20/27)^2 x nodes.
+        pairs = (8 * nx + 1) ** 2 * (8 * nz + 1) * (20 / 27) ** 2 * nodes / ((2 * nx + 1) ** 2 * (2 * nz + 1))
+    # Symmetry planes x = 0 and y = 0 and one vertical DOF (quarter), or six rigid-motion DOFs.
+    constrained = 2 * round(nodes / (2 * nx + 1)) + 1 if quarter else 6
+    dofs = 3 * nodes - constrained
+    nonzeros = 9 * pairs * (dofs / (3 * nodes)) ** 2
+    return elements, nodes, dofs, int(nonzeros)
+
+
+def _solver_name(linear_solver, dofs):
+    if linear_solver == "auto":
+        from .linsolve import PARDISO_FROM, _has_pypardiso
+        return "pardiso" if dofs >= PARDISO_FROM and _has_pypardiso() else "superlu"
+    if linear_solver not in FILL_FIT:
+        raise ParameterError("linear_solver", linear_solver, "auto, " + " or ".join(FILL_FIT))
+    return linear_solver
+
+
+def estimate_resources(layers, options, quarter, linear_solver="auto"):
+    """Predict DOFs, nonzeros, memory and time of a solve (module docstring), without allocating.
+
+    Parameters
+    ----------
+    layers : int
+        Number of layers of the plate.
+    options : MeshOptions
+        Only ``elements_per_side``, ``elements_per_layer`` and ``element`` are read.
+    quarter : bool
+        Quarter model (``fem3d.mesh.quarter_is_exact`` and ``symmetry != "full"``).
+    linear_solver : {"auto", "superlu", "pardiso"}
+
+    Returns
+    -------
+    ResourceEstimate
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> e = estimate_resources(2, SimpleNamespace(elements_per_side=12, elements_per_layer=1, element="hex2"), True,
+    ...                        "superlu")
+    >>> e.dofs, e.elements
+    (2404, 72)
+    """
+    n, nz, element = options.elements_per_side, options.elements_per_layer, options.element
+    nx = _grid(n, quarter)
+    elements, nodes, dofs, nnz = _counts(nx, layers * nz, element, quarter)
+    solver = _solver_name(linear_solver, dofs)
+    persistent, tangent = assembly_words(_NODES_PER_ELEMENT[element])
+    assembly_mb = 8 * elements * (persistent + tangent) / _MB
+    c, p = FILL_FIT[solver]
+    factor_mb = 12 * c * nnz**p * FACTOR_OVERHEAD[solver] / _MB
+    k_mb = 2 * 12 * nnz / _MB  # the tangent and the solver's copy of it
+    peak_mb = BASELINE_MB + 8 * elements * persistent / _MB + max(8 * elements * tangent / _MB, k_mb + factor_mb)
+    ct, pt = FACTOR_TIME_FIT[solver]
+    seconds = ASSEMBLY_S_PER_ELEMENT * elements * (_NODES_PER_ELEMENT[element] / 27) ** 2 + ct * nnz**pt
+    return ResourceEstimate(n, elements, nodes, dofs, nnz, solver, assembly_mb, factor_mb, peak_mb, seconds,
+                            (layers, nz, element, quarter, solver))
+
+
+def available_memory_mb():
+    """Memory (MB) available to a new allocation: ``MemAvailable`` on Linux, physical memory elsewhere, or None."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") / _MB
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def check_resources(estimate, available=None):
+    """Raise ``ParameterError("elements_per_side", ...)`` when ``estimate`` needs more memory than is available.
+
+    Parameters
+    ----------
+    estimate : ResourceEstimate
+    available : float, optional
+        Available memory (MB); default :func:`available_memory_mb` (no check when unknown).
+
+    Returns
+    -------
+    ResourceEstimate
+        ``estimate``, when it fits.
+
+    Raises
+    ------
+    ParameterError
+        Names ``elements_per_side``, the estimate against the available memory
+        and the range of ``elements_per_side`` that fits.
+    """
+    available = available_memory_mb() if available is None else available
+    if available is None or estimate.peak_mb <= available:
+        return estimate
+    layers, nz, element, quarter, solver = estimate._inputs
+    fits = [n for n in range(1, estimate.elements_per_side)
+            if _peak(n, layers, nz, element, quarter, solver) <= available]
+    valid = f"an integer in [1, {fits[-1]}]" if fits else "none fits"
+    raise ParameterError("elements_per_side", estimate.elements_per_side,
+                         f"{estimate.peak_mb / 1024:.1f} GB needed, {available / 1024:.1f} GB available "
+                         f"({estimate.dofs:,} DOFs with {solver}); {valid} with elements_per_layer = {nz}")
+
+
+def _peak(n, layers, nz, element, quarter, solver):
+    from types import SimpleNamespace
+    return estimate_resources(layers, SimpleNamespace(elements_per_side=n, elements_per_layer=nz, element=element),
+                              quarter, solver).peak_mb
+
+
+def peak_memory_mb():
+    """Peak resident memory (MB) of this process so far (``getrusage``), or None where unavailable."""
+    try:
+        import resource
+    except ImportError:
+        return None
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return rss / _MB if sys.platform == "darwin" else rss / 1024.0
