@@ -38,6 +38,7 @@ import warnings
 
 import numpy as np
 
+from platetheory.errors import ParameterError
 from platetheory.models import Bath, check_real
 
 from .curvature import fit_curvature
@@ -282,11 +283,22 @@ def solve_to_tolerance(plate, bath=Bath(), tolerance=1e-2, *, mesh=MeshOptions()
     n, m = mesh.elements_per_side, mesh.elements_per_layer
     n = max(n, MIN_ESTIMATED_LEVEL)
     history, reason = [], ""
+    previous = None
     while True:
-        est, values = _estimate(ladder, n, m)
+        try:
+            est, values = _estimate(ladder, n, m)
+        except ParameterError as err:
+            if previous is None or err.name != "elements_per_side":
+                raise
+            # The memory check refused the refined mesh: report the last one with its estimate.
+            reason = f"the next mesh ({n} per side, {m} per layer) does not fit in memory ({err.valid})"
+            (n, m), est, values, worst = previous
+            break
+        previous = ((n, m), est, values, None)
         values["floor"] = 1e-3 / plate.width
         rel = est.relative(values)
         worst = max(rel["kappa_1"], rel["kappa_2"])
+        previous = ((n, m), est, values, worst)
         parts = {q: (est.in_plane[q], est.through_thickness[q], est.fit[q], tolerance * _scale(q, values))
                  for q in ("kappa_1", "kappa_2")}
         history.append({"elements_per_side": n, "elements_per_layer": m, "relative_error": worst,

@@ -20,7 +20,8 @@ from .assembly import SwellingProblem
 from .contact import self_contact
 from .curvature import fe_curvature, fit_curvature, fit_midline_curvature, mid_surface_points
 from .linsolve import LINEAR_SOLVERS, default_linear_solver
-from .mesh import MeshOptions, plate_mesh
+from .mesh import MeshOptions, plate_mesh, quarter_is_exact
+from .resources import check_resources, estimate_resources, peak_memory_mb
 from .newton import ConvergenceError, minimize_energy
 from .stability import analyse_stability
 
@@ -103,6 +104,8 @@ class SteadyState:
         ``[kappa_1, kappa_2]`` (1/m) from the FE field's own second derivatives
         at the centre (first-order accurate; a cross-check of the fit).
     assembly_time_s, linear_solve_time_s, stability_time_s, wall_time_s : float
+    peak_memory_mb : float or None
+        Peak resident memory of the process so far (MB).
     """
 
     kappa_1: float
@@ -140,6 +143,7 @@ class SteadyState:
     linear_solve_time_s: float
     stability_time_s: float
     wall_time_s: float
+    peak_memory_mb: object
     problem: object = field(default=None, repr=False)
     displacement: np.ndarray = field(default=None, repr=False)
     stability: object = field(default=None, repr=False)
@@ -400,11 +404,15 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
     if not isinstance(bath, Bath):
         raise ParameterError("bath", bath, "a platetheory.models.Bath")
     imperfection = check_real("imperfection", imperfection, 0.0, 1.0)
+    solver_name = linear_solver if isinstance(linear_solver, str) else "auto"
     if isinstance(linear_solver, str):
         if linear_solver not in LINEAR_SOLVERS:
             raise ParameterError("linear_solver", linear_solver, " or ".join(LINEAR_SOLVERS))
         linear_solver = LINEAR_SOLVERS[linear_solver]
     linear_solver = linear_solver or default_linear_solver()
+    # Refuse, before allocating, a mesh whose predicted peak memory exceeds what is available.
+    quarter = quarter_is_exact(plate) and mesh.symmetry != "full"
+    check_resources(estimate_resources(len(plate.layers), mesh, quarter, solver_name))
     pm = plate_mesh(plate, mesh)
     problem = SwellingProblem(pm, plate, bath, mesh.element)
     if start is not None:
@@ -453,7 +461,7 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         deformed_aspect_ratio=_deformed_aspect_ratio(problem, u), profile_x=mid.x.to_dict(),
         profile_y=mid.y.to_dict(),
         curvature_fit_spread=spread, kappa_fe=[c_fe.kappa_1 / ell, c_fe.kappa_2 / ell], assembly_time_s=res.assembly_time, linear_solve_time_s=res.solve_time,
-        stability_time_s=t_stab - t_solved, wall_time_s=time.perf_counter() - t_start,
+        stability_time_s=t_stab - t_solved, wall_time_s=time.perf_counter() - t_start, peak_memory_mb=peak_memory_mb(),
         problem=problem, displacement=u * ell, stability=verdict)
 
 

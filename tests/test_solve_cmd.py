@@ -276,3 +276,11 @@ def test_end_to_end_small_mesh(good_scene, tmp_path, capsys):
     assert result["volume_ratio_top"] > result["volume_ratio_bottom"] > 1
     assert target.stat().st_size > 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["good.toml", "plate.vtu"]
+
+
+def test_a_mesh_too_large_for_the_memory_is_refused_before_it_is_built(tmp_path, capsys):
+    path = tmp_path / "huge.toml"
+    path.write_text(APPENDIX_B_TOML + "[mesh]\nelements_per_side = 500\n")
+    assert gelsheets(["solve", str(path)]) == 2
+    line = one_error_line(capsys)
+    assert line.startswith("gelsheets: error: elements_per_side = 500 is invalid") and "GB needed" in line
