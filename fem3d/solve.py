@@ -20,6 +20,7 @@ from .assembly import SwellingProblem
 from .curvature import fe_curvature, fit_curvature, mid_surface_points
 from .linsolve import LINEAR_SOLVERS, default_linear_solver
 from .mesh import MeshOptions, plate_mesh
+from .continuation import contrast_continuation, start_curvatures
 from .newton import ConvergenceError, minimize_energy
 from .stability import smallest_eigenvalues
 
@@ -211,10 +212,12 @@ def _bent_start(problem, plate, bath, bend, imperfection):
     xs, ys = inplane @ X[:2]
     hz = np.diff(zeta_nodes)  # swollen layer thicknesses
     zeta_mid = np.interp(problem.plate_mesh.mid_height, interfaces, zeta_nodes)
+    a, b = problem.plate_mesh.half_extent
     if bend:
         moduli = np.array([x.shear_modulus for x in plate.layers]) / np.cbrt(np.linalg.det(Fo))
         k1 = _strip_curvature(Fo[:, 0, 0] / inplane[0, 0] - 1.0, hz, moduli)
         k2 = _strip_curvature(Fo[:, 1, 1] / inplane[1, 1] - 1.0, hz, moduli)
+        k1, k2 = start_curvatures(k1, k2, hz.sum(), 2 * a * inplane[0, 0], 2 * b * inplane[1, 1], imperfection > 0)
     else:
         k1 = k2 = 0.0
     # Mid-surface r = (sin(k1 x)/k1, sin(k2 y)/k2, zeta_m + (1-cos k1 x)/k1 + (1-cos k2 y)/k2),
@@ -226,7 +229,6 @@ def _bent_start(problem, plate, bath, bend, imperfection):
                    np.cos(k1 * xs) * np.cos(k2 * ys)])
     n /= np.linalg.norm(n, axis=0)
     pos = r + (zeta - zeta_mid) * n
-    a, _ = problem.plate_mesh.half_extent
     pos[2] += imperfection * (X[0] / a) ** 2
     # Constrained DOFs take the start's values, which vanish by construction
     # (no in-plane shear of the start, origin fixed): only free DOFs are kept.
@@ -315,13 +317,15 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         # The linear estimate over-bends strongly mismatched stacks until J < 1 inside.
         x0 = _bent_start(problem, plate, bath, False, imperfection)
     try:
-        res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter)
+        res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter, escape_saddles=imperfection > 0)
         newton_its, history, steps = res.iterations, res.residual_history, 0
     except ConvergenceError as direct_failure:
         if not continuation:
             raise
-        res, newton_its, history, steps = _continuation(problem, plate, bath, linear_solver, maxiter,
-                                                        imperfection, direct_failure)
+        res, newton_its, history, steps = contrast_continuation(
+            problem, lambda: _bent_start(problem, plate, bath, False, imperfection),
+            lambda x: minimize_energy(problem, x, linear_solver, maxiter=maxiter, escape_saddles=imperfection > 0),
+            direct_failure)
     u = problem.full_vector(res.x)
     t_solved = time.perf_counter()
     if stability:
@@ -350,29 +354,3 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         stability_time_s=t_stab - t_solved, wall_time_s=time.perf_counter() - t_start,
         problem=problem, displacement=u * ell)
 
-
-def _continuation(problem, plate, bath, linear_solver, maxiter, imperfection, direct_failure):
-    """Ramp the contrast ``s`` from 0 (homogeneous plate) to 1, adapting the step."""
-    target = problem.material_arrays()
-    problem.set_contrast(0.0, target)
-    x = _bent_start(problem, plate, bath, False, imperfection)
-    s, ds, res = 0.0, 0.25, None
-    its, history, steps = direct_failure.iterations, list(direct_failure.residual_history), 0
-    while s < 1.0:
-        trial = min(1.0, s + ds)
-        problem.set_contrast(trial, target)
-        try:
-            res = minimize_energy(problem, x, linear_solver, maxiter=maxiter)
-        except ConvergenceError as err:
-            its += err.iterations
-            history += err.residual_history
-            ds *= 0.5
-            if ds < 1.0 / 256:
-                problem.set_contrast(1.0, target)
-                raise ConvergenceError(f"continuation stalled at contrast {s:.4f}", its, history) from err
-            continue
-        its += res.iterations
-        history += res.residual_history
-        steps += 1
-        s, x, ds = trial, res.x, 2.0 * ds
-    return res, its, history, steps

@@ -1,0 +1,111 @@
+"""How a solve reaches its state: the start's curvatures and continuation in the layer contrast.
+
+Why the start matters: the Newton iterations a solve needs are mostly spent
+*travelling*, bending a plate whose energy valley is long and flat (a thin
+plate rolling from a dome to a cylinder changes its energy by 1e-6 relative
+over 50 iterations). A start already on the right branch removes that travel.
+
+* :func:`start_curvatures` corrects the linear strip estimate (the natural
+  curvature ``kappa_o``) with the uniform-curvature plate model of
+  :mod:`platetheory.ritz`: the stretching forced by the Gaussian curvature
+  flattens a dome (``kappa_o = kappa + q kappa^3``), and past the
+  sphere-to-cylinder pitchfork a seeded solve starts on the asymmetric
+  (cylinder-like) branch.
+* :func:`contrast_continuation` ramps the layer contrast when the direct solve
+  fails.
+"""
+
+import math
+
+from platetheory.ritz import ritz_equilibria, stretching_coefficient_rectangle
+
+__all__ = ["start_curvatures", "contrast_continuation"]
+
+
+def start_curvatures(kappa_1, kappa_2, thickness, length, width, seeded):
+    """Curvatures of the start along x and y, from the strip estimates ``kappa_1, kappa_2``.
+
+    An anisotropic mismatch (``kappa_1 != kappa_2``, fibres) keeps the strip
+    estimates. An isotropic one is replaced by the Ritz equilibrium (notes §5,
+    Poisson ratio 1/2): the sphere branch, or, when ``seeded`` and the plate is
+    past the pitchfork, the asymmetric branch. Its large curvature goes along
+    y when the seed (``u_z += eps (x/a)^2``, a positive x curvature) opposes
+    the natural curvature, along x otherwise. Units are any consistent set
+    (here nondimensional, lengths over ``L2``).
+
+    Parameters
+    ----------
+    kappa_1, kappa_2 : float
+        Strip estimates along x and y (sign convention of notes §1).
+    thickness, length, width : float
+        Swollen ``h``, ``L1``, ``L2``.
+    seeded : bool
+        The start carries a cylindrical imperfection.
+
+    Returns
+    -------
+    tuple of float
+
+    Examples
+    --------
+    A thick plate stays on the sphere branch, a little flatter than the strip;
+    a thin one past the pitchfork starts rolled about y when seeded:
+
+    >>> [round(k, 3) for k in start_curvatures(-1.0, -1.0, 0.1, 1.0, 1.0, seeded=True)]
+    [-0.956, -0.956]
+    >>> [round(k, 3) for k in start_curvatures(-1.0, -1.0, 0.01, 1.0, 1.0, seeded=True)]
+    [-0.058, -1.442]
+    """
+    if kappa_1 == 0.0 or not math.isclose(kappa_1, kappa_2, rel_tol=1e-9):
+        return kappa_1, kappa_2
+    sign = math.copysign(1.0, kappa_1)
+    if not seeded or len(ritz_equilibria(abs(kappa_1), thickness, stretching_coefficient_rectangle(length, width))) == 1:
+        return kappa_1, kappa_2
+    return (0.0, kappa_2) if sign < 0 else (kappa_1, 0.0)
+
+
+def contrast_continuation(problem, start, solve, direct_failure, first_step=0.25, min_step=1.0 / 256):
+    """Ramp the contrast ``s`` from 0 (homogeneous plate) to 1, adapting the step.
+
+    Parameters
+    ----------
+    problem : fem3d.assembly.SwellingProblem
+        Its materials are moved along the ramp and left at ``s = 1``.
+    start : callable
+        ``start() -> x``: the start at ``s = 0`` (free DOFs).
+    solve : callable
+        ``solve(x) -> NewtonResult``, raising ``ConvergenceError``.
+    direct_failure : ConvergenceError
+        The failed direct solve (its iterations are counted).
+
+    Returns
+    -------
+    tuple
+        ``(result, iterations, residual_history, steps)``.
+    """
+    from .newton import ConvergenceError
+
+    target = problem.material_arrays()
+    problem.set_contrast(0.0, target)
+    x = start()
+    s, ds, res = 0.0, first_step, None
+    its, history, steps = direct_failure.iterations, list(direct_failure.residual_history), 0
+    while s < 1.0:
+        trial = min(1.0, s + ds)
+        problem.set_contrast(trial, target)
+        try:
+            res = solve(x)
+        except ConvergenceError as err:
+            its += err.iterations
+            history += err.residual_history
+            ds *= 0.5
+            if ds < min_step:
+                problem.set_contrast(1.0, target)
+                raise ConvergenceError(f"continuation stalled at contrast {s:.4f}", its, history) from err
+            continue
+        its += res.iterations
+        history += res.residual_history
+        steps += 1
+        s, x, ds = trial, res.x, 2.0 * ds
+    return res, its, history, steps
+
