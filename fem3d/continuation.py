@@ -22,21 +22,25 @@ from platetheory.ritz import ritz_equilibria, stretching_coefficient_rectangle
 __all__ = ["start_curvatures", "contrast_continuation"]
 
 
-def start_curvatures(kappa_1, kappa_2, thickness, length, width, seeded):
-    """Curvatures of the start along x and y, from the strip estimates ``kappa_1, kappa_2``.
+def start_curvatures(kappa, thickness, length, width, seeded):
+    """Curvatures of the start along x and y for a plate with isotropic natural curvature ``kappa``.
 
-    An anisotropic mismatch (``kappa_1 != kappa_2``, fibres) keeps the strip
-    estimates. An isotropic one is replaced by the Ritz equilibrium (notes §5,
-    Poisson ratio 1/2): the sphere branch, or, when ``seeded`` and the plate is
-    past the pitchfork, the asymmetric branch. Its large curvature goes along
-    y when the seed (``u_z += eps (x/a)^2``, a positive x curvature) opposes
-    the natural curvature, along x otherwise. Units are any consistent set
-    (here nondimensional, lengths over ``L2``).
+    ``kappa`` is the linear strip estimate (sign convention of notes §1).
+    Below the Ritz pitchfork (notes §5, Poisson ratio 1/2) the start takes the
+    Ritz sphere branch, a dome flatter than ``kappa`` because of the
+    stretching its Gaussian curvature forces (appendix B: 4 Newton iterations
+    instead of 7). Past the pitchfork an unseeded start keeps ``kappa`` in
+    both directions (the symmetric branch, which symmetric iterates reach); a
+    seeded one starts as a cylinder of curvature ``kappa``, rolled about x when
+    the seed (``u_z += eps (x/a)^2``, a positive x curvature) opposes
+    ``kappa``, about y otherwise: the thin seeded plate then needs 32
+    iterations instead of 150 (8 elements per side). Units are any
+    consistent set (here nondimensional, lengths over ``L2``).
 
     Parameters
     ----------
-    kappa_1, kappa_2 : float
-        Strip estimates along x and y (sign convention of notes §1).
+    kappa : float
+        Strip estimate of the natural curvature.
     thickness, length, width : float
         Swollen ``h``, ``L1``, ``L2``.
     seeded : bool
@@ -45,23 +49,27 @@ def start_curvatures(kappa_1, kappa_2, thickness, length, width, seeded):
     Returns
     -------
     tuple of float
+        ``(kappa_1, kappa_2)`` along x and y.
 
     Examples
     --------
-    A thick plate stays on the sphere branch, a little flatter than the strip;
-    a thin one past the pitchfork starts rolled about y when seeded:
+    A thick plate starts on the (flatter) sphere branch; a thin one past the
+    pitchfork keeps the dome unless seeded:
 
-    >>> [round(k, 3) for k in start_curvatures(-1.0, -1.0, 0.1, 1.0, 1.0, seeded=True)]
-    [-0.956, -0.956]
-    >>> [round(k, 3) for k in start_curvatures(-1.0, -1.0, 0.01, 1.0, 1.0, seeded=True)]
-    [-0.058, -1.442]
+    >>> [round(k, 3) for k in start_curvatures(-1.0, 0.1, 1.0, 1.0, seeded=True)]
+    [-0.854, -0.854]
+    >>> start_curvatures(-1.0, 0.01, 1.0, 1.0, seeded=False), start_curvatures(-1.0, 0.01, 1.0, 1.0, seeded=True)
+    ((-1.0, -1.0), (0.0, -1.0))
     """
-    if kappa_1 == 0.0 or not math.isclose(kappa_1, kappa_2, rel_tol=1e-9):
-        return kappa_1, kappa_2
-    sign = math.copysign(1.0, kappa_1)
-    if not seeded or len(ritz_equilibria(abs(kappa_1), thickness, stretching_coefficient_rectangle(length, width))) == 1:
-        return kappa_1, kappa_2
-    return (0.0, kappa_2) if sign < 0 else (kappa_1, 0.0)
+    if kappa == 0.0:
+        return 0.0, 0.0
+    states = ritz_equilibria(abs(kappa), thickness, stretching_coefficient_rectangle(length, width))
+    sign = math.copysign(1.0, kappa)
+    if len(states) == 1:
+        return sign * states[0].kappa_1, sign * states[0].kappa_2
+    if not seeded:
+        return kappa, kappa
+    return (0.0, kappa) if sign < 0 else (kappa, 0.0)
 
 
 def contrast_continuation(problem, start, solve, direct_failure, first_step=0.25, min_step=1.0 / 256):

@@ -153,9 +153,6 @@ class NewtonResult:
     records: list = field(default_factory=list, repr=False)
 
 
-ARC = True
-
-
 def minimize_energy(problem, x0, linear_solver, maxiter=60, xtol=1e-10, *, escape_saddles=False):
     """Minimise ``problem.energy`` over the free DOFs from ``x0``.
 
@@ -287,8 +284,6 @@ def _probe(problem, x, d, r, solve):
             r_h = problem.residual(u)
             if h == 1.0:
                 E1, g1 = E_h, float(r_h @ d)
-            if not ARC:
-                return None, E1, g1, 0.0
             t0 = time.perf_counter()
             a = -solve(2.0 * (r_h - (1.0 - h) * r) / h**2)
             return (a if np.all(np.isfinite(a)) else None), E1, g1, time.perf_counter() - t0

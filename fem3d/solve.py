@@ -217,7 +217,8 @@ def _bent_start(problem, plate, bath, bend, imperfection):
         moduli = np.array([x.shear_modulus for x in plate.layers]) / np.cbrt(np.linalg.det(Fo))
         k1 = _strip_curvature(Fo[:, 0, 0] / inplane[0, 0] - 1.0, hz, moduli)
         k2 = _strip_curvature(Fo[:, 1, 1] / inplane[1, 1] - 1.0, hz, moduli)
-        k1, k2 = start_curvatures(k1, k2, hz.sum(), 2 * a * inplane[0, 0], 2 * b * inplane[1, 1], imperfection > 0)
+        if np.allclose(Fo[:, :2, :2], Fo[:, :1, :1] * np.eye(2)):  # isotropic in-plane mismatch
+            k1, k2 = start_curvatures(k1, hz.sum(), 2 * a * inplane[0, 0], 2 * b * inplane[1, 1], imperfection > 0)
     else:
         k1 = k2 = 0.0
     # Mid-surface r = (sin(k1 x)/k1, sin(k2 y)/k2, zeta_m + (1-cos k1 x)/k1 + (1-cos k2 y)/k2),
