@@ -197,6 +197,10 @@ def minimize_energy(problem, x0, linear_solver, maxiter=60, xtol=1e-10, *, escap
             path = arc_step(d, a)
             step, cuts, rejected, used_arc = _arc_search(energy, x, path, E, float(r @ d), E1, g1)
         else:
+            if kind == "negative-curvature":
+                # A step along negative curvature is as long as the energy allows, not as long
+                # as the (tiny, near a saddle) gradient: start from the longest step so far.
+                d = d * max(1.0, max((rec.step_norm for rec in res.records), default=0.0) / np.max(np.abs(d)))
             path = arc_step(d, None)
             step, cuts, rejected = _search(energy, x, path, E, float(r @ d), expand=kind != "shifted")
             used_arc = False
@@ -255,14 +259,17 @@ def _newton_direction(K, r, linear_solver, escape_saddles):
     except RuntimeError:
         d = None
     if d is not None and np.all(np.isfinite(d)):
-        if r @ d < 0:
+        if r @ d < 0 or not np.any(r):
             return solve, d, "newton", 1
         if escape_saddles:
             return solve, -d, "negative-curvature", 1
     diag = sp.diags(np.abs(K.diagonal()) + 1e-300)
     for n, tau in enumerate(10.0 ** np.arange(-6, 4), start=2):
-        solve = linear_solver((K + tau * diag).tocsr())
-        d = -solve(r)
+        try:
+            solve = linear_solver((K + tau * diag).tocsr())
+            d = -solve(r)
+        except RuntimeError:  # exactly singular at this shift
+            continue
         if np.all(np.isfinite(d)) and r @ d < 0:
             return solve, d, "shifted", n
     return None, -r / (np.abs(K.diagonal()) + 1e-300), "shifted", n

@@ -1,0 +1,129 @@
+"""Newton's method of `fem3d.newton`: its pieces on small exact problems, its error path, and
+its iteration counts on two hard cases of the 3D model (small meshes)."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from platetheory import GelLayer, LayeredPlate, bilayer
+from fem3d import ConvergenceError, MeshOptions, solve_steady_state
+from fem3d.continuation import start_curvatures
+from fem3d.linsolve import superlu
+from fem3d.newton import _cubic_minimiser, _probe, arc_step, minimize_energy
+
+
+class _Quartic:
+    """``E(x, y) = x^4/4 - x^2/2 + c y^2/2 - b y``: a saddle at ``x = 0``, minima at ``x = +-1``, ``y = b/c``.
+
+    Same interface as :class:`fem3d.assembly.SwellingProblem` (every DOF free);
+    ``+inf`` outside ``|x| < 3`` stands in for the ``J <= 1`` barrier.
+    """
+
+    def __init__(self, c=4.0, b=1.0):
+        self.c, self.b = c, b
+
+    def full_vector(self, x):
+        return np.asarray(x, dtype=float)
+
+    def energy(self, u):
+        x, y = u
+        return np.inf if abs(x) >= 3 else x**4 / 4 - x**2 / 2 + self.c * y**2 / 2 - self.b * y
+
+    def residual(self, u):
+        x, y = u
+        return np.array([x**3 - x, self.c * y - self.b])
+
+    def residual_and_tangent(self, u):
+        return self.residual(u), sp.csr_matrix(np.diag([3 * u[0] ** 2 - 1, self.c]))
+
+
+def test_cubic_minimiser_is_exact_on_a_cubic():
+    # E(t) = (t - 0.3)^2 (t + 1): minimum at t = 0.3 in (0, 1)
+    E = lambda t: (t - 0.3) ** 2 * (t + 1)  # noqa: E731
+    dE = lambda t: 2 * (t - 0.3) * (t + 1) + (t - 0.3) ** 2  # noqa: E731
+    assert _cubic_minimiser(E(0), dE(0), E(1), dE(1)) == pytest.approx(0.3, abs=1e-12)
+
+
+def test_correction_is_the_third_derivative_term():
+    # For E above, T(d, d) = (6 x d_x^2, 0) exactly; the probe's one-sided estimate
+    # 2 (r(x + d) - r(x) - K d) adds only the fourth-derivative term 2 d_x^3.
+    problem = _Quartic()
+    x = np.array([1.3, 0.1])
+    r, K = problem.residual_and_tangent(x)
+    solve = superlu(K)
+    d = -solve(r)
+    a, E1, g1, _ = _probe(problem, x, d, r, solve)
+    T = np.array([6 * x[0] * d[0] ** 2 + 2 * d[0] ** 3, 0.0])
+    np.testing.assert_allclose(a, -solve(T), rtol=1e-12, atol=1e-15)
+    assert E1 == problem.energy(x + d) and g1 == pytest.approx(problem.residual(x + d) @ d, rel=1e-14)
+
+
+def test_arc_search_path_is_tangent_to_the_newton_step():
+    d, a = np.array([1.0, 2.0]), np.array([-3.0, 0.5])
+    path = arc_step(d, a)
+    h = 1e-6
+    np.testing.assert_allclose(path(h, True) / h, d, rtol=1e-5)
+    np.testing.assert_allclose(path(1.0, True), d + a / 2)
+    np.testing.assert_allclose(path(0.5, False), d / 2)
+
+
+def test_seeded_solve_leaves_a_saddle_along_negative_curvature():
+    problem = _Quartic()
+    res = minimize_energy(problem, np.array([1e-3, 0.0]), superlu, escape_saddles=True)
+    np.testing.assert_allclose(res.x, [1.0, 0.25], atol=1e-12)
+    assert "negative-curvature" in {r.direction for r in res.records}
+    assert res.iterations <= 12 and res.residual_history[-1] < 1e-12
+
+
+def test_symmetric_start_reaches_the_symmetric_state_even_when_it_is_a_saddle():
+    # x = 0 is invariant; the solve returns the saddle, the stability check reports it
+    res = minimize_energy(_Quartic(), np.array([0.0, 3.0]), superlu)
+    np.testing.assert_allclose(res.x, [0.0, 0.25], atol=1e-12)
+    assert res.tangent.diagonal()[0] == pytest.approx(-1.0)
+
+
+def test_non_convergence_raises_with_diagnostics():
+    with pytest.raises(ConvergenceError) as info:
+        minimize_energy(_Quartic(), np.array([0.05, 3.0]), superlu, maxiter=2, escape_saddles=True)
+    err = info.value
+    assert err.iterations == 2 and len(err.residual_history) == 2 and len(err.records) == 2
+    assert err.residual_history[0] == pytest.approx(np.hypot(0.05**3 - 0.05, 11.0))
+    assert "after 2 Newton iterations" in str(err)
+    with pytest.raises(ConvergenceError, match="start has J <= 1"):
+        minimize_energy(_Quartic(), np.array([3.5, 0.0]), superlu)
+
+
+def test_start_curvatures_follow_the_ritz_branches():
+    from platetheory.ritz import ritz_equilibria, stretching_coefficient_rectangle
+
+    h, side = 0.1, 1.0
+    (sphere,) = ritz_equilibria(1.0, h, stretching_coefficient_rectangle(side, side))
+    assert start_curvatures(-1.0, h, side, side, seeded=True) == (-sphere.kappa_1, -sphere.kappa_2)
+    # past the pitchfork the seed decides the roll: a positive x seed against a negative kappa rolls about x
+    assert start_curvatures(-1.0, 0.01, side, side, seeded=True) == (0.0, -1.0)
+    assert start_curvatures(1.0, 0.01, side, side, seeded=True) == (1.0, 0.0)
+    assert start_curvatures(-1.0, 0.01, side, side, seeded=False) == (-1.0, -1.0)
+
+
+# Hard cases of the issue on small meshes. The reference curvatures are those of the previous
+# solver (line-search Newton from the strip start, 14 and 27 iterations): the same state must
+# be reached, to the residual tolerance.
+HARD = {
+    "architecture T, gamma 10, G_b 1e5": (
+        bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(0.0, 1.0, 0.0), fibre_stiffness=10.0), MeshOptions(6, 2),
+        -3985.157826740176, True),
+    "three layers, unstable symmetric state": (
+        LayeredPlate((GelLayer(1e7, thickness_fraction=0.3), GelLayer(5e6, thickness_fraction=0.3),
+                      GelLayer(1e6, thickness_fraction=0.4)), 1e-2, 1e-2, 7e-4), MeshOptions(6),
+        3034.459349824078, False),
+}
+
+
+@pytest.mark.parametrize("case", list(HARD))
+def test_hard_cases_converge_in_few_iterations_to_the_same_state(case):
+    plate, mesh, K_previous, stable = HARD[case]
+    state = solve_steady_state(plate, mesh=mesh)
+    assert state.newton_iterations <= 25 and state.continuation_steps == 0
+    assert state.residual_history[-1] < 1e-10 * state.residual_history[0]
+    assert state.gaussian_curvature == pytest.approx(K_previous, rel=1e-8)
+    assert state.stable is stable
