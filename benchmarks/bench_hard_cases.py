@@ -1,0 +1,104 @@
+"""Hard cases of the 3D solver: Newton iterations, timings and peak memory, against appendix B.
+
+Each case runs in a fresh process (so its peak resident memory is its own)
+one after the other, and each row is printed against the appendix-B default
+solve (12 elements per side) measured in the same run: the ``x appB`` column
+is the case's total time over that solve's. Times are the solver's own
+(``SteadyState`` timings; ``total`` is the wall time of
+``solve_steady_state``, stability analysis included).
+
+The cases are the slow scenes of the speed issue:
+
+* ``thin seeded``: h/L 0.01, G_b 1e7, alpha 0.7, ``imperfection = 0.02``;
+* ``fibres 45 deg``: top-layer fibres at 45 degrees, gamma 10, G_b 1e5 (full plate);
+* ``architecture T``: fibres along y in the top layer, gamma 10, G_b 1e5,
+  12 elements per side and 3 per layer;
+* ``G_b 1e9 / alpha 0.05``: the strongest contrast (continuation);
+* ``three layers``: G 1e7 / 5e6 / 1e6 (fractions 0.3 / 0.3 / 0.4), whose
+  symmetric state is unstable.
+
+Run on a quiet machine (several minutes; ``--small``: coarse meshes, about a minute):
+
+    python benchmarks/bench_hard_cases.py [--small] [--only NAME ...]
+"""
+
+import argparse
+import concurrent.futures
+import multiprocessing
+import resource
+import sys
+import warnings
+
+DIAGONAL = (0.5**0.5, 0.5**0.5, 0.0)
+
+
+def cases(small):
+    """``{name: (plate, bath, mesh, imperfection)}``; ``small``: coarse meshes with the same physics."""
+    from platetheory import Bath, GelLayer, LayeredPlate, bilayer
+    from fem3d import MeshOptions
+
+    n = (lambda full, coarse: coarse) if small else (lambda full, coarse: full)  # noqa: E731
+    return {
+        "appendix B (default)": (bilayer(1e7, 0.7, 0.6, 7e-4), Bath(), MeshOptions(), 0.0),
+        "thin seeded": (bilayer(1e7, 0.7, 0.6, 1e-4), Bath(), MeshOptions(n(12, 8)), 0.02),
+        "fibres 45 deg": (bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=DIAGONAL, fibre_stiffness=10.0), Bath(),
+                          MeshOptions(n(12, 6)), 0.0),
+        "architecture T": (bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(0.0, 1.0, 0.0), fibre_stiffness=10.0), Bath(),
+                           MeshOptions(n(12, 6), n(3, 2)), 0.0),
+        "G_b 1e9 / alpha 0.05": (bilayer(1e9, 0.05, 0.6, 7e-4), Bath(), MeshOptions(n(12, 4)), 0.0),
+        "three layers": (LayeredPlate((GelLayer(1e7, thickness_fraction=0.3), GelLayer(5e6, thickness_fraction=0.3),
+                                       GelLayer(1e6, thickness_fraction=0.4)), 1e-2, 1e-2, 7e-4), Bath(),
+                         MeshOptions(n(12, 6)), 0.0),
+    }
+
+
+def _peak_mb():
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 2**20 if sys.platform == "darwin" else peak / 2**10  # bytes on macOS, KiB on Linux
+
+
+def run_case(name, small):
+    """Solve one case (in the calling process); the row as a dict."""
+    from fem3d import ConvergenceError, solve_steady_state
+
+    warnings.simplefilter("ignore")
+    plate, bath, mesh, imperfection = cases(small)[name]
+    try:
+        s = solve_steady_state(plate, bath, mesh, imperfection=imperfection)
+    except ConvergenceError as err:
+        return {"case": name, "outcome": "ConvergenceError", "its": err.iterations, "peak_mb": _peak_mb()}
+    return {"case": name, "outcome": "converged", "dofs": s.dofs, "its": s.newton_iterations,
+            "cont": s.continuation_steps, "assembly_s": s.assembly_time_s, "solve_s": s.linear_solve_time_s,
+            "stability_s": s.stability_time_s, "total_s": s.wall_time_s, "peak_mb": _peak_mb(),
+            "K": s.gaussian_curvature, "stable": s.stable}
+
+
+def run_fresh(name, small):
+    """:func:`run_case` in a new interpreter, so that ``peak_mb`` is the case's alone."""
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        return pool.submit(run_case, name, small).result()
+
+
+def main():
+    """Print the table (Markdown)."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--small", action="store_true", help="coarse meshes (same physics)")
+    ap.add_argument("--only", nargs="*", help="case names to run (appendix B always runs)")
+    args = ap.parse_args()
+    names = list(cases(args.small))
+    reference = run_fresh(names[0], args.small)
+    rows = [reference] + [run_fresh(n, args.small) for n in names[1:] if not args.only or n in args.only]
+    print("| case | DOFs | Newton its | cont. steps | assembly s | solve s | stability s | total s | peak MB "
+          "| x appB | K 1/m^2 | stable |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        if r["outcome"] != "converged":
+            print(f"| {r['case']} | | {r['its']} ({r['outcome']}) | | | | | | {r['peak_mb']:.0f} | | | |")
+            continue
+        print(f"| {r['case']} | {r['dofs']} | {r['its']} | {r['cont']} | {r['assembly_s']:.2f} | {r['solve_s']:.2f} "
+              f"| {r['stability_s']:.2f} | {r['total_s']:.2f} | {r['peak_mb']:.0f} "
+              f"| {r['total_s'] / reference['total_s']:.1f} | {r['K']:.6g} | {r['stable']} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
