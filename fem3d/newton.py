@@ -1,8 +1,8 @@
 """Newton's method for the minimum of the discrete energy: one factorisation per iteration.
 
-Why not plain Newton with a line search: measured on the hard cases (strong
-layer contrast, thin plates, seeded starts) it needs 50-250 iterations for
-two reasons, both visible in the per-iteration record :class:`IterationRecord`:
+Why not plain Newton with a backtracking line search: on the hard cases
+(thin plates, seeded starts, strong contrast) it needed 50-250 iterations,
+for reasons visible in the per-iteration record :class:`IterationRecord`:
 
 * **Large rotations.** A Newton step bends the plate along straight lines in
   DOF space, so the nodes move along tangents and the plate stretches by the
@@ -10,40 +10,39 @@ two reasons, both visible in the per-iteration record :class:`IterationRecord`:
   the line search cut the step (to 1/2-1/16), and the iterates zig-zag with a
   residual that stalls for tens of iterations.
 * **Saddles.** Past the sphere-to-cylinder bifurcation the path of a seeded
-  start passes close to the symmetric (saddle) state. There the tangent has a
-  negative eigenvalue, the Newton step is no descent direction, and the old
-  shifted tangent ``K + tau diag K`` gave steps that leave the saddle by about
-  3 % per iteration.
+  start passes close to the symmetric (saddle) state. There the Newton step
+  is no descent direction, and the shifted tangent ``K + tau diag K`` gave
+  steps that left the saddle by about 3 % per iteration.
 
 Each iteration therefore factorises the tangent ``K`` once and uses the
 factorisation twice:
 
 1. The Newton step ``K d = -r``. Its curvature ``d.K.d = -r.d`` is known for
-   free. If it is positive the step is a descent direction.
+   free; if it is positive the step is a descent direction.
 2. A **second-order correction along a curved path** (a Chebyshev-type
    step): the residual at the Newton point, ``r(x + d) ~ T(d, d) / 2`` with
    ``T`` the third derivative of the energy, is solved with the same
    factorisation, ``K a = -2 r(x + d)``, and the search runs along the
-   parabola ``x(t) = x + t d + t^2 a / 2`` instead of the line. For a bending
-   step ``a`` is the in-plane contraction that keeps the plate inextensible
-   to second order, so the full step is accepted where a straight step is
-   cut; near the solution the arc's end point ``x + d + a/2`` is the
-   two-step Newton point and convergence is cubic.
+   parabola ``x(t) = x + t d + t^2 a / 2`` as well as the line. For a
+   bending step ``a`` is the in-plane contraction that keeps the plate
+   inextensible to second order; near the solution the arc's end point
+   ``x + d + a/2`` is the two-step Newton point and convergence is cubic.
+   When the line overshoots the minimum along ``d``, the minimiser of the
+   cubic through the energies and slopes at ``t = 0, 1`` (known from the
+   same residual) competes too.
 3. If ``d.K.d <= 0`` the tangent is indefinite and ``d`` is a direction of
-   negative curvature: the search goes along ``-d`` (downhill, energy
-   decreasing at second order too) and *expands* the step while the energy
-   keeps falling, so a saddle is left in a few iterations. Along ``-d`` the
-   component of ``d`` in the positive-curvature directions is undone by the
-   next Newton step.
+   negative curvature. In a solve that looks for a minimum
+   (``escape_saddles``, the seeded solves) the search goes along ``-d``,
+   downhill at first and second order, starting as long as the longest step
+   so far and doubling while the energy falls, so the saddle is left in a
+   few iterations. Otherwise the shifted tangent is kept: a start of exact
+   symmetry (square plate, no seed) then keeps it, every step being a
+   function of the symmetric ``(r, K)``, and the symmetric state is reached
+   even when it is a saddle; the stability check reports it.
 
-The search on the energy itself is kept: the energy is ``+inf`` where
-``J <= 1`` anywhere, so every accepted iterate keeps ``J > 1`` at every
-quadrature point (Armijo condition, halving, and the arc falling back to the
-straight line when the correction is rejected).
-
-A start of exact symmetry (square plate, no seed) keeps it: every step is a
-function of the symmetric ``(r, K)``, so the symmetric state is reached even
-when it is a saddle, and the stability check reports it.
+The search is on the energy itself: the energy is ``+inf`` where ``J <= 1``
+anywhere, so every accepted iterate keeps ``J > 1`` at every quadrature point
+(Armijo condition; halving, arc first, when no trial at ``t = 1`` passes).
 """
 
 from dataclasses import dataclass, field
@@ -169,6 +168,14 @@ def minimize_energy(problem, x0, linear_solver, maxiter=60, xtol=1e-10, *, escap
     xtol : float
         Converged when a full Newton step changes no DOF by more than ``xtol``
         (nondimensional, i.e. ``xtol * L2`` metres).
+    escape_saddles : bool
+        Leave saddles along negative curvature (look for a minimum). False:
+        the nearest stationary point, so that a symmetric start reaches the
+        symmetric state (module docstring).
+
+    Returns
+    -------
+    NewtonResult
 
     Raises
     ------
@@ -246,12 +253,13 @@ def arc_step(d, a):
 
 
 def _newton_direction(K, r, linear_solver, escape_saddles):
-    """``(solve, d, kind, factorisations)``: the Newton step ``K d = -r``, or its reversal along negative curvature.
+    """``(solve, d, kind, factorisations)``: the Newton step ``K d = -r``, its reversal, or a shifted step.
 
     ``-r.d = d.K.d`` is the step's curvature: when it is not positive, ``d``
-    is a negative-curvature direction and ``-d`` goes downhill. Only a
-    singular ``K`` (the factorisation fails or returns non-finite values)
-    falls back to the shifted tangent ``K + tau diag |K|``.
+    is a negative-curvature direction and ``-d`` goes downhill (used with
+    ``escape_saddles``). Otherwise, and when ``K`` is singular, the tangent is
+    shifted, ``K + tau diag |K|`` with ``tau`` growing tenfold until the step
+    descends (up to 10 factorisations).
     """
     try:
         solve = linear_solver(K)
