@@ -200,7 +200,7 @@ def _strip_curvature(Fo, thickness, moduli):
 
 
 def _bent_start(problem, plate, bath, bend, imperfection):
-    """Per-layer free swelling, bent into the strip estimate's shape (free DOFs)."""
+    """Per-layer free swelling, bent into the strip estimate's shape times ``bend`` (free DOFs)."""
     Fo = _layer_free_swelling(plate, bath)
     frac = np.array([x.thickness_fraction for x in plate.layers])
     inplane = np.einsum("l,lij->ij", frac, Fo[:, :2, :2])
@@ -213,14 +213,22 @@ def _bent_start(problem, plate, bath, bend, imperfection):
     hz = np.diff(zeta_nodes)  # swollen layer thicknesses
     zeta_mid = np.interp(problem.plate_mesh.mid_height, interfaces, zeta_nodes)
     a, b = problem.plate_mesh.half_extent
+    axes = np.eye(2)  # principal directions of the start's curvature (columns)
     if bend:
         moduli = np.array([x.shear_modulus for x in plate.layers]) / np.cbrt(np.linalg.det(Fo))
-        k1 = _strip_curvature(Fo[:, 0, 0] / inplane[0, 0] - 1.0, hz, moduli)
-        k2 = _strip_curvature(Fo[:, 1, 1] / inplane[1, 1] - 1.0, hz, moduli)
-        if np.allclose(Fo[:, :2, :2], Fo[:, :1, :1] * np.eye(2)):  # isotropic in-plane mismatch
+        # The strip estimate is linear in the mismatch, so it maps the in-plane mismatch
+        # tensor to a curvature tensor; oblique fibres give it off-diagonal terms (a twist).
+        mismatch = Fo[:, :2, :2] @ np.linalg.inv(inplane) - np.eye(2)
+        kt = np.array([[_strip_curvature(mismatch[:, i, j], hz, moduli) for j in range(2)] for i in range(2)])
+        k1, k2 = kt[0, 0], kt[1, 1]
+        if abs(kt[0, 1] + kt[1, 0]) > 1e-9 * np.abs(kt).max():
+            (k1, k2), axes = np.linalg.eigh(0.5 * (kt + kt.T))
+        elif np.allclose(Fo[:, :2, :2], Fo[:, :1, :1] * np.eye(2)):  # isotropic in-plane mismatch
             k1, k2 = start_curvatures(k1, hz.sum(), 2 * a * inplane[0, 0], 2 * b * inplane[1, 1], imperfection > 0)
+        k1, k2 = bend * k1, bend * k2
     else:
         k1 = k2 = 0.0
+    xs, ys = axes.T @ np.vstack([xs, ys])
     # Mid-surface r = (sin(k1 x)/k1, sin(k2 y)/k2, zeta_m + (1-cos k1 x)/k1 + (1-cos k2 y)/k2),
     # written with sinc so that k -> 0 is the flat plate.
     sx, sy = np.sinc(k1 * xs / np.pi), np.sinc(k2 * ys / np.pi)
@@ -229,6 +237,7 @@ def _bent_start(problem, plate, bath, bend, imperfection):
     n = np.vstack([-np.sin(k1 * xs) * np.cos(k2 * ys), -np.cos(k1 * xs) * np.sin(k2 * ys),
                    np.cos(k1 * xs) * np.cos(k2 * ys)])
     n /= np.linalg.norm(n, axis=0)
+    r[:2], n[:2] = axes @ r[:2], axes @ n[:2]
     pos = r + (zeta - zeta_mid) * n
     pos[2] += imperfection * (X[0] / a) ** 2
     # Constrained DOFs take the start's values, which vanish by construction
@@ -313,10 +322,13 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
     linear_solver = linear_solver or default_linear_solver()
     pm = plate_mesh(plate, mesh)
     problem = SwellingProblem(pm, plate, bath, mesh.element)
-    x0 = _bent_start(problem, plate, bath, bent_start, imperfection)
-    if bent_start and not np.isfinite(problem.energy(problem.full_vector(x0))):
-        # The linear estimate over-bends strongly mismatched stacks until J < 1 inside.
-        x0 = _bent_start(problem, plate, bath, False, imperfection)
+    x0 = _bent_start(problem, plate, bath, float(bent_start), imperfection)
+    bend = 1.0
+    while bent_start and not np.isfinite(problem.energy(problem.full_vector(x0))):
+        # The linear estimate over-bends strongly mismatched stacks (and fibre layers, whose
+        # stiffness it ignores) until J < 1 inside: halve the bending, then go flat.
+        bend = bend / 2 if bend > 1 / 16 else 0.0
+        x0 = _bent_start(problem, plate, bath, bend, imperfection)
     try:
         res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter, escape_saddles=imperfection > 0)
         newton_its, history, steps = res.iterations, res.residual_history, 0
