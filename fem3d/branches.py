@@ -121,7 +121,7 @@ def switch_branch(state, plate, bath=Bath(), amplitude=0.02, *, depth=2, **solve
             seed = mode_at(problem, direction, name, np.asarray(points) / ell) * eps
             return state.displacement_at(points) + seed * ell
         candidates.append((int(sign), solve_steady_state(plate, bath, mesh, start=start, stability=True,
-                                                         **solve_kwargs)))
+                                                         escape_saddles=True, **solve_kwargs)))
     stable = [c for _, c in candidates if c.stable]
     best = min(stable or [c for _, c in candidates], key=lambda c: c.energy)
     result = BranchSwitch(best, state, name, eigenvalue, candidates)

@@ -20,6 +20,7 @@ from .assembly import SwellingProblem
 from .contact import self_contact
 from .curvature import fe_curvature, fit_curvature, fit_midline_curvature, mid_surface_points
 from .linsolve import LINEAR_SOLVERS, default_linear_solver
+from .continuation import contrast_continuation, start_curvatures
 from .mesh import MeshOptions, plate_mesh, quarter_is_exact
 from .resources import check_resources, estimate_resources, peak_memory_mb
 from .newton import ConvergenceError, minimize_energy
@@ -297,7 +298,7 @@ def _strip_curvature(Fo, thickness, moduli):
 
 
 def _bent_start(problem, plate, bath, bend, imperfection):
-    """Per-layer free swelling, bent into the strip estimate's shape (free DOFs)."""
+    """Per-layer free swelling, bent into the strip estimate's shape times ``bend`` (free DOFs)."""
     Fo = _layer_free_swelling(plate, bath)
     frac = np.array([x.thickness_fraction for x in plate.layers])
     inplane = np.einsum("l,lij->ij", frac, Fo[:, :2, :2])
@@ -309,12 +310,23 @@ def _bent_start(problem, plate, bath, bend, imperfection):
     xs, ys = inplane @ X[:2]
     hz = np.diff(zeta_nodes)  # swollen layer thicknesses
     zeta_mid = np.interp(problem.plate_mesh.mid_height, interfaces, zeta_nodes)
+    a, b = problem.plate_mesh.half_extent
+    axes = np.eye(2)  # principal directions of the start's curvature (columns)
     if bend:
         moduli = np.array([x.shear_modulus for x in plate.layers]) / np.cbrt(np.linalg.det(Fo))
-        k1 = _strip_curvature(Fo[:, 0, 0] / inplane[0, 0] - 1.0, hz, moduli)
-        k2 = _strip_curvature(Fo[:, 1, 1] / inplane[1, 1] - 1.0, hz, moduli)
+        # The strip estimate is linear in the mismatch, so it maps the in-plane mismatch
+        # tensor to a curvature tensor; oblique fibres give it off-diagonal terms (a twist).
+        mismatch = Fo[:, :2, :2] @ np.linalg.inv(inplane) - np.eye(2)
+        kt = np.array([[_strip_curvature(mismatch[:, i, j], hz, moduli) for j in range(2)] for i in range(2)])
+        k1, k2 = kt[0, 0], kt[1, 1]
+        if abs(kt[0, 1] + kt[1, 0]) > 1e-9 * np.abs(kt).max():
+            (k1, k2), axes = np.linalg.eigh(0.5 * (kt + kt.T))
+        elif np.allclose(Fo[:, :2, :2], Fo[:, :1, :1] * np.eye(2)):  # isotropic in-plane mismatch
+            k1, k2 = start_curvatures(k1, hz.sum(), 2 * a * inplane[0, 0], 2 * b * inplane[1, 1], imperfection > 0)
+        k1, k2 = bend * k1, bend * k2
     else:
         k1 = k2 = 0.0
+    xs, ys = axes.T @ np.vstack([xs, ys])
     # Mid-surface r = (sin(k1 x)/k1, sin(k2 y)/k2, zeta_m + (1-cos k1 x)/k1 + (1-cos k2 y)/k2),
     # written with sinc so that k -> 0 is the flat plate.
     sx, sy = np.sinc(k1 * xs / np.pi), np.sinc(k2 * ys / np.pi)
@@ -323,8 +335,8 @@ def _bent_start(problem, plate, bath, bend, imperfection):
     n = np.vstack([-np.sin(k1 * xs) * np.cos(k2 * ys), -np.cos(k1 * xs) * np.sin(k2 * ys),
                    np.cos(k1 * xs) * np.cos(k2 * ys)])
     n /= np.linalg.norm(n, axis=0)
+    r[:2], n[:2] = axes @ r[:2], axes @ n[:2]
     pos = r + (zeta - zeta_mid) * n
-    a, _ = problem.plate_mesh.half_extent
     pos[2] += imperfection * (X[0] / a) ** 2
     # Constrained DOFs take the start's values, which vanish by construction
     # (no in-plane shear of the start, origin fixed): only free DOFs are kept.
@@ -357,7 +369,8 @@ def _deformed_aspect_ratio(problem, u):
 
 
 def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0.0, linear_solver=None,
-                       bent_start=True, continuation=True, stability=True, maxiter=60, start=None):
+                       bent_start=True, continuation=True, stability=True, maxiter=60, start=None,
+                       escape_saddles=None):
     """Steady swollen state of ``plate`` in ``bath`` by 3D finite elements.
 
     Parameters
@@ -388,6 +401,10 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         at dry points (m), shape (n, 3), e.g. :meth:`SteadyState.displacement_at`
         of a coarser solve, which keeps the refined solve on the same branch and
         saves Newton iterations. Replaces the bent start and the imperfection.
+    escape_saddles : bool, optional
+        Let Newton leave a saddle along negative curvature (:func:`fem3d.newton.minimize_energy`).
+        Default: only for seeded solves (``imperfection > 0``); a warm start keeps the
+        branch it starts on, so a refined probe of an unstable state stays on it.
 
     Returns
     -------
@@ -415,21 +432,27 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
     check_resources(estimate_resources(len(plate.layers), mesh, quarter, solver_name))
     pm = plate_mesh(plate, mesh)
     problem = SwellingProblem(pm, plate, bath, mesh.element)
+    escape = imperfection > 0 if escape_saddles is None else bool(escape_saddles)
     if start is not None:
         x0 = _warm_start(problem, start)
     else:
-        x0 = _bent_start(problem, plate, bath, bent_start, imperfection)
-    if start is None and bent_start and not np.isfinite(problem.energy(problem.full_vector(x0))):
-        # The linear estimate over-bends strongly mismatched stacks until J < 1 inside.
-        x0 = _bent_start(problem, plate, bath, False, imperfection)
+        x0 = _bent_start(problem, plate, bath, float(bent_start), imperfection)
+        bend = 1.0
+        while bent_start and not np.isfinite(problem.energy(problem.full_vector(x0))):
+            # The linear estimate over-bends strongly mismatched stacks (and fibre layers, whose
+            # stiffness it ignores) until J < 1 inside: halve the bending, then go flat.
+            bend = bend / 2 if bend > 1 / 16 else 0.0
+            x0 = _bent_start(problem, plate, bath, bend, imperfection)
     try:
-        res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter)
+        res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter, escape_saddles=escape)
         newton_its, history, steps = res.iterations, res.residual_history, 0
     except ConvergenceError as direct_failure:
         if not continuation:
             raise
-        res, newton_its, history, steps = _continuation(problem, plate, bath, linear_solver, maxiter,
-                                                        imperfection, direct_failure)
+        res, newton_its, history, steps = contrast_continuation(
+            problem, lambda: _bent_start(problem, plate, bath, False, imperfection),
+            lambda x: minimize_energy(problem, x, linear_solver, maxiter=maxiter, escape_saddles=escape),
+            direct_failure)
     u = problem.full_vector(res.x)
     t_solved = time.perf_counter()
     ell = pm.length_scale
@@ -464,29 +487,3 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         stability_time_s=t_stab - t_solved, wall_time_s=time.perf_counter() - t_start, peak_memory_mb=peak_memory_mb(),
         problem=problem, displacement=u * ell, stability=verdict)
 
-
-def _continuation(problem, plate, bath, linear_solver, maxiter, imperfection, direct_failure):
-    """Ramp the contrast ``s`` from 0 (homogeneous plate) to 1, adapting the step."""
-    target = problem.material_arrays()
-    problem.set_contrast(0.0, target)
-    x = _bent_start(problem, plate, bath, False, imperfection)
-    s, ds, res = 0.0, 0.25, None
-    its, history, steps = direct_failure.iterations, list(direct_failure.residual_history), 0
-    while s < 1.0:
-        trial = min(1.0, s + ds)
-        problem.set_contrast(trial, target)
-        try:
-            res = minimize_energy(problem, x, linear_solver, maxiter=maxiter)
-        except ConvergenceError as err:
-            its += err.iterations
-            history += err.residual_history
-            ds *= 0.5
-            if ds < 1.0 / 256:
-                problem.set_contrast(1.0, target)
-                raise ConvergenceError(f"continuation stalled at contrast {s:.4f}", its, history) from err
-            continue
-        its += res.iterations
-        history += res.residual_history
-        steps += 1
-        s, x, ds = trial, res.x, 2.0 * ds
-    return res, its, history, steps
