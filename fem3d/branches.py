@@ -30,7 +30,8 @@ class BranchSwitch:
     Attributes
     ----------
     selected : fem3d.solve.SteadyState
-        The stable candidate of lowest energy (or, if none is stable, of lowest energy).
+        The stable candidate of lowest energy; if none is stable, the state of lowest
+        energy among the candidates and the state switched from.
     symmetric : fem3d.solve.SteadyState
         The state switched from.
     mode_class : str or None
@@ -123,9 +124,10 @@ def switch_branch(state, plate, bath=Bath(), amplitude=0.02, *, depth=2, **solve
         candidates.append((int(sign), solve_steady_state(plate, bath, mesh, start=start, stability=True,
                                                          escape_saddles=True, **solve_kwargs)))
     stable = [c for _, c in candidates if c.stable]
-    best = min(stable or [c for _, c in candidates], key=lambda c: c.energy)
+    # No stable candidate: keep the lowest energy, the state switched from included.
+    best = min(stable or [c for _, c in candidates] + [state], key=lambda c: c.energy)
     result = BranchSwitch(best, state, name, eigenvalue, candidates)
-    if not best.stable and depth > 1 and best.energy < state.energy:
+    if not best.stable and depth > 1 and best is not state:
         deeper = switch_branch(best, plate, bath, amplitude, depth=depth - 1, **solve_kwargs)
         result.selected = deeper.selected
         result.candidates += deeper.candidates

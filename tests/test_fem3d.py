@@ -135,15 +135,20 @@ def test_soft_and_stiff_bilayers_converge(modulus):
     assert lb**3 < res.volume_ratio_bottom < res.volume_ratio_top < lt**3
 
 
-def test_imperfection_finds_the_stable_branch_past_the_bifurcation():
-    thin = bilayer(1e7, 0.3, 0.6, 2e-4)
-    symmetric = solve_steady_state(thin, mesh=MeshOptions(8, 1))
-    assert not symmetric.stable and symmetric.negative_directions >= 1
-    assert symmetric.deformed_aspect_ratio == pytest.approx(1.0, abs=1e-9)
-    seeded = solve_steady_state(thin, mesh=MeshOptions(8, 1), imperfection=0.02)
-    assert seeded.stable
-    assert abs(seeded.deformed_aspect_ratio - 1.0) > 0.5  # rolled: one mid-line much shorter
-    assert abs(seeded.kappa_1 * seeded.kappa_2) < 0.1 * max(seeded.kappa_1**2, seeded.kappa_2**2)
+def test_branch_switching_leaves_the_unstable_dome_for_a_stable_lower_state():
+    from fem3d.branches import switch_branch
+
+    plate = bilayer(1e7, 0.6, 0.6, 7e-4)  # past the sphere-to-cylinder bifurcation
+    symmetric = solve_steady_state(plate, mesh=MeshOptions(8, 1))
+    assert not symmetric.stable and symmetric.deformed_aspect_ratio == pytest.approx(1.0, abs=1e-9)
+    switch = switch_branch(symmetric, plate)
+    chosen = switch.selected
+    assert switch.switched and switch.mode_class == "SS"   # the x^2 - y^2 mode is the lowest here
+    assert chosen.stable and chosen.energy < symmetric.energy
+    # both signs give the same state turned by 90 degrees
+    (_, a), (_, b) = switch.candidates
+    assert a.kappa_1 == pytest.approx(b.kappa_2, rel=1e-6) and a.energy == pytest.approx(b.energy, rel=1e-9)
+    assert abs(chosen.kappa_1 - chosen.kappa_2) > 0.3 * max(abs(chosen.kappa_1), abs(chosen.kappa_2))
 
 
 def test_vtu_export_round_trips(tmp_path):
