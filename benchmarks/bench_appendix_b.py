@@ -1,9 +1,11 @@
-"""Mesh ladder on the paper's appendix B case: DOFs, Newton iterations, timings, K.
+"""Mesh ladder on the paper's appendix B case: DOFs, Newton iterations, timings, K, and its error bar.
 
 Square plate, L = 1 cm, h/L = 0.07, beta = 0.6, G_b = 1e7 Pa, alpha = 0.7.
 Times are the solver's own (no interpreter start-up), the median of
-``--repeat`` runs; the stability analysis is timed separately. Run on a quiet
-machine:
+``--repeat`` runs; the stability analysis is timed separately. Every SuperLU
+row also prints the estimated error of ``fem3d.accuracy.estimate_error`` (two
+probe solves, not timed) beside the true error against the independent
+reference: the estimate must not be below it. Run on a quiet machine:
 
     python benchmarks/bench_appendix_b.py [--repeat 3] [--json out.json]
 """
@@ -14,6 +16,7 @@ import statistics
 
 from comparison.paper import K_REFERENCE, K_REFERENCE_UNCERTAINTY, appendix_b_plate
 from fem3d import MeshOptions, solve_steady_state
+from fem3d.accuracy import estimate_error
 
 LADDER = [(4, 1, "hex2"), (6, 1, "hex2"), (8, 1, "hex2"), (10, 1, "hex2"), (12, 1, "hex2"),
           (16, 1, "hex2"), (20, 1, "hex2"), (24, 1, "hex2"), (12, 2, "hex2"),
@@ -31,7 +34,13 @@ def run(n, nz, element, linear_solver, repeat, stability):
             "assembly_s": med("assembly_time_s"), "linear_solve_s": med("linear_solve_time_s"),
             "stability_s": med("stability_time_s"),
             "total_s": med("wall_time_s") - med("stability_time_s"),
-            "K": r.gaussian_curvature, "stable": r.stable}
+            "K": r.gaussian_curvature, "stable": r.stable,
+            "K_error_estimate": (estimate_error(plate, mesh=MeshOptions(n, nz, element), stability=False)
+                                 .estimate.errors["gaussian_curvature"] if linear_solver == "superlu" else None)}
+
+
+def _percent(error, value):
+    return "" if error is None else f"{100 * error / abs(value):.3f} %"
 
 
 def main():
@@ -52,15 +61,15 @@ def main():
     finest = max((r for r in rows if r["element"] == "hex2"), key=lambda r: r["dofs"])["K"]
     print(f"finest K = {finest:.3f} 1/m^2 (reference {K_REFERENCE} +- {K_REFERENCE_UNCERTAINTY})\n")
     print("| n | per layer | element | solver | DOFs | Newton | assembly s | solve s | total s | stab. s "
-          "| K 1/m^2 | vs finest | vs ref |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| K 1/m^2 | vs finest | vs ref | estimated |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         r["error_vs_finest"] = abs(r["K"] / finest - 1.0)
         r["error_vs_reference"] = abs(r["K"] / K_REFERENCE - 1.0)
         print(f"| {r['elements_per_side']} | {r['elements_per_layer']} | {r['element']} | {r['linear_solver']} "
               f"| {r['dofs']} | {r['newton_iterations']} | {r['assembly_s']:.3f} | {r['linear_solve_s']:.3f} "
               f"| {r['total_s']:.3f} | {r['stability_s']:.3f} | {r['K']:.2f} | {100 * r['error_vs_finest']:.3f} % "
-              f"| {100 * r['error_vs_reference']:.3f} % |")
+              f"| {100 * r['error_vs_reference']:.3f} % | {_percent(r['K_error_estimate'], r['K'])} |")
     for key, what in (("error_vs_finest", "the finest value"), ("error_vs_reference", "the reference")):
         for tol in (1e-2, 1e-3):
             ok = [r for r in rows if r[key] <= tol]

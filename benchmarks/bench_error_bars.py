@@ -1,0 +1,84 @@
+"""Do the error bars of ``gelsheets solve --tol`` hold? Each case against a much finer solve of our own.
+
+For every case the tolerance loop (:func:`fem3d.accuracy.solve_to_tolerance`) picks a mesh and
+states an error bar; a reference solve on a mesh finer in both directions (at least 1.5x the
+chosen elements per side and two more elements per layer) gives the "truth". The table prints
+the value, the bar, the true error and their ratio (bar / true error: >= 1 means the bar holds),
+and the cost. The appendix-B case is also compared with the independent high-order value.
+
+Usage: ``python benchmarks/bench_error_bars.py [--tol 0.01] [--cases B,T] [--json FILE]``
+(about 10-20 min on 2 quiet cores for every case at --tol 0.01).
+"""
+
+import argparse
+import json
+import time
+import warnings
+
+from comparison.paper import K_REFERENCE
+from fem3d import MeshOptions, solve_steady_state
+from fem3d.accuracy import IN_PLANE_LEVELS, solve_to_tolerance
+from platetheory import bilayer
+
+Y = (0.0, 1.0, 0.0)
+CASES = {
+    "appendix-B (G_b 1e7, alpha 0.7)": bilayer(1e7, 0.7, 0.6, 7e-4),
+    "G_b 1e5, alpha 0.7": bilayer(1e5, 0.7, 0.6, 7e-4),
+    "G_b 1e7, alpha 0.8, h/L 0.2": bilayer(1e7, 0.8, 0.6, 2e-3),
+    "G_b 1e5, alpha 0.7, AR 0.5": bilayer(1e5, 0.7, 0.6, 7e-4, length=5e-3),
+    "architecture T (gamma 10)": bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=Y, fibre_stiffness=10.0),
+    "architecture B (gamma 10)": bilayer(1e5, 0.7, 0.6, 7e-4, bottom_fibres=Y, fibre_stiffness=10.0),
+    "architecture TB (gamma 10)": bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=Y, bottom_fibres=Y, fibre_stiffness=10.0),
+}
+QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature")
+
+
+def run_case(name, plate, tol):
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        accurate = solve_to_tolerance(plate, tolerance=tol, stability=False)
+    cost = time.perf_counter() - t0
+    n, m = accurate.state.elements_per_side, accurate.state.elements_per_layer
+    n_ref = next(k for k in IN_PLANE_LEVELS if k >= 1.5 * n)
+    t1 = time.perf_counter()
+    ref = solve_steady_state(plate, mesh=MeshOptions(n_ref, m + 2), stability=False)
+    rows = []
+    for q in QUANTITIES:
+        value, bar, truth = getattr(accurate.state, q), accurate.estimate.errors[q], getattr(ref, q)
+        err = abs(value - truth)
+        rows.append({"case": name, "quantity": q, "value": value, "error_bar": bar, "reference": truth,
+                     "true_error": err, "ratio": bar / err if err > 0 else float("inf"),
+                     "mesh": f"{n}x{m}", "reference_mesh": f"{n_ref}x{m + 2}", "met": accurate.met,
+                     "cost_s": cost, "reference_s": time.perf_counter() - t1})
+    return rows
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tol", type=float, default=0.01)
+    parser.add_argument("--cases", default=None, help="comma-separated prefixes of the case names")
+    parser.add_argument("--json", default=None)
+    args = parser.parse_args(argv)
+    rows = []
+    print("| case | quantity | value | bar | fine solve | true error | bar/true | mesh | ref mesh | tol met | cost s |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, plate in CASES.items():
+        if args.cases and not any(name.startswith(c) for c in args.cases.split(",")):
+            continue
+        for r in run_case(name, plate, args.tol):
+            rows.append(r)
+            print(f"| {r['case']} | {r['quantity']} | {r['value']:.6g} | {r['error_bar']:.3g} | {r['reference']:.6g} | "
+                  f"{r['true_error']:.3g} | {r['ratio']:.3g} | {r['mesh']} | {r['reference_mesh']} | {r['met']} | "
+                  f"{r['cost_s']:.1f} |", flush=True)
+        if name.startswith("appendix-B"):
+            K = rows[-1]
+            print(f"| {name} | K vs independent {K_REFERENCE} | {K['value']:.6g} | {K['error_bar']:.3g} | {K_REFERENCE} | "
+                  f"{abs(K['value'] - K_REFERENCE):.3g} | {K['error_bar'] / abs(K['value'] - K_REFERENCE):.3g} | | | | |")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(rows, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()
