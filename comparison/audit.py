@@ -35,6 +35,8 @@ read in the FEM's sign convention (positive where the middle surface is concave 
 along the fibres, positive there, as the directional mismatch predicts.
 """
 
+import functools
+
 from scipy.optimize import minimize_scalar
 
 from platetheory import (CURVATURE_MODELS, READINGS, asymptotic_mismatch, bifurcation_curvature, bilayer,
@@ -112,6 +114,23 @@ class _Audit:
         self.rows.append({"claim": claim, "where": where, "paper_value": paper_value,
                           "toolkit_value": toolkit_value, "rel_diff": rel, "reading": reading,
                           "verdict": verdict, "source": source})
+
+
+@functools.cache
+def _analytic_rows(tolerance):
+    """The analytic claims' rows, computed once per tolerance: they depend on no FEM result.
+
+    Callers copy the rows (:func:`seed_audit`), so the cache cannot be altered.
+    """
+    audit = _Audit(tolerance)
+    plate = appendix_b_plate()
+    _stretch_claims(audit)
+    _mismatch_claims(audit)
+    _inequality_claims(audit)
+    _curvature_claims(audit, plate)
+    _threshold_claims(audit, natural_curvature(plate))
+    _beta_claims(audit)
+    return tuple(audit.rows)
 
 
 def _check(holds, why):
@@ -511,13 +530,7 @@ def seed_audit(fem_results=None, tolerance=DEFAULT_AUDIT_TOLERANCE):
     if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not tolerance >= 0:
         raise ParameterError("tolerance", tolerance, "a real >= 0")
     audit = _Audit(float(tolerance))
-    plate = appendix_b_plate()
-    _stretch_claims(audit)
-    _mismatch_claims(audit)
-    _inequality_claims(audit)
-    _curvature_claims(audit, plate)
-    _threshold_claims(audit, natural_curvature(plate))
-    _beta_claims(audit)
+    audit.rows = [dict(row) for row in _analytic_rows(audit.tolerance)]
     from .studies import STUDIES
 
     records = _records(fem_results)
