@@ -31,10 +31,12 @@ stable one with the most DOFs is used, except for Fig. B.6 which needs the
 mesh ladder. The FEM shape classes are those of
 :func:`comparison.classify.classify_state`; "kappa_1 ~ 0" means
 ``|kappa_1| <= 0.1 |kappa_2|``. The paper's curvature signs (section 4) are
-read in the FEM's sign convention (positive where the middle surface is concave towards +z): its T plate bends with the bottom convex
-along the fibres, positive there, as the directional mismatch predicts.
+read in the FEM's sign convention (positive where the middle surface is concave
+towards +z): its T plate bends with the bottom convex along the fibres,
+positive there, as the directional mismatch predicts.
 """
 
+from collections.abc import Iterable
 import functools
 
 from scipy.optimize import minimize_scalar
@@ -511,7 +513,7 @@ def figb6_claims(audit, records):
         audit.add(claim, where, f"within {100 * _B6_STABLE:g} %", None, reading, "not computed", "fem")
 
 
-def seed_audit(fem_results=None, tolerance=DEFAULT_AUDIT_TOLERANCE):
+def seed_audit(fem_results: Iterable | None = None, tolerance: float = DEFAULT_AUDIT_TOLERANCE) -> list[dict]:
     """The audit table of the seed paper's quantitative claims (module docstring).
 
     Parameters

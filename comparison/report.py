@@ -133,7 +133,8 @@ def _fig1(results, figdir, figures):
                              "Fig. 1: K at the centre vs alpha (reduced models: K = kappa_o^2)")
     gallery = [{"title": f"alpha = {r.params['alpha']}, G_b = {r.params['bottom_modulus']:.0e} Pa",
                 "surface": r.fem.surface}
-               for r in sorted(_preferred(_solved(results, bottom_modulus=STIFF_MODULUS)), key=lambda r: -r.params["alpha"])]
+               for r in sorted(_preferred(_solved(results, bottom_modulus=STIFF_MODULUS)),
+                               key=lambda r: -r.params["alpha"])]
     if gallery:
         figures.shape_gallery(_figure_path(figdir, "fig1", 1), gallery[:3] if len(gallery) <= 3 else
                               [gallery[0], gallery[len(gallery) // 2], gallery[-1]],
@@ -158,7 +159,8 @@ def _fig2(results, figdir, figures):
 def _fig3(results, figdir, figures):
     sub = _solved(results)
     series = [s for key, color in (("kappa_1", "C0"), ("kappa_2", "C3"))
-              for s in _branch_series(sub, "aspect_ratio", lambda f, key=key: getattr(f, key), f"FEM {key}", color=color)]
+              for s in _branch_series(sub, "aspect_ratio", lambda f, key=key: getattr(f, key), f"FEM {key}",
+                                      color=color)]
     if not series:
         return
     ars = _model_grid("fig3")

@@ -5,6 +5,7 @@ The disagreement tables (:mod:`comparison.tables`), the audit
 written atomically (:func:`platetheory.files.atomic_write_text`).
 """
 
+from collections.abc import Sequence
 import csv
 import html
 import io
@@ -52,7 +53,7 @@ def _parse_cell(text):
         return text
 
 
-def write_csv(rows, path, columns=None):
+def write_csv(rows: list[dict], path: str, columns: Sequence[str] | None = None) -> None:
     """Write rows as CSV, atomically (:func:`atomic_write_text`).
 
     Cells: numbers in full precision (``repr``), ``None`` empty, booleans
@@ -68,13 +69,13 @@ def write_csv(rows, path, columns=None):
     atomic_write_text(path, buf.getvalue())
 
 
-def read_csv(path):
+def read_csv(path: str) -> list[dict]:
     """Read a CSV written by :func:`write_csv` back into rows (cells decoded as written)."""
     with open(path, encoding="utf-8", newline="") as f:
         return [{key: _parse_cell(value) for key, value in row.items()} for row in csv.DictReader(f)]
 
 
-def write_json(rows, path):
+def write_json(rows: list[dict], path: str) -> None:
     """Write rows as a JSON array, atomically; non-finite numbers are an error (strict JSON)."""
     atomic_write_text(path, json.dumps(list(rows), indent=1, allow_nan=False) + "\n")
 

@@ -189,7 +189,7 @@ def _scene_from_document(doc):
     return Scene(plate=plate, bath=bath, mesh=mesh)
 
 
-def parse_scene(text, source="<string>"):
+def parse_scene(text: str, source: str = "<string>") -> Scene:
     """Parse and validate the TOML text of a scene.
 
     Parameters
@@ -243,7 +243,7 @@ def parse_scene(text, source="<string>"):
     return _scene_from_document(doc)
 
 
-def load_scene(path):
+def load_scene(path: str | os.PathLike) -> Scene:
     """Read, parse and validate a scene file.
 
     Parameters
@@ -277,7 +277,7 @@ def load_scene(path):
     return parse_scene(text, source=name)
 
 
-def builtin_scene(name):
+def builtin_scene(name: str) -> Scene:
     """The shipped scene ``name`` (one of :data:`BUILTIN_SCENES`).
 
     Raises
@@ -290,7 +290,7 @@ def builtin_scene(name):
     return load_scene(_SCENES_DIR / f"{name}.toml")
 
 
-def resolve_scene(spec):
+def resolve_scene(spec: str | os.PathLike) -> Scene:
     """The scene at path ``spec`` if that file exists, else the built-in scene of that name.
 
     Raises
@@ -324,7 +324,7 @@ def _ray(e):
     return out
 
 
-def scene_to_dict(scene):
+def scene_to_dict(scene: Scene) -> dict:
     """The scene as plain data with the structure of its TOML file.
 
     Every default is written out (bath, ``chi``), a fibre direction is
@@ -358,7 +358,7 @@ def scene_to_dict(scene):
     }
 
 
-def scene_from_dict(data):
+def scene_from_dict(data: dict) -> Scene:
     """Rebuild a :class:`Scene` from :func:`scene_to_dict` output (the inverse of that function).
 
     Parameters
@@ -390,7 +390,7 @@ def scene_from_dict(data):
     if not isinstance(data, dict):
         raise ParameterError("scene", data, "a dict from comparison.scene.scene_to_dict")
     try:
-        layers = [GelLayer(**layer) for layer in data["layer"]]
+        layers = tuple(GelLayer(**layer) for layer in data["layer"])
         plate = LayeredPlate(layers, **data["plate"])
         return Scene(plate=plate, bath=Bath(**data["bath"]), mesh=MeshOptions(**data["mesh"]))
     except (KeyError, TypeError) as exc:
@@ -405,7 +405,7 @@ def _toml_value(value):
     return repr(value)
 
 
-def scene_to_toml(scene):
+def scene_to_toml(scene: Scene) -> str:
     """The scene as a TOML document that :func:`parse_scene` reads back to the same content.
 
     Parameters
@@ -431,7 +431,7 @@ def scene_to_toml(scene):
     return "\n".join(lines) + "\n"
 
 
-def scene_hash(scene):
+def scene_hash(scene: Scene) -> str:
     """SHA-256 (hex) of the scene's content: a cache key for its solution.
 
     Computed from a canonical JSON of :func:`scene_to_dict` (sorted keys, exact

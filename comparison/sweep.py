@@ -12,9 +12,10 @@ entry, and a rerun solves only what is missing.
 
 One JSON file per point, named by :func:`point_key`: a SHA-256 over the
 scene's content (mesh counts always written out, so a scene that leaves
-them implicit and one that spells them out share an entry), the solver options and :data:`CACHE_VERSION`. A point whose Newton
-solve fails is cached too, as an error entry: the failure is a property of
-the scene and the solver, and repeating it would cost the same again.
+them implicit and one that spells them out share an entry), the solver
+options and :data:`CACHE_VERSION`. A point whose solve fails is cached too,
+as an error entry: the failure is a property of the scene and the solver,
+and repeating it would cost the same again.
 """
 
 import concurrent.futures
@@ -100,7 +101,7 @@ class SweepPoint:
         return {"imperfection": self.imperfection, "symmetry": self.symmetry, **SOLVER_OPTIONS}
 
 
-def point_to_dict(point):
+def point_to_dict(point: "SweepPoint") -> dict:
     """The plain-data form of ``point`` that :func:`solve_point` takes (picklable, JSON-ready).
 
     Parameters
@@ -116,7 +117,7 @@ def point_to_dict(point):
             "options": point.options}
 
 
-def solve_point(point_dict):
+def solve_point(point_dict: dict) -> dict:
     """Solve one sweep point by 3D FEM: the worker that :func:`run_sweep` sends to an executor.
 
     Top-level and fed plain data (:func:`point_to_dict`), so it pickles by
@@ -156,7 +157,7 @@ def solve_point(point_dict):
     return result
 
 
-def point_key(point):
+def point_key(point: "SweepPoint") -> str:
     """Cache key of ``point``: SHA-256 (hex) of what is solved and how.
 
     Covers :func:`~comparison.scene.scene_hash` of the scene (its mesh

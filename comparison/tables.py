@@ -51,6 +51,7 @@ the directional mismatches (2.11): along a direction where the top layer swells
 more (``delta > 1``) the plate is a dome there, FEM curvature negative.
 """
 
+from collections.abc import Iterable
 import math
 
 from platetheory import (CURVATURE_MODELS, READINGS, asymptotic_mismatch, directional_mismatch, natural_curvature,
@@ -79,7 +80,7 @@ RITZ_CURVATURE_MODEL = "nonlinear-drained-plate"
 _POISSON = 0.5
 
 
-def relative_difference(reduced, reference):
+def relative_difference(reduced: float | None, reference: float | None) -> float | None:
     """``(reduced - reference) / |reference|``, or None when undefined (zero or non-finite reference).
 
     >>> relative_difference(1.1, 1.0) == 1.1 - 1.0
@@ -300,7 +301,7 @@ def _point_rows(result, tolerance):
     return point.rows
 
 
-def disagreement_rows(results, tolerance=DEFAULT_TOLERANCE):
+def disagreement_rows(results: Iterable, tolerance: float = DEFAULT_TOLERANCE) -> list[dict]:
     """Long-format disagreement rows for every sweep point (module docstring).
 
     Parameters
@@ -328,7 +329,7 @@ def disagreement_rows(results, tolerance=DEFAULT_TOLERANCE):
     return rows
 
 
-def largest_disagreements(rows, n=10):
+def largest_disagreements(rows: list[dict], n: int = 10) -> list[dict]:
     """The ``n`` numeric rows with the largest ``|rel_diff|``, largest first (categorical rows excluded)."""
     numeric = [row for row in rows if row.get("rel_diff") is not None]
     return sorted(numeric, key=lambda row: abs(row["rel_diff"]), reverse=True)[:n]

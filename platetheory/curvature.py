@@ -55,13 +55,15 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import root
 
 from .errors import NoSolutionError, ParameterError
 from .models import Bath, LayeredPlate, bilayer_layers
 from .swelling import reduced_chemical_potential, bracketed_newton, free_swelling_stretch
 
-__all__ = ["natural_curvature", "natural_curvature_result", "CurvatureResult", "CURVATURE_MODELS", "DEFAULT_MODEL", "strip_curvature", "timoshenko_curvature",
+__all__ = ["natural_curvature", "natural_curvature_result", "CurvatureResult", "CURVATURE_MODELS", "DEFAULT_MODEL",
+           "strip_curvature", "timoshenko_curvature",
            "non_euclidean_curvature", "drained_moduli", "DrainedModuli"]
 
 DEFAULT_MODEL = "nonlinear-drained-beam"
@@ -102,7 +104,7 @@ class DrainedModuli:
     young_modulus: float
 
 
-def drained_moduli(shear_modulus, chi=0.4, bath=Bath()):
+def drained_moduli(shear_modulus: float, chi: float = 0.4, bath: Bath = Bath()) -> "DrainedModuli":
     """Drained moduli about free swelling: ``G_s = G/l_o``, ``K_s = (l_o/3) d sigma_m/dl``, ``E_s`` (notes §4).
 
     ``sigma_m(l) = G/l - (mu_e - mu_hat(l^3))/Omega`` is the mean Cauchy stress
@@ -124,7 +126,7 @@ def drained_moduli(shear_modulus, chi=0.4, bath=Bath()):
     return DrainedModuli(l_o, g_s, k_s, 9.0 * k_s * g_s / (3.0 * k_s + g_s))
 
 
-def strip_curvature(eigenstrains, thicknesses, moduli):
+def strip_curvature(eigenstrains: ArrayLike, thicknesses: ArrayLike, moduli: ArrayLike) -> float | np.ndarray:
     """Curvature (1/m) of a linear elastic multilayer strip with layer eigenstrains, vectorised.
 
     Minimises ``sum_i E_i int_{z_i}^{z_i+1} (e0 + k z - e_i)^2 dz`` over the
@@ -161,7 +163,8 @@ def strip_curvature(eigenstrains, thicknesses, moduli):
     return float(out) if out.ndim == 0 else out
 
 
-def timoshenko_curvature(e1, h1, e2, h2, misfit):
+def timoshenko_curvature(e1: ArrayLike, h1: ArrayLike, e2: ArrayLike, h2: ArrayLike,
+                         misfit: ArrayLike) -> float | np.ndarray:
     """Timoshenko's bimaterial curvature (1/m), vectorised: :func:`strip_curvature` of two layers.
 
     ``k = 6 E1 E2 h1 h2 (h1+h2) m / (E1^2 h1^4 + 4 E1 E2 h1^3 h2 + 6 E1 E2 h1^2 h2^2
@@ -176,7 +179,7 @@ def timoshenko_curvature(e1, h1, e2, h2, misfit):
                            np.stack([e1, e2], axis=-1))
 
 
-def non_euclidean_curvature(growth, beta, thickness):
+def non_euclidean_curvature(growth: ArrayLike, beta: ArrayLike, thickness: ArrayLike) -> float | np.ndarray:
     """Natural curvature ``3 beta (1-beta)(l^2-1) / (h [1 + beta (l^2-1)])`` (1/m) of a growing bilayer.
 
     Non-Euclidean plate theory (notes §4): top layer of thickness fraction
@@ -360,7 +363,7 @@ CURVATURE_MODELS = tuple(_MODELS)
 """Names accepted by :func:`natural_curvature`, the default first."""
 
 
-def natural_curvature(plate, bath=Bath(), model=DEFAULT_MODEL):
+def natural_curvature(plate: LayeredPlate, bath: Bath = Bath(), model: str = DEFAULT_MODEL) -> float:
     """Natural curvature (1/m) of a two-layer plate by the named model.
 
     Parameters
@@ -398,7 +401,7 @@ def natural_curvature(plate, bath=Bath(), model=DEFAULT_MODEL):
     return result.curvature
 
 
-def natural_curvature_result(plate, bath=Bath(), model=DEFAULT_MODEL):
+def natural_curvature_result(plate: LayeredPlate, bath: Bath = Bath(), model: str = DEFAULT_MODEL) -> CurvatureResult:
     """:func:`natural_curvature` with the residual of the model's equations (:class:`CurvatureResult`).
 
     An unsolved balance is reported (``success`` False) rather than raised.

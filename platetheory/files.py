@@ -7,6 +7,7 @@ standard library only, so :mod:`fem3d` (VTU files) and :mod:`comparison`
 (reports, caches, tables) share one writer.
 """
 
+from collections.abc import Iterator
 import contextlib
 import os
 import tempfile
@@ -17,7 +18,7 @@ __all__ = ["atomic_path", "atomic_write_text", "writable_directory"]
 
 
 @contextlib.contextmanager
-def atomic_path(path):
+def atomic_path(path: str | os.PathLike) -> Iterator[str]:
     """Yield a temporary path beside ``path``; on success it replaces ``path``, on error it is removed.
 
     The file gets the permissions a plain ``open`` would give (``mkstemp``'s
@@ -39,7 +40,7 @@ def atomic_path(path):
         raise
 
 
-def atomic_write_text(path, text):
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     """Write ``text`` to ``path`` atomically (:func:`atomic_path`).
 
     Either the complete new file is at ``path`` or, on any error, ``path`` is
@@ -52,7 +53,7 @@ def atomic_write_text(path, text):
             os.fsync(f.fileno())
 
 
-def writable_directory(path, name, *, create=True, value=None):
+def writable_directory(path: str | os.PathLike, name: str, *, create: bool = True, value: object = None) -> str:
     """``path`` as a string once it is a directory this process can write to, else raise.
 
     Parameters

@@ -27,10 +27,11 @@ extension ``l_ot_par / l_ob_par``, ``l_ot_perp / l_ob_perp``; it is not in (2.11
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._validate import check_array
 from .errors import ParameterError
-from .models import Bath, bilayer_layers
+from .models import Bath, LayeredPlate, bilayer_layers
 from .swelling import fibre_free_swelling, free_swelling_stretch
 
 __all__ = ["swelling_mismatch", "asymptotic_mismatch", "directional_mismatch",
@@ -46,7 +47,8 @@ def _moduli(bottom_modulus, alpha):
     return g_b, a
 
 
-def swelling_mismatch(bottom_modulus, alpha, chi=0.4, bath=Bath()):
+def swelling_mismatch(bottom_modulus: ArrayLike, alpha: ArrayLike, chi: float = 0.4,
+                      bath: Bath = Bath()) -> float | np.ndarray:
     """Exact swelling mismatch ``delta = l_ot / l_ob`` from (2.7), vectorised.
 
     Parameters
@@ -74,7 +76,7 @@ def swelling_mismatch(bottom_modulus, alpha, chi=0.4, bath=Bath()):
     return free_swelling_stretch(a * g_b, chi, bath) / free_swelling_stretch(g_b, chi, bath)
 
 
-def asymptotic_mismatch(alpha):
+def asymptotic_mismatch(alpha: ArrayLike) -> float | np.ndarray:
     """Asymptotic mismatch ``delta = alpha^(-1/5)`` of (2.8), valid for ``1/l_o^3 -> 0``.
 
     >>> round(float(asymptotic_mismatch(0.7)), 5)
@@ -104,7 +106,7 @@ class SwollenBilayer:
         return self.top_stretch / self.bottom_stretch
 
 
-def swollen_bilayer(plate, bath=Bath()):
+def swollen_bilayer(plate: LayeredPlate, bath: Bath = Bath()) -> SwollenBilayer:
     """Free-swelling stretches of both layers of ``plate`` and the swollen dimensions they give.
 
     Parameters
@@ -141,7 +143,8 @@ class DirectionalMismatch:
     architecture: str
 
 
-def directional_mismatch(bottom_modulus, alpha, fibre_stiffness, architecture="T", chi=0.4, bath=Bath()):
+def directional_mismatch(bottom_modulus: float, alpha: float, fibre_stiffness: float, architecture: str = "T",
+                         chi: float = 0.4, bath: Bath = Bath()) -> DirectionalMismatch:
     """Directional swelling mismatches (2.11) of a fibre-reinforced bilayer.
 
     Parameters

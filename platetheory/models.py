@@ -24,7 +24,8 @@ from .errors import ParameterError
 __all__ = ["Bath", "GelLayer", "LayeredPlate", "bilayer", "bilayer_layers", "check_real"]
 
 
-def check_real(name, value, lo=-math.inf, hi=math.inf, *, lo_open=False, hi_open=False, unit=""):
+def check_real(name: str, value: object, lo: float = -math.inf, hi: float = math.inf, *, lo_open: bool = False,
+               hi_open: bool = False, unit: str = "") -> float:
     """Return ``float(value)`` if it is a finite real in the given interval, else raise.
 
     Booleans and strings are rejected: a TOML ``true`` is not a modulus.
@@ -247,7 +248,8 @@ class LayeredPlate:
         return {(False, True): "T", (True, False): "B", (True, True): "TB"}[fibred]
 
 
-def bilayer(bottom_modulus, alpha, beta, thickness, length=1e-2, width=1e-2, *, chi=0.4,
+def bilayer(bottom_modulus: float, alpha: float, beta: float, thickness: float, length: float = 1e-2,
+            width: float = 1e-2, *, chi: float = 0.4,
             top_fibres=None, bottom_fibres=None, fibre_stiffness=0.0):
     """The paper's bilayer: bottom ``G_b``, top ``G_t = alpha G_b`` of thickness ``beta h``.
 
@@ -280,7 +282,7 @@ def bilayer(bottom_modulus, alpha, beta, thickness, length=1e-2, width=1e-2, *, 
                         length, width, thickness)
 
 
-def bilayer_layers(plate, model=None):
+def bilayer_layers(plate: "LayeredPlate", model: str | None = None) -> tuple:
     """``(bottom, top)`` of a two-layer plate, for the models that need a bilayer.
 
     Parameters
@@ -306,8 +308,8 @@ def bilayer_layers(plate, model=None):
     if not isinstance(plate, LayeredPlate):
         raise ParameterError("plate", plate, "a LayeredPlate")
     if len(plate.layers) != 2:
-        raise ParameterError("layers", len(plate.layers),
-                             "exactly 2 layers (a bilayer)" if model is None else f"exactly 2 layers for model {model!r}")
+        valid = "exactly 2 layers (a bilayer)" if model is None else f"exactly 2 layers for model {model!r}"
+        raise ParameterError("layers", len(plate.layers), valid)
     if model is not None and any(layer.has_fibres for layer in plate.layers):
         raise ParameterError("layers", "fibre-reinforced", f"isotropic layers for model {model!r}")
     return plate.layers

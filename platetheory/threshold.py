@@ -88,7 +88,7 @@ def _check_reading(reading):
         raise ParameterError("reading", reading, f"one of {', '.join(READINGS)}")
 
 
-def bifurcation_curvature(plate, reading=DEFAULT_READING, bath=Bath()):
+def bifurcation_curvature(plate: LayeredPlate, reading: str = DEFAULT_READING, bath: Bath = Bath()) -> float:
     """Natural curvature ``kappa_ob`` (1/m) at the sphere → cylinder bifurcation, (3.14)/(3.15).
 
     Parameters
@@ -135,7 +135,8 @@ class Regime:
     reading: str
 
 
-def regime(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bath(), natural_curvature_value=None):
+def regime(plate: LayeredPlate, reading: str = DEFAULT_READING, model: str = DEFAULT_MODEL, bath: Bath = Bath(),
+           natural_curvature_value: float | None = None) -> Regime:
     """Spherical or nearly developable: compare ``|kappa_o|`` with ``kappa_ob`` (section 3.3).
 
     ``"spherical"`` when the natural curvature (model ``model``) is below the
@@ -160,7 +161,8 @@ def _with_alpha(plate, alpha):
     return LayeredPlate((bottom, new_top), plate.length, plate.width, plate.thickness)
 
 
-def critical_alpha(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bath(), bracket=(0.01, 1.0)):
+def critical_alpha(plate: LayeredPlate, reading: str = DEFAULT_READING, model: str = DEFAULT_MODEL, bath: Bath = Bath(),
+                   bracket: tuple = (0.01, 1.0)) -> float:
     """Modulus ratio ``alpha = G_t/G_b`` at which the natural curvature reaches the threshold.
 
     The top layer of ``plate`` is replaced by one of modulus ``alpha G_b``
@@ -220,7 +222,8 @@ def critical_alpha(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bat
     return float(brentq(excess, lo, hi, xtol=1e-10))
 
 
-def critical_aspect_ratio(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bath()):
+def critical_aspect_ratio(plate: LayeredPlate, reading: str = DEFAULT_READING, model: str = DEFAULT_MODEL,
+                          bath: Bath = Bath()) -> float:
     """Aspect ratio ``AR = L1/L2`` (at fixed ``L2``) at which the threshold equals the natural curvature.
 
     The natural curvature does not depend on ``L1``, and in every reading the
