@@ -56,7 +56,6 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import root
 
 from .errors import NoSolutionError, ParameterError
 from .models import Bath, LayeredPlate, bilayer_layers
@@ -280,6 +279,8 @@ def _layer_resultants(l0, k, y0, layer, bath, plate_strip, s_start):
 
 
 def _nonlinear_drained(plate, bath, plate_strip):
+    from scipy.optimize import root  # here, not at import: `gelsheets swell` never loads scipy.optimize
+
     name = "nonlinear-drained-plate" if plate_strip else "nonlinear-drained-beam"
     layers = _two_layers(plate, name)
     h = plate.thickness

@@ -41,7 +41,6 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ._validate import check_array
 from .curvature import DEFAULT_MODEL, natural_curvature
@@ -219,6 +218,8 @@ def critical_alpha(plate: LayeredPlate, reading: str = DEFAULT_READING, model: s
         raise NoSolutionError(
             f"no critical alpha in [{lo:g}, {hi:g}] for reading {reading!r}, model {model!r}: "
             f"curvature minus threshold is {f_lo:.4g} 1/m at alpha = {lo:g} and {f_hi:.4g} at {hi:g}")
+    from scipy.optimize import brentq  # here, not at import: `gelsheets swell` never loads scipy.optimize
+
     return float(brentq(excess, lo, hi, xtol=1e-10))
 
 
