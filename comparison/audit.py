@@ -31,9 +31,13 @@ stable one with the most DOFs is used, except for Fig. B.6 which needs the
 mesh ladder. The FEM shape classes are those of
 :func:`comparison.classify.classify_state`; "kappa_1 ~ 0" means
 ``|kappa_1| <= 0.1 |kappa_2|``. The paper's curvature signs (section 4) are
-read in the FEM's sign convention (positive where the middle surface is concave towards +z): its T plate bends with the bottom convex
-along the fibres, positive there, as the directional mismatch predicts.
+read in the FEM's sign convention (positive where the middle surface is concave
+towards +z): its T plate bends with the bottom convex along the fibres,
+positive there, as the directional mismatch predicts.
 """
+
+from collections.abc import Iterable
+import functools
 
 from scipy.optimize import minimize_scalar
 
@@ -112,6 +116,23 @@ class _Audit:
         self.rows.append({"claim": claim, "where": where, "paper_value": paper_value,
                           "toolkit_value": toolkit_value, "rel_diff": rel, "reading": reading,
                           "verdict": verdict, "source": source})
+
+
+@functools.cache
+def _analytic_rows(tolerance):
+    """The analytic claims' rows, computed once per tolerance: they depend on no FEM result.
+
+    Callers copy the rows (:func:`seed_audit`), so the cache cannot be altered.
+    """
+    audit = _Audit(tolerance)
+    plate = appendix_b_plate()
+    _stretch_claims(audit)
+    _mismatch_claims(audit)
+    _inequality_claims(audit)
+    _curvature_claims(audit, plate)
+    _threshold_claims(audit, natural_curvature(plate))
+    _beta_claims(audit)
+    return tuple(audit.rows)
 
 
 def _check(holds, why):
@@ -492,7 +513,7 @@ def figb6_claims(audit, records):
         audit.add(claim, where, f"within {100 * _B6_STABLE:g} %", None, reading, "not computed", "fem")
 
 
-def seed_audit(fem_results=None, tolerance=DEFAULT_AUDIT_TOLERANCE):
+def seed_audit(fem_results: Iterable | None = None, tolerance: float = DEFAULT_AUDIT_TOLERANCE) -> list[dict]:
     """The audit table of the seed paper's quantitative claims (module docstring).
 
     Parameters
@@ -511,13 +532,7 @@ def seed_audit(fem_results=None, tolerance=DEFAULT_AUDIT_TOLERANCE):
     if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not tolerance >= 0:
         raise ParameterError("tolerance", tolerance, "a real >= 0")
     audit = _Audit(float(tolerance))
-    plate = appendix_b_plate()
-    _stretch_claims(audit)
-    _mismatch_claims(audit)
-    _inequality_claims(audit)
-    _curvature_claims(audit, plate)
-    _threshold_claims(audit, natural_curvature(plate))
-    _beta_claims(audit)
+    audit.rows = [dict(row) for row in _analytic_rows(audit.tolerance)]
     from .studies import STUDIES
 
     records = _records(fem_results)

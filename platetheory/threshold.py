@@ -41,7 +41,6 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ._validate import check_array
 from .curvature import DEFAULT_MODEL, natural_curvature
@@ -88,7 +87,7 @@ def _check_reading(reading):
         raise ParameterError("reading", reading, f"one of {', '.join(READINGS)}")
 
 
-def bifurcation_curvature(plate, reading=DEFAULT_READING, bath=Bath()):
+def bifurcation_curvature(plate: LayeredPlate, reading: str = DEFAULT_READING, bath: Bath = Bath()) -> float:
     """Natural curvature ``kappa_ob`` (1/m) at the sphere → cylinder bifurcation, (3.14)/(3.15).
 
     Parameters
@@ -135,7 +134,8 @@ class Regime:
     reading: str
 
 
-def regime(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bath(), natural_curvature_value=None):
+def regime(plate: LayeredPlate, reading: str = DEFAULT_READING, model: str = DEFAULT_MODEL, bath: Bath = Bath(),
+           natural_curvature_value: float | None = None) -> Regime:
     """Spherical or nearly developable: compare ``|kappa_o|`` with ``kappa_ob`` (section 3.3).
 
     ``"spherical"`` when the natural curvature (model ``model``) is below the
@@ -160,7 +160,8 @@ def _with_alpha(plate, alpha):
     return LayeredPlate((bottom, new_top), plate.length, plate.width, plate.thickness)
 
 
-def critical_alpha(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bath(), bracket=(0.01, 1.0)):
+def critical_alpha(plate: LayeredPlate, reading: str = DEFAULT_READING, model: str = DEFAULT_MODEL, bath: Bath = Bath(),
+                   bracket: tuple = (0.01, 1.0)) -> float:
     """Modulus ratio ``alpha = G_t/G_b`` at which the natural curvature reaches the threshold.
 
     The top layer of ``plate`` is replaced by one of modulus ``alpha G_b``
@@ -217,10 +218,13 @@ def critical_alpha(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bat
         raise NoSolutionError(
             f"no critical alpha in [{lo:g}, {hi:g}] for reading {reading!r}, model {model!r}: "
             f"curvature minus threshold is {f_lo:.4g} 1/m at alpha = {lo:g} and {f_hi:.4g} at {hi:g}")
+    from scipy.optimize import brentq  # here, not at import: `gelsheets swell` never loads scipy.optimize
+
     return float(brentq(excess, lo, hi, xtol=1e-10))
 
 
-def critical_aspect_ratio(plate, reading=DEFAULT_READING, model=DEFAULT_MODEL, bath=Bath()):
+def critical_aspect_ratio(plate: LayeredPlate, reading: str = DEFAULT_READING, model: str = DEFAULT_MODEL,
+                          bath: Bath = Bath()) -> float:
     """Aspect ratio ``AR = L1/L2`` (at fixed ``L2``) at which the threshold equals the natural curvature.
 
     The natural curvature does not depend on ``L1``, and in every reading the
