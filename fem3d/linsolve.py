@@ -12,19 +12,21 @@ Measured (``benchmarks/bench_linear_solvers.py``, start tangents, 2 cores
 shared with other jobs, so each time is noisy by up to 2x; factorisation s /
 solve s):
 
-========  ======  ===========  ============  =========  ==========================
-case      DOFs    SuperLU      SuperLU       PARDISO    pyamg SA + GMRES 1e-8
-                  COLAMD       MMD sym                  (set-up + solve, its)
-========  ======  ===========  ============  =========  ==========================
-appB      2,404   0.36 / .007  0.27 / .007   0.57 / .2  0.5 + 2.7 (104)
-appB      9,124   3.9 / .04    1.7 / .03     1.1 / .2   1.6 + 6.6 (72)
-appB      16,004  10.2 / .11   4.0 / .10     1.6 / .15  7.7 + 22.9 (59)
-appB      35,524  71.8 / .39   14.5 / .11    5.6 / .66  15.5 + 35.7 (75)
-appB      62,724  --           12.5 / .14    3.1 / .44  --
-appB      140,164 --           136 / .83     28 / 3.9   --
-fibT3     6,252   3.3 / .04    1.5 / .04     1.8 / .13  1.3 + 6.8 (116)
-fibT3     23,724  26.2 / .20   17.2 / .25    3.5 / .22  > 120 (stopped)
-========  ======  ===========  ============  =========  ==========================
+=====  =======  ===========  ===========  ==========  =====================
+case   DOFs     SuperLU      SuperLU      PARDISO     pyamg SA + GMRES 1e-8
+                COLAMD       MMD sym                  (set-up + solve, its)
+=====  =======  ===========  ===========  ==========  =====================
+appB   2,404    0.36 / .007  0.27 / .007  0.57 / .2   0.5 + 2.7 (104)
+appB   9,124    3.9 / .04    1.7 / .03    1.1 / .2    1.6 + 6.6 (72)
+appB   16,004   10.2 / .11   4.0 / .10    1.6 / .15   7.7 + 22.9 (59)
+appB   35,524   71.8 / .39   14.5 / .11   5.6 / .66   15.5 + 35.7 (75)
+appB   62,724   --           12.5 / .14   3.1 / .44   --
+appB   140,164  --           136 / .83    28 / 3.9    --
+fibT3  6,252    3.3 / .04    1.5 / .04    1.8 / .13   1.3 + 6.8 (116)
+fibT3  23,724   26.2 / .20   17.2 / .25   3.5 / .22   > 120 (stopped)
+fibT3  92,364   --           250 / 1.7    27.6 / 1.4  --
+fibT3  163,084  --           --           41.2 / 1.4  --
+=====  =======  ===========  ===========  ==========  =====================
 
 ``appB``: appendix B plate, quarter, one hex2 per layer; ``fibT3``: fibres
 along y, three hex2 per layer. SuperLU "MMD sym" is :func:`superlu`
@@ -36,8 +38,10 @@ PyPI for any platform and the tangent is indefinite (LDL^T would be needed);
 MUMPS (``python-mumps``) has one wheel, for Linux x86-64 and numpy 1 only.
 So the default that installs everywhere with ``pip install .`` is SuperLU with
 the symmetric ordering; PARDISO (``gelsheets[fast]``, MKL, x86-64 only) is
-3-5x faster from ~6k DOFs on. Neither grows linearly: a direct factorisation of
-these plate meshes costs about ``nnz^1.5``.
+3-5x faster from ~6k DOFs on. Neither factorisation grows linearly: from 16k
+to 163k DOFs PARDISO's time grows like ``nnz^1.25-1.3`` and SuperLU's like
+``nnz^1.6`` (solves: about linearly), so at 100k+ DOFs a Newton iteration is
+dominated by PARDISO's factorisation and the assembly (~40 s each here).
 
 The default, :func:`auto`, uses PARDISO from :data:`PARDISO_FROM` DOFs on when
 ``pypardiso`` is installed (below it SuperLU ties or wins: 2,404 DOFs 0.27 vs
