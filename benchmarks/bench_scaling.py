@@ -47,8 +47,8 @@ solve = LINEAR_SOLVERS["{solver}"](K)
 t3 = time.perf_counter()
 d = solve(r)
 t4 = time.perf_counter()
-owner = getattr(solve, "__self__", None)
-fill = owner.L.nnz + owner.U.nnz if owner is not None else None
+lu = [c.cell_contents for c in solve.__closure__ or () if hasattr(c.cell_contents, "L")]
+fill = lu[0].L.nnz + lu[0].U.nnz if lu else None
 if est.linear_solver == "pardiso":
     from fem3d.linsolve import _PARDISO
     fill = int(_PARDISO["solver"].iparm[17])

@@ -10,14 +10,25 @@ mesh. The estimate has three parts, each calibrated on measured runs
   gradients ``(nb, 4, nq)`` and the scatter map of the element matrices
   ``(3 nb)^2``; a tangent assembly holds on top the tangent modulus ``A``
   ``(nq, 81)`` twice and the contraction ``T`` ``(nq, nb, 27)`` twice
-  (:data:`assembly_words`). For the 27-node hexahedron that is ~0.54 MB per
-  element, measured 0.53 MB per element (peak RSS, 2k-6k elements).
-* **factorisation**: entries of the factors from power laws in the tangent's
-  nonzeros fitted per solver (:data:`FILL_FIT`), 12 bytes each (value and
-  index) plus the solver's work space (:data:`FACTOR_OVERHEAD`).
-* **time**: assembly at :data:`ASSEMBLY_S_PER_ELEMENT` and factorisation
-  from power laws in the nonzeros (:data:`FACTOR_TIME_FIT`), measured on 2
-  busy cores: a rough guide (a factor ~2 either way), not a promise.
+  (:func:`assembly_words`). For the 27-node hexahedron these arrays are
+  0.46 MB per element; the measured peak RSS grows by 0.54 MB per element
+  (72-6,272 elements, both mesh families, within 3 %), the rest being
+  scikit-fem's mapping data and temporaries (:data:`MEASURED_OVER_LISTED`).
+* **factorisation**: entries of the factor from a power law in the tangent's
+  nonzeros and the elements through the thickness, fitted on PARDISO's
+  reported factor sizes (:data:`FILL_FIT`, 2.4k-190k DOFs, within 10 %);
+  SuperLU stores L and U, measured 1.85x as many entries.
+* **time**: assembly at :data:`ASSEMBLY_S_PER_ELEMENT` and factorisation as
+  a power of the factor entries (:data:`FACTOR_TIME_FIT`), measured on 2
+  busy cores: a rough guide (off by up to 1.5x at 20k+ DOFs, more below, where
+  MKL's one-off start-up of ~2 s dominates), not a promise.
+
+Peak memory measured / predicted (``benchmarks/bench_scaling.py``, PARDISO,
+MB): appB 2,404 DOFs 138 / 125; 35,524: 703 / 706; 140,164: 2,580 / 2,566;
+190,404: 3,453 / 3,461; fibT3 23,724: 541 / 551; 163,084: 3,363 / 3,392.
+Seconds per iteration measured / predicted: appB 35,524 8.9 / 4.3 (MKL
+start-up included), 140,164 26.2 / 25.5, 190,404 35.3 / 38.3; fibT3 92,364
+23.2 / 23.0, 163,084 67.2 / 50.2.
 
 :func:`check_resources` refuses a mesh whose estimate exceeds the available
 memory, before the solver builds it.
@@ -31,7 +42,8 @@ import sys
 from platetheory.errors import ParameterError
 
 __all__ = ["ResourceEstimate", "estimate_resources", "check_resources", "available_memory_mb", "peak_memory_mb",
-           "assembly_words", "FILL_FIT", "FACTOR_TIME_FIT", "BASELINE_MB"]
+           "assembly_words", "BASELINE_MB", "MEASURED_OVER_LISTED", "FILL_FIT", "SOLVER_FILL", "FACTOR_TIME_FIT",
+           "ASSEMBLY_S_PER_ELEMENT"]
 
 _NODES_PER_ELEMENT = {"hex2": 27, "hexs2": 20}
 #: Quadrature points per element (``fem3d.assembly.INTORDER`` = 4: 3 x 3 x 3 Gauss points).
@@ -51,17 +63,18 @@ def assembly_words(nb, nq=_NQ):
     return persistent, 2 * nq * 81 + 2 * nq * nb * 27
 
 
-#: Memory (MB) of the process before the solve: interpreter, numpy, scipy, scikit-fem (measured 105 MB).
-BASELINE_MB = 110.0
-#: ``factor entries = c * nnz(K)^p`` per solver (L and U for SuperLU, L for PARDISO), fitted on the
-#: start tangents of ``benchmarks/bench_linear_solvers.py`` (2.4k-190k DOFs, both mesh families).
-FILL_FIT = {"superlu": (0.155, 1.13), "pardiso": (0.10, 1.10)}
-#: Solver work space as a multiple of the factor's storage (SuperLU's supernodal copies, MKL's buffers).
-FACTOR_OVERHEAD = {"superlu": 1.3, "pardiso": 1.5}
-#: Factorisation seconds ``c * nnz(K)^p`` per solver, measured on 2 busy cores.
-FACTOR_TIME_FIT = {"superlu": (1.2e-9, 1.45), "pardiso": (2.0e-8, 1.15)}
+#: Resident memory (MB) of the process before the solve (interpreter, numpy, scipy, scikit-fem): fitted.
+BASELINE_MB = 86.0
+#: Measured memory per element over the arrays :func:`assembly_words` lists (0.538 / 0.462 MB).
+MEASURED_OVER_LISTED = 1.164
+#: PARDISO's factor entries ``c * nnz(K)^p * (elements through the thickness)^q``.
+FILL_FIT = (0.0548, 1.221, 0.355)
+#: Factor entries of each solver relative to :data:`FILL_FIT`, and bytes per entry (value and index).
+SOLVER_FILL = {"pardiso": (1.0, 8.8), "superlu": (1.85, 12.0)}
+#: Factorisation seconds ``c * entries^p`` per solver (fitted at 20k-190k DOFs on 2 busy cores).
+FACTOR_TIME_FIT = {"pardiso": (7.1e-9, 1.2), "superlu": (1.38e-10, 1.5)}
 #: Assembly seconds per element for one residual and tangent (27-node hexahedra, 2 busy cores).
-ASSEMBLY_S_PER_ELEMENT = 4e-3
+ASSEMBLY_S_PER_ELEMENT = 1.8e-3
 
 
 @dataclass(frozen=True)
@@ -130,8 +143,8 @@ def _solver_name(linear_solver, dofs):
     if linear_solver == "auto":
         from .linsolve import PARDISO_FROM, _has_pypardiso
         return "pardiso" if dofs >= PARDISO_FROM and _has_pypardiso() else "superlu"
-    if linear_solver not in FILL_FIT:
-        raise ParameterError("linear_solver", linear_solver, "auto, " + " or ".join(FILL_FIT))
+    if linear_solver not in SOLVER_FILL:
+        raise ParameterError("linear_solver", linear_solver, "auto, " + " or ".join(SOLVER_FILL))
     return linear_solver
 
 
@@ -164,15 +177,17 @@ def estimate_resources(layers, options, quarter, linear_solver="auto"):
     nx = _grid(n, quarter)
     elements, nodes, dofs, nnz = _counts(nx, layers * nz, element, quarter)
     solver = _solver_name(linear_solver, dofs)
-    persistent, tangent = assembly_words(_NODES_PER_ELEMENT[element])
-    assembly_mb = 8 * elements * (persistent + tangent) / _MB
-    c, p = FILL_FIT[solver]
-    factor_mb = 12 * c * nnz**p * FACTOR_OVERHEAD[solver] / _MB
+    persistent, tangent = (8 * MEASURED_OVER_LISTED * elements * w / _MB
+                           for w in assembly_words(_NODES_PER_ELEMENT[element]))
+    c, p, q = FILL_FIT
+    ratio, size = SOLVER_FILL[solver]
+    entries = ratio * c * nnz**p * (layers * nz) ** q
+    factor_mb = size * entries / _MB
     k_mb = 2 * 12 * nnz / _MB  # the tangent and the solver's copy of it
-    peak_mb = BASELINE_MB + 8 * elements * persistent / _MB + max(8 * elements * tangent / _MB, k_mb + factor_mb)
+    peak_mb = BASELINE_MB + persistent + max(tangent, k_mb + factor_mb)
     ct, pt = FACTOR_TIME_FIT[solver]
-    seconds = ASSEMBLY_S_PER_ELEMENT * elements * (_NODES_PER_ELEMENT[element] / 27) ** 2 + ct * nnz**pt
-    return ResourceEstimate(n, elements, nodes, dofs, nnz, solver, assembly_mb, factor_mb, peak_mb, seconds,
+    seconds = ASSEMBLY_S_PER_ELEMENT * elements * (_NODES_PER_ELEMENT[element] / 27) ** 2 + ct * entries**pt
+    return ResourceEstimate(n, elements, nodes, dofs, nnz, solver, persistent + tangent, factor_mb, peak_mb, seconds,
                             (layers, nz, element, quarter, solver))
 
 
