@@ -9,9 +9,40 @@ process's peak resident memory (``fem3d.resources.peak_memory_mb``) next to
 :func:`fem3d.resources.estimate_resources`'s prediction. The first row is the
 appendix B default solve (12 per side) measured in the same run, for scale.
 
-Run (a few minutes; ``--max-dofs`` bounds the largest mesh):
+Run (about 6 minutes with PARDISO; ``--max-dofs`` bounds the largest mesh):
 
     python benchmarks/bench_scaling.py [--solver auto] [--max-dofs 200000]
+
+Measured (2 cores shared with other jobs: times noisy by up to 2x; each row's
+factorisation includes MKL's one-off start-up of ~2 s, paid once per process
+in a real solve; reference appendix B default solve 5.7 s wall in the same run;
+"predicted" from :mod:`fem3d.resources` as calibrated on these runs):
+
+=====  =======  =======  ==========  ===========  =======  ===========  =======  =========
+case   DOFs     solver   assembly s  factorise s  solve s  iteration s  peak MB  predicted
+=====  =======  =======  ==========  ===========  =======  ===========  =======  =========
+appB   2,404    superlu  0.11        0.10         0.005    0.21         119      125
+appB   9,124    superlu  0.38        0.85         0.024    1.26         234      241
+appB   16,004   superlu  1.52        3.18         0.131    4.82         353      362
+appB   35,524   superlu  3.45        10.95        0.306    14.71        703      706
+fibT3  6,252    superlu  0.32        1.43         0.048    1.80         200      202
+fibT3  23,724   superlu  1.68        20.24        0.327    22.25        582      552
+appB   16,004   pardiso  0.77        2.77         0.122    3.66         353      362
+appB   35,524   pardiso  1.99        6.94         0.647    9.57         703      706
+appB   62,724   pardiso  1.45        4.75         0.798    7.00         1,189    1,188
+appB   140,164  pardiso  8.43        17.75        1.657    27.84        2,580    2,566
+appB   190,404  pardiso  11.58       23.73        1.294    36.60        3,453    3,461
+fibT3  23,724   pardiso  1.31        4.49         0.351    6.14         541      551
+fibT3  92,364   pardiso  7.58        15.64        1.483    24.70        1,940    1,946
+fibT3  163,084  pardiso  15.02       52.19        2.806    70.02        3,363    3,392
+=====  =======  =======  ==========  ===========  =======  ===========  =======  =========
+
+Assembly grows linearly (1.8 ms per element at 100k+ DOFs). One iteration with
+PARDISO grows like ``DOFs^1.5`` from 62k to 190k DOFs on appB (140k to 190k:
+``DOFs^0.9``; the noise is large), with SuperLU like ``DOFs^1.8`` from 9k to
+35k: not linear; the factorisation's ``nnz^1.2`` (PARDISO) dominates beyond
+~50k DOFs. Peak memory is the assembly's, ~0.54 MB per element, predicted
+within 5 % from 9k DOFs up.
 """
 
 import argparse
