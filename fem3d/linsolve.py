@@ -68,12 +68,13 @@ def superlu(K):
 
     The tangent is symmetric: minimum degree on ``K + K^T`` with SuperLU's
     symmetric mode fills about half as much as COLAMD, which orders for an
-    unsymmetric ``K``, but only while the diagonal pivots are kept. At a
-    converged thin-plate state a pivot threshold of 0.01 already swaps enough
-    rows to double the fill (measured 9.8M against 4.2M entries at 9k DOFs),
-    so the threshold is 1e-3 (5.0M), and one step of iterative refinement
-    restores the accuracy that the small pivots cost (a solve is ~1 % of a
-    factorisation).
+    unsymmetric ``K``, but only while the diagonal pivots are kept. At the
+    Newton start and the converged appendix B state (9k DOFs) every threshold
+    up to 0.01 keeps them (4.2M entries against COLAMD's 7.8M), but on the
+    nearly undeformed dry state (``J`` near 1, the stiff-gel limit) a
+    threshold of 0.01 swaps enough rows to double the fill (9.8M); 1e-3 gives
+    5.0M. One step of iterative refinement restores the accuracy that small
+    pivots may cost (a solve is ~1 % of a factorisation).
     """
     lu = spla.splu(K.tocsc(), **SUPERLU_OPTIONS)
 
