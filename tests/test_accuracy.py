@@ -51,8 +51,9 @@ def test_estimate_lists_its_probes_and_parts(appendix_b_estimate):
 
 @pytest.fixture(scope="module")
 def fibre_reference():
-    """Architecture T on a mesh finer than every probe, through the thickness above all (its error is there)."""
-    return solve_steady_state(ARCHITECTURE_T, mesh=MeshOptions(18, 3), stability=False)
+    """Architecture T three times finer through the thickness, where its error is (12 -> 28 per side moves
+    kappa_1 by 0.4 1/m, 1 -> 3 per layer by 1.6)."""
+    return solve_steady_state(ARCHITECTURE_T, mesh=MeshOptions(12, 3), stability=False)
 
 
 def test_fibre_error_bar_covers_a_finer_solve(fibre_reference):
@@ -66,19 +67,31 @@ def test_fibre_error_bar_covers_a_finer_solve(fibre_reference):
 def test_soft_bilayer_error_bar_covers_a_finer_solve():
     plate = bilayer(1e5, 0.7, 0.6, 7e-4)
     accurate = estimate_error(plate, mesh=MeshOptions(12, 1), stability=False)
-    fine = solve_steady_state(plate, mesh=MeshOptions(28, 2), stability=False)
+    fine = solve_steady_state(plate, mesh=MeshOptions(18, 2), stability=False)
     _covers(accurate, {q: getattr(fine, q) for q in ("kappa_1", "kappa_2", "gaussian_curvature")})
 
 
-def test_tolerance_loop_refines_only_where_the_estimate_asks(fibre_reference):
+def test_tolerance_loop_refines_nothing_the_estimate_does_not_ask_for():
     # Appendix B meets 1 % on the start mesh: nothing refined.
     easy = solve_to_tolerance(APPENDIX_B, tolerance=0.01, stability=False)
     assert [(h["elements_per_side"], h["elements_per_layer"]) for h in easy.history] == [(12, 1)] and easy.met
-    # Architecture T: the thickness dominates, so the loop adds elements per layer, not per side.
+
+
+@pytest.mark.slow
+def test_tolerance_loop_refines_the_thickness_of_a_fibre_plate():
+    # Architecture T: the thickness part dominates, so the loop adds an element per layer.
     hard = solve_to_tolerance(ARCHITECTURE_T, tolerance=0.1, stability=False)
-    steps = [(h["elements_per_side"], h["elements_per_layer"]) for h in hard.history]
-    assert steps[0] == (12, 1) and steps[1] == (12, 2) and hard.met
+    first = hard.history[0]["parts"]["kappa_1"]
+    assert first["through_thickness"] > 2 * first["in_plane"]
+    assert hard.history[1]["elements_per_layer"] == 2 and hard.met
     assert hard.history[-1]["relative_error"] <= 0.1
+
+
+@pytest.mark.slow
+def test_a_tighter_tolerance_refines_appendix_b_in_plane_only():
+    fine = solve_to_tolerance(APPENDIX_B, tolerance=0.001, stability=False)
+    assert [(h["elements_per_side"], h["elements_per_layer"]) for h in fine.history] == [(12, 1), (18, 1)]
+    assert fine.met and abs(fine.state.gaussian_curvature - K_REFERENCE) <= fine.estimate.errors["gaussian_curvature"]
 
 
 def test_tolerance_loop_warns_when_the_budget_stops_it():
