@@ -51,12 +51,12 @@ import time
 import numpy as np
 import scipy.sparse as sp
 
-from platetheory.errors import GelsheetsError
+from platetheory.errors import SolverError
 
 __all__ = ["ConvergenceError", "IterationRecord", "NewtonResult", "minimize_energy", "arc_step"]
 
 
-class ConvergenceError(GelsheetsError):
+class ConvergenceError(SolverError):
     """Newton's method did not converge; carries the diagnostics.
 
     Attributes

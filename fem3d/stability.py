@@ -43,7 +43,7 @@ import numpy as np
 import scipy.linalg as la
 import scipy.sparse.linalg as spla
 
-from platetheory.errors import GelsheetsError
+from platetheory.errors import SolverError
 
 __all__ = ["StabilityError", "StabilityResult", "ClassStability", "REFLECTION_CLASSES", "RIGID_MODES",
            "DENSE_LIMIT", "analyse_stability", "class_dofs", "inertia", "negative_count"]
@@ -62,7 +62,7 @@ RELATIVE_TOLERANCE = 1e-9
 BACKWARD_ERROR_MAX = 1e-8
 
 
-class StabilityError(GelsheetsError):
+class StabilityError(SolverError):
     """The inertia or the lowest eigenvalues of the tangent could not be computed."""
 
 
