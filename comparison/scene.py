@@ -17,7 +17,7 @@ A scene is the input of ``gelsheets solve``. All quantities are SI. The format
     chi = 0.4                    # optional, default 0.4
     fibre_direction = [0.0, 1.0, 0.0]   # optional, dry reference, any length > 0
                                         # (kept to 12 significant digits)
-    fibre_stiffness = 10.0              # optional, gamma, needs fibre_direction
+    fibre_stiffness = 10.0              # gamma; fibre_direction and fibre_stiffness go together
     [mesh]                       # optional: fem3d.options.MeshOptions, absent keys its defaults
     elements_per_side = 8        # integer in [1, 512], default 12
     elements_per_layer = 2       # integer in [1, 512], default 1
@@ -176,6 +176,10 @@ def _parse_layer(index, raw):
     kwargs = {key: _number(_key(path, key), raw[key])
               for key in ("thickness_fraction", "shear_modulus", "chi", "fibre_stiffness") if key in raw}
     if "fibre_direction" in raw:
+        if "fibre_stiffness" not in raw:
+            # A direction alone would be a layer without fibres: say so instead of ignoring it.
+            raise ParameterError(_key(path, "fibre_stiffness"), _MISSING,
+                                 f"a fibre stiffness gamma in [0, 1e4], required with {path}.fibre_direction")
         kwargs["fibre_direction"] = _parse_direction(_key(path, "fibre_direction"), raw["fibre_direction"])
     elif "fibre_stiffness" in raw:
         raise ParameterError(_key(path, "fibre_stiffness"), raw["fibre_stiffness"],

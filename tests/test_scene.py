@@ -66,16 +66,16 @@ def test_defaults():
 
 
 def test_integers_accepted_for_floats_and_fibre_direction_normalised():
-    scene = parse_scene(MINIMAL.replace("1e6", "1000000") + "fibre_direction = [3, 4, 0]\n")
+    scene = parse_scene(MINIMAL.replace("1e6", "1000000") + "fibre_direction = [3, 4, 0]\nfibre_stiffness = 5\n")
     assert scene.plate.layers[0].shear_modulus == 1e6
     assert scene.plate.layers[0].fibre_direction == pytest.approx((0.6, 0.8, 0.0))
-    assert scene.plate.layers[0].fibre_stiffness == 0.0
+    assert scene.plate.layers[0].fibre_stiffness == 5.0
 
 
 def test_fibre_direction_is_scale_free_and_written_as_a_ray():
     huge = parse_scene(MINIMAL + "fibre_direction = [1e300, -1e300, 0]\nfibre_stiffness = 5\n")
     assert huge.plate.layers[0].fibre_direction == pytest.approx((2**-0.5, -(2**-0.5), 0.0))
-    scene = parse_scene(MINIMAL + "fibre_direction = [3, 4, -0.0]\n")
+    scene = parse_scene(MINIMAL + "fibre_direction = [3, 4, -0.0]\nfibre_stiffness = 5\n")
     assert scene_to_dict(scene)["layer"][0]["fibre_direction"] == [0.75, 1.0, 0.0]
     assert "fibre_direction = [0.75, 1.0, 0.0]" in scene_to_toml(scene)
     assert parse_scene(scene_to_toml(scene)) == scene

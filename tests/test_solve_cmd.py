@@ -52,8 +52,11 @@ BAD_SCENES = {
     "negative": (GOOD.replace("shear_modulus = 1e7", "shear_modulus = -1e7"), "layer[0].shear_modulus"),
     "no layers": (GOOD.split("[[layer]]")[0], "layer"),
     "fractions": (GOOD.replace("0.6", "0.7"), "layer[*].thickness_fraction"),
-    "zero fibre": (GOOD.replace("shear_modulus = 7e6", "shear_modulus = 7e6\nfibre_direction = [0, 0, 0]"),
-                   "layer[1].fibre_direction"),
+    "zero fibre": (GOOD.replace("shear_modulus = 7e6", "shear_modulus = 7e6\nfibre_direction = [0, 0, 0]\n"
+                                                         "fibre_stiffness = 3"), "layer[1].fibre_direction"),
+    "direction without stiffness": (GOOD.replace("shear_modulus = 7e6", "shear_modulus = 7e6\n"
+                                                                          "fibre_direction = [0, 1, 0]"),
+                                    "layer[1].fibre_stiffness"),
     "fibres without direction": (GOOD.replace("shear_modulus = 7e6", "shear_modulus = 7e6\nfibre_stiffness = 3"),
                                  "layer[1].fibre_stiffness"),
     "bad mesh": (GOOD.replace("elements_per_side = 2", "elements_per_side = 0"), "mesh.elements_per_side"),
