@@ -33,8 +33,10 @@ class FemSummary:
     gaussian_curvature : float
         ``K`` at the centre (1/m^2).
     stable : bool or None
-        No negative direction of the constrained tangent; None: not checked.
+        No negative direction of the full plate; None: not checked.
     negative_directions : int or None
+    self_contact : bool
+        The deformed sheet passes through itself (the model has no contact): not a physical state.
     dofs, newton_iterations : int or None
     wall_time_s : float or None
     volume_ratio_top, volume_ratio_bottom : float or None
@@ -52,6 +54,7 @@ class FemSummary:
     gaussian_curvature: float
     stable: bool | None = None
     negative_directions: int | None = None
+    self_contact: bool = False
     dofs: int | None = None
     newton_iterations: int | None = None
     wall_time_s: float | None = None

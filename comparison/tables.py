@@ -276,6 +276,10 @@ def _point_rows(result, tolerance):
     if fem is None:
         point.missing("fem", "fem3d", f"no FEM result ({result.error.message if result.error else 'not solved'})")
         return point.rows
+    if fem.self_contact:
+        point.missing("fem", "fem3d", "the FEM state passes through itself (no contact in the model): "
+                                      "excluded from the comparisons")
+        return point.rows
     scene = scene_from_dict(result.scene)
     plate, bath = scene.plate, scene.bath
     params = plate_parameters(plate)

@@ -159,3 +159,11 @@ def test_rolled_state_is_compared_through_its_larger_curvature_only(reference):
     assert [r["quantity"] for r in natural] == ["max|kappa|"]
     assert natural[0]["rel_diff"] == pytest.approx(1 / 1.2 - 1, rel=1e-12)
     assert "only the larger curvature" in natural[0]["note"]
+
+
+def test_a_state_that_passes_through_itself_is_excluded_with_the_reason(reference):
+    plate, kappa, fem = reference
+    rows = disagreement_rows([_result(plate, {**fem, "self_contact": True})])
+    (row,) = rows
+    assert row["quantity"] == "fem" and "passes through itself" in row["note"] and not row["flag"]
+    assert len(disagreement_rows([_result(plate, fem)])) > 1   # the same state without contact is compared
