@@ -105,3 +105,17 @@ def test_analyse_stability_rejects_a_class_that_does_not_fit_the_mesh(past_bifur
         class_dofs(full.problem, "SS")
     verdict = analyse_stability(full.problem, full.displacement / full.problem.plate_mesh.length_scale)
     assert verdict.negative_directions == 2 and len(verdict.unstable_modes()) == 2
+
+
+def test_unstable_modes_are_written_as_vtu_fields(past_bifurcation, tmp_path):
+    meshio = pytest.importorskip("meshio")
+    quarter, _ = past_bifurcation
+    names = quarter.write_modes(tmp_path / "modes.vtu")
+    assert names == ["mode_SS_0", "mode_AA_0"]        # lowest eigenvalue first
+    data = meshio.read(tmp_path / "modes.vtu").point_data
+    for name in names:
+        assert data[name].shape[1] == 3 and np.abs(data[name]).max() > 0
+    # the twist mode is antisymmetric about both planes: it vanishes at the centre
+    points = meshio.read(tmp_path / "modes.vtu").points
+    centre = np.argmin(np.linalg.norm(points[:, :2], axis=1) + points[:, 2])
+    assert np.abs(data["mode_AA_0"][centre]).max() < 1e-12
