@@ -245,7 +245,19 @@ def _peak(n, layers, nz, element, quarter, solver):
 
 
 def peak_memory_mb():
-    """Peak resident memory (MB) of this process so far (``getrusage``), or None where unavailable."""
+    """Peak resident memory (MB) of this process so far, or None where unavailable.
+
+    On Linux the high-water mark of this process's own address space (``VmHWM`` of
+    ``/proc/self/status``): ``getrusage``'s ``ru_maxrss`` survives ``fork`` and ``exec``,
+    so a fresh child of a large process would report its parent's peak.
+    """
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
     try:
         import resource
     except ImportError:
