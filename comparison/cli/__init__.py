@@ -21,6 +21,7 @@ import argparse
 import json
 import sys
 
+from .bifurcation import add_bifurcation
 from .common import CliError
 from .report import add_report
 from .solve import add_solve
@@ -43,7 +44,7 @@ class _Parser(argparse.ArgumentParser):
         raise CliError(message)
 
 
-SUBCOMMANDS = [add_swell, add_threshold, add_solve, add_report]
+SUBCOMMANDS = [add_swell, add_threshold, add_solve, add_report, add_bifurcation]
 """Registration functions, one per subcommand (``add_<name>(subparsers)``)."""
 
 

@@ -1,0 +1,137 @@
+"""``gelsheets bifurcation``: critical values of a scene parameter on the symmetric branch.
+
+Usage::
+
+    gelsheets bifurcation SCENE --parameter NAME --range A B [--json] [--tol T]
+                                [--intervals N] [--mesh-check]
+
+The symmetric state of the scene is followed by continuation across
+``[A, B]`` and every sign change of a reflection class's lowest eigenvalue is
+located to relative tolerance ``T`` (:func:`fem3d.bifurcation.locate_bifurcations`).
+Values are in the parameter's SI unit (``thickness`` in m, ``chemical_potential``
+in J/mol, ``bottom_modulus`` in Pa). Every input is checked before the first
+solve; bad input exits with 2 and one line naming the option and its valid range.
+"""
+
+import math
+
+from platetheory.errors import ParameterError
+
+from ..scene import BUILTIN_SCENES, resolve_scene, scene_hash
+
+__all__ = ["add_bifurcation", "run_bifurcation", "bifurcation_text", "DEFAULT_TOLERANCE"]
+
+DEFAULT_TOLERANCE = 1e-3
+"""Relative tolerance on a critical value of ``gelsheets bifurcation``."""
+
+#: Mirrors :data:`fem3d.bifurcation.PARAMETERS`, so that the parser loads no finite-element code.
+_PARAMETERS = ("alpha", "thickness", "aspect_ratio", "beta", "fibre_stiffness", "chemical_potential",
+               "bottom_modulus")
+
+
+def add_bifurcation(subparsers):
+    """Register the ``bifurcation`` subcommand on ``subparsers`` (from ``ArgumentParser.add_subparsers``)."""
+    p = subparsers.add_parser(
+        "bifurcation", help="critical values of a scene parameter where the symmetric state changes stability",
+        description="Follow the symmetric steady state of a scene (quarter model, no imperfection) across a "
+                    "range of one parameter and locate every zero of the lowest eigenvalue of a reflection "
+                    "class (SS, SA, AS, AA): the bifurcations of the symmetric branch.")
+    p.add_argument("scene", metavar="SCENE",
+                   help=f"scene TOML file, or a built-in scene name ({', '.join(BUILTIN_SCENES)})")
+    p.add_argument("--parameter", required=True, metavar="NAME", help=f"one of {', '.join(_PARAMETERS)}")
+    p.add_argument("--range", required=True, nargs=2, metavar=("A", "B"),
+                   help="the parameter's range, A < B, in its SI unit")
+    p.add_argument("--tol", metavar="T", default=None,
+                   help=f"relative tolerance on each critical value, in [1e-6, 0.1] (default {DEFAULT_TOLERANCE:g})")
+    p.add_argument("--intervals", metavar="N", default="6",
+                   help="continuation intervals across the range, an integer in [1, 100] (default 6)")
+    p.add_argument("--mesh-check", action="store_true",
+                   help="recompute each crossing on the next finer in-plane mesh level")
+    p.add_argument("--json", action="store_true", help="print the full result as JSON")
+    p.set_defaults(run=run_bifurcation, text=bifurcation_text)
+    return p
+
+
+def _real(option, text, valid):
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise ParameterError(option, text, valid) from None
+    if not math.isfinite(value):
+        raise ParameterError(option, text, valid)
+    return value
+
+
+def _arguments(args):
+    """Validated ``(parameter, (A, B), tol, intervals)``."""
+    if args.parameter not in _PARAMETERS:
+        raise ParameterError("--parameter", args.parameter, f"one of {', '.join(_PARAMETERS)}")
+    lo, hi = (_real("--range", v, "two finite reals A < B") for v in args.range)
+    if not lo < hi:
+        raise ParameterError("--range", " ".join(args.range), "two finite reals A < B")
+    tol = DEFAULT_TOLERANCE if args.tol is None else _real("--tol", args.tol, "a real in [1e-06, 0.1]")
+    if not 1e-6 <= tol <= 0.1:
+        raise ParameterError("--tol", args.tol, "a real in [1e-06, 0.1]")
+    try:
+        intervals = int(args.intervals)
+    except ValueError:
+        raise ParameterError("--intervals", args.intervals, "an integer in [1, 100]") from None
+    if not 1 <= intervals <= 100:
+        raise ParameterError("--intervals", args.intervals, "an integer in [1, 100]")
+    return args.parameter, (lo, hi), tol, intervals
+
+
+def run_bifurcation(args):
+    """Result of ``gelsheets bifurcation`` as a dict.
+
+    Returns
+    -------
+    dict
+        :meth:`fem3d.bifurcation.BifurcationResult.to_dict` (``parameter``, ``critical``,
+        ``branches``, ``wall_time_s``, counters) plus ``scene`` and ``scene_sha256``.
+    """
+    parameter, bounds, tol, intervals = _arguments(args)
+    scene = resolve_scene(args.scene)
+
+    from fem3d.bifurcation import check_parameter, locate_bifurcations, with_parameter
+
+    try:
+        check_parameter(scene.plate, parameter)
+    except ParameterError as exc:
+        raise ParameterError("--parameter", parameter, exc.valid) from None
+    for value in bounds:
+        try:
+            with_parameter(scene.plate, scene.bath, parameter, value)
+        except ParameterError as exc:
+            raise ParameterError("--range", " ".join(args.range), exc.valid) from None
+    result = locate_bifurcations(scene.plate, scene.bath, scene.mesh, parameter=parameter, bounds=bounds, tol=tol,
+                                 intervals=intervals, mesh_check=args.mesh_check)
+    return {"scene": args.scene, "scene_sha256": scene_hash(scene), **result.to_dict()}
+
+
+def bifurcation_text(r):
+    """Human-readable summary of a :func:`run_bifurcation` result."""
+    lo, hi = r["range"]
+    lines = [f"scene       {r['scene']}  (sha256 {r['scene_sha256'][:12]})",
+             f"parameter   {r['parameter']} in [{lo:g}, {hi:g}], symmetric branch, {r['elements_per_side']} per side, "
+             f"{r['elements_per_layer']} per layer",
+             f"result      {r['message']}"]
+    for c in r["critical"]:
+        s = c["state"]
+        lines.append(f"critical    {r['parameter']} = {c['value']:.6g} +- {c['error']:.2g}  class {c['mode_class']} "
+                     f"({c['mode_name']}); state kappa_1 {s['kappa_1']:.5g}, kappa_2 {s['kappa_2']:.5g} 1/m")
+        check = c["mesh_check"]
+        if check is not None:
+            found = "lost" if check["value"] is None else f"{check['value']:.6g} +- {check['error']:.2g}"
+            lines.append(f"            on {check['elements_per_side']} per side: {found}")
+    if not r["critical"]:
+        lines.append("critical    none: no reflection class changes sign in the range")
+    lines.append("branch      value  stable  negative by class  kappa_1  kappa_2 (1/m)")
+    for p in r["branches"][0]["points"]:
+        by = p["negative_directions_by_class"] or {"full": p["negative_directions"]}
+        counts = " ".join(f"{k}{v}" for k, v in by.items())
+        lines.append(f"            {p['value']:<10.5g} {'yes' if p['stable'] else 'no ':<4} {counts:<18} "
+                     f"{p['kappa_1']:<8.5g} {p['kappa_2']:.5g}")
+    lines.append(f"cost        {r['solves']} solves, {r['newton_iterations']} Newton iterations, "
+                 f"{r['stability_time_s']:.3g} s stability, {r['wall_time_s']:.3g} s in all")
+    return "\n".join(lines)

@@ -1,0 +1,511 @@
+"""Critical points of the symmetric branch: where a reflection class's lowest eigenvalue changes sign.
+
+Why this way: the symmetric state (quarter model, no imperfection) is followed
+by continuation in one scene parameter, each solve warm-started from the
+previous one so that it stays on the symmetric branch even where that branch is
+a saddle. At every state the complete stability verdict (:mod:`fem3d.stability`)
+gives the lowest eigenvalue ``lambda_c(p)`` of ``K v = lambda M v`` in each
+reflection class ``c``; a bifurcation from the symmetric branch is a simple zero
+of one of them. Each sign change between two stations is located by regula falsi
+(Illinois variant) on ``lambda_c``, safeguarded by bisection:
+
+- ``lambda_c(p)`` is smooth and nearly linear near a simple crossing, so the
+  secant step converges superlinearly, and the Illinois halving of the retained
+  end's value keeps one end from sticking;
+- each step keeps a sign-changing bracket, so the zero cannot be lost, and a
+  bisection step whenever two steps did not halve the bracket bounds the cost
+  by that of bisection;
+- an extended system (state, critical mode and parameter solved together) would
+  need second derivatives of the tangent that the assembly does not provide, and
+  gives no bracket.
+
+The reported ``error`` is the half-width of the final bracket: the zero of
+``lambda_c`` on the mesh solved lies within it. The discretisation error of that
+zero is separate (``mesh_check`` recomputes the crossing on the next finer level
+of :data:`fem3d.accuracy.IN_PLANE_LEVELS`).
+
+Warm starts across a change of geometry (``thickness``, ``aspect_ratio``) map
+the previous state by the dilation ``D = diag(L1'/L1, L2'/L2, h'/h)``:
+``u'(X) = D u(D^-1 X)``. The energy density depends on the deformation
+gradient only, so a uniform dilation maps equilibria exactly onto equilibria;
+a dilation in one direction is the nearest such map.
+"""
+
+from dataclasses import dataclass, field, replace
+import math
+import time
+
+import numpy as np
+
+from platetheory.errors import ParameterError
+from platetheory.models import Bath, check_real
+
+from .accuracy import IN_PLANE_LEVELS
+from .branches import mode_at
+from .mesh import MeshOptions
+from .newton import ConvergenceError
+from .solve import solve_steady_state
+
+__all__ = ["PARAMETERS", "BifurcationResult", "CriticalPoint", "BranchPoint", "check_parameter", "with_parameter",
+           "dilated_start", "mode_shape", "locate_bifurcations"]
+
+#: Scene parameters a bifurcation can be searched in, with their units.
+PARAMETERS = {"alpha": "", "thickness": "m", "aspect_ratio": "", "beta": "", "fibre_stiffness": "",
+              "chemical_potential": "J/mol", "bottom_modulus": "Pa"}
+#: Stations of the continuation across the range (intervals).
+DEFAULT_INTERVALS = 6
+#: Largest number of regula-falsi steps per crossing.
+MAX_REFINEMENTS = 40
+#: Halvings of a continuation step whose warm-started solve fails.
+MAX_STEP_HALVINGS = 4
+
+
+@dataclass
+class BranchPoint:
+    """One state of the symmetric branch.
+
+    Attributes
+    ----------
+    value : float
+        The parameter (its own SI unit).
+    state : fem3d.solve.SteadyState
+    """
+
+    value: float
+    state: object = field(repr=False)
+
+    def to_dict(self):
+        s = self.state
+        return {"value": self.value, "stable": s.stable, "negative_directions": s.negative_directions,
+                "negative_directions_by_class": s.negative_directions_by_class,
+                "lowest_eigenvalues": s.lowest_eigenvalues, "kappa_1": s.kappa_1, "kappa_2": s.kappa_2,
+                "kappa_xy": s.kappa_xy, "gaussian_curvature": s.gaussian_curvature, "energy": s.energy,
+                "newton_iterations": s.newton_iterations}
+
+
+@dataclass
+class CriticalPoint:
+    """A zero of a reflection class's lowest eigenvalue on the symmetric branch.
+
+    Attributes
+    ----------
+    value : float
+        Midpoint of the final bracket (the parameter's SI unit).
+    error : float
+        Half-width of the final bracket (the discretisation error is separate).
+    mode_class : str
+        ``"SS"``, ``"SA"``, ``"AS"``, ``"AA"`` (or ``"full"`` on a full mesh).
+    bracket : tuple of float
+        Parameter values at which ``lambda`` had opposite signs.
+    eigenvalues : tuple of float
+        The class's lowest eigenvalue (Pa/m^2) at the bracket ends.
+    mode_name : str
+        One word for the critical mode's mid-surface shape (:func:`mode_shape`).
+    mode_shape : dict
+        ``{"x2", "y2", "xy"}``: coefficients of the mode's normal displacement in
+        ``(x/a)^2, (y/b)^2, (x/a)(y/b)`` (``a, b`` the half-sides), the largest
+        sampled displacement scaled to 1.
+    refinements : int
+        Solves spent locating this crossing.
+    state : fem3d.solve.SteadyState
+        The bracket end nearer to ``value``.
+    mesh_check : dict or None
+        ``{"elements_per_side", "value", "error", "change"}`` of the crossing on the next finer
+        mesh, or None when not asked.
+    """
+
+    value: float
+    error: float
+    mode_class: str
+    bracket: tuple
+    eigenvalues: tuple
+    mode_name: str
+    mode_shape: dict
+    refinements: int
+    state: object = field(repr=False)
+    mesh_check: object = None
+
+    def to_dict(self):
+        s = self.state
+        return {"value": self.value, "error": self.error, "mode_class": self.mode_class,
+                "bracket": list(self.bracket), "eigenvalues": list(self.eigenvalues), "mode_name": self.mode_name,
+                "mode_shape": self.mode_shape, "refinements": self.refinements, "mesh_check": self.mesh_check,
+                "state": {"kappa_1": s.kappa_1, "kappa_2": s.kappa_2, "kappa_xy": s.kappa_xy,
+                          "gaussian_curvature": s.gaussian_curvature, "energy": s.energy,
+                          "negative_directions_by_class": s.negative_directions_by_class}}
+
+
+@dataclass
+class BifurcationResult:
+    """Outcome of :func:`locate_bifurcations` (in the style of ``scipy.optimize.OptimizeResult``).
+
+    Attributes
+    ----------
+    parameter : str
+    range : tuple of float
+    critical : list of CriticalPoint
+        Ordered by value; empty when no class changes sign in the range.
+    branch : list of BranchPoint
+        Every state solved on the symmetric branch, ordered by value.
+    success : bool
+        Every crossing was located to the tolerance.
+    status : int
+        0 success, 1 a crossing not resolved within :data:`MAX_REFINEMENTS` steps.
+    message : str
+    tolerance : float
+    solves, newton_iterations, failed_steps : int
+        Steady-state solves, their Newton iterations, warm-started steps that failed and were halved.
+    elements_per_side, elements_per_layer : int
+    stability_time_s, wall_time_s : float
+    """
+
+    parameter: str
+    range: tuple
+    critical: list
+    branch: list
+    success: bool
+    status: int
+    message: str
+    tolerance: float
+    solves: int
+    newton_iterations: int
+    failed_steps: int
+    elements_per_side: int
+    elements_per_layer: int
+    stability_time_s: float
+    wall_time_s: float
+
+    def to_dict(self):
+        """JSON-ready dictionary (SI units); ``branches`` holds the symmetric branch."""
+        out = {k: v for k, v in self.__dict__.items() if k not in ("critical", "branch")}
+        out["range"] = list(self.range)
+        out["critical"] = [c.to_dict() for c in self.critical]
+        out["branches"] = [{"kind": "symmetric", "points": [p.to_dict() for p in self.branch]}]
+        return out
+
+
+def _replace_layers(plate, layers):
+    return replace(plate, layers=tuple(layers))
+
+
+def check_parameter(plate, name):
+    """Raise unless scene parameter ``name`` applies to ``plate``.
+
+    Raises
+    ------
+    ParameterError
+        Named ``name``: unknown, or ``alpha``/``beta``/``bottom_modulus`` of a plate that
+        is not a bilayer, or ``fibre_stiffness`` of a plate without a fibre direction.
+    """
+    if name not in PARAMETERS:
+        raise ParameterError("parameter", name, f"one of {', '.join(PARAMETERS)}")
+    if name in ("alpha", "beta", "bottom_modulus") and len(plate.layers) != 2:
+        raise ParameterError(name, f"a scene of {len(plate.layers)} layers", "a bilayer scene (two layers)")
+    if name == "fibre_stiffness" and not any(layer.fibre_direction is not None for layer in plate.layers):
+        raise ParameterError(name, "a scene without fibres", "a scene with a fibre_direction in at least one layer")
+
+
+def with_parameter(plate, bath, name, value):
+    """``(plate, bath)`` with scene parameter ``name`` set to ``value`` (SI).
+
+    ``alpha`` sets the top modulus to ``alpha G_b``; ``beta`` the top layer's
+    thickness fraction; ``bottom_modulus`` sets ``G_b`` at fixed ``alpha`` (these
+    three need a bilayer). ``thickness`` scales the plate's thickness (layer
+    fractions kept); ``aspect_ratio`` sets ``length = AR * width``;
+    ``fibre_stiffness`` sets ``gamma`` of every layer with a fibre direction;
+    ``chemical_potential`` the bath's ``mu_e``.
+
+    Raises
+    ------
+    ParameterError
+        Named after the parameter: unknown name, a scene it does not apply to, or a
+        value outside its range.
+
+    Examples
+    --------
+    >>> from platetheory.models import bilayer
+    >>> p, _ = with_parameter(bilayer(1e7, 0.7, 0.6, 7e-4), Bath(), "alpha", 0.5)
+    >>> p.alpha, p.layers[0].shear_modulus
+    (0.5, 10000000.0)
+    >>> with_parameter(p, Bath(), "aspect_ratio", 0.5)[0].length
+    0.005
+    """
+    check_parameter(plate, name)
+    value = check_real(name, value, unit=PARAMETERS[name])
+    try:
+        if name in ("alpha", "beta", "bottom_modulus"):
+            bottom, top = plate.layers
+            if name == "alpha":
+                top = replace(top, shear_modulus=check_real(name, value, 0, 1e3, lo_open=True) * bottom.shear_modulus)
+            elif name == "beta":
+                beta = check_real(name, value, 0, 1, lo_open=True, hi_open=True)
+                bottom, top = replace(bottom, thickness_fraction=1 - beta), replace(top, thickness_fraction=beta)
+            else:
+                ratio = top.shear_modulus / bottom.shear_modulus
+                bottom = replace(bottom, shear_modulus=value)
+                top = replace(top, shear_modulus=ratio * value)
+            return _replace_layers(plate, (bottom, top)), bath
+        if name == "thickness":
+            return replace(plate, thickness=check_real(name, value, 0, min(plate.length, plate.width),
+                                                       lo_open=True, unit="m")), bath
+        if name == "aspect_ratio":
+            return replace(plate, length=value * plate.width), bath
+        if name == "fibre_stiffness":
+            return _replace_layers(plate, [replace(layer, fibre_stiffness=check_real(name, value, 0, 1e4,
+                                                                                      lo_open=True))
+                                           if layer.fibre_direction is not None else layer
+                                           for layer in plate.layers]), bath
+        return plate, replace(bath, chemical_potential=value)
+    except ParameterError as exc:
+        if exc.name == name:
+            raise
+        raise ParameterError(name, value, f"a value for which the scene stays valid ({exc})") from None
+
+
+def dilated_start(state, scale):
+    """Warm start for a plate dilated by ``scale = (sx, sy, sz)``: ``u'(X) = D u(D^-1 X)``.
+
+    Exact for a uniform dilation (the energy depends on the deformation gradient
+    only); ``scale = (1, 1, 1)`` gives :meth:`SteadyState.displacement_at` itself.
+    """
+    D = np.asarray(scale, dtype=float)
+    if np.all(D == 1.0):
+        return state.displacement_at
+    return lambda points: state.displacement_at(np.asarray(points, dtype=float) / D) * D
+
+
+def _dims(plate):
+    return np.array([plate.length, plate.width, plate.thickness])
+
+
+def mode_shape(state, mode_class):
+    """``(name, {"x2", "y2", "xy"})`` of the lowest mode of class ``mode_class`` of ``state``.
+
+    The mode's normal displacement on the dry mid-plane of the full plate is fitted
+    by ``c0 + c1 x + c2 y + c3 x^2 + c4 y^2 + c5 x y`` (``x, y`` divided by the
+    half-sides). Names: ``"x2-y2"`` (SS, ``c3 c4 < 0``: a dome turning into a roll),
+    ``"x2+y2"`` (SS otherwise), ``"twist"`` (AA: a roll along a diagonal),
+    ``"odd-y"`` / ``"odd-x"`` (SA / AS: antisymmetric bending), or on a full mesh
+    the name of the largest quadratic term.
+    """
+    verdict = state.stability
+    cls = next(c for c in verdict.classes if c.name == mode_class)
+    problem = state.problem
+    pm = problem.plate_mesh
+    a, b = pm.half_extent
+    s = np.linspace(-1.0, 1.0, 9)
+    x, y = (v.ravel() for v in np.meshgrid(s, s, indexing="ij"))
+    pts = np.column_stack([a * x, b * y, np.full_like(x, pm.mid_height)])
+    w = mode_at(problem, cls.modes[:, 0], mode_class, pts)[:, 2]
+    w = w / max(np.abs(w).max(), 1e-300)
+    coef = np.linalg.lstsq(np.column_stack([np.ones_like(x), x, y, x**2, y**2, x * y]), w, rcond=None)[0]
+    shape = {"x2": float(coef[3]), "y2": float(coef[4]), "xy": float(coef[5])}
+    if mode_class == "SS":
+        name = "x2-y2" if coef[3] * coef[4] < 0 else "x2+y2"
+    elif mode_class in ("SA", "AS", "AA"):
+        name = {"SA": "odd-y", "AS": "odd-x", "AA": "twist"}[mode_class]
+    else:
+        name = max(shape, key=lambda k: abs(shape[k]))
+    return name, shape
+
+
+class _Tracker:
+    """The symmetric branch as solved so far, and the cost counters."""
+
+    def __init__(self, plate, bath, mesh, parameter, bounds, solve_kwargs):
+        self.plate, self.bath, self.mesh, self.parameter, self.bounds = plate, bath, mesh, parameter, bounds
+        self.solve_kwargs = solve_kwargs
+        self.points = []
+        self.solves = self.newton = self.failed = 0
+        self.stability_time = 0.0
+
+    def _solve(self, value, start=None, mesh=None):
+        plate, bath = with_parameter(self.plate, self.bath, self.parameter, value)
+        state = solve_steady_state(plate, bath, mesh or self.mesh, start=start, stability=True, **self.solve_kwargs)
+        self.solves += 1
+        self.newton += state.newton_iterations
+        self.stability_time += state.stability_time_s
+        return state
+
+    def cold(self, value):
+        state = self._solve(value)
+        self.points.append(BranchPoint(value, state))
+        return state
+
+    def warm(self, value, origin, depth=0, mesh=None, record=True):
+        """Solve at ``value`` warm-started from ``origin`` (a BranchPoint), halving the step on failure."""
+        old, _ = with_parameter(self.plate, self.bath, self.parameter, origin.value)
+        new, _ = with_parameter(self.plate, self.bath, self.parameter, value)
+        try:
+            state = self._solve(value, dilated_start(origin.state, _dims(new) / _dims(old)), mesh)
+        except (ConvergenceError, ParameterError) as exc:
+            if isinstance(exc, ParameterError) and exc.name != "start" or depth >= MAX_STEP_HALVINGS:
+                raise
+            self.failed += 1
+            half = BranchPoint(0.5 * (origin.value + value), None)
+            half.state = self.warm(half.value, origin, depth + 1, mesh, record)
+            return self.warm(value, half, depth + 1, mesh, record)
+        if record:
+            self.points.append(BranchPoint(value, state))
+        return state
+
+
+def _lowest(state, name):
+    lam = state.lowest_eigenvalues.get(name)
+    return math.nan if lam is None else lam
+
+
+def _brackets(points, name):
+    """Adjacent stations (sorted by value) across which class ``name``'s lowest eigenvalue changes sign."""
+    pts = sorted(points, key=lambda p: p.value)
+    return [(p, q) for p, q in zip(pts, pts[1:]) if _lowest(p.state, name) * _lowest(q.state, name) < 0]
+
+
+def _refine(tracker, name, lo, hi, tol, mesh=None, record=True):
+    """Regula falsi (Illinois) safeguarded by bisection on class ``name``'s lowest eigenvalue in ``[lo, hi]``."""
+    fa, fb = _lowest(lo.state, name), _lowest(hi.state, name)
+    side, steps, widths = 0, 0, [hi.value - lo.value]
+    while 0.5 * (hi.value - lo.value) > tol * abs(0.5 * (lo.value + hi.value)):
+        if steps >= MAX_REFINEMENTS:
+            return lo, hi, steps, False
+        width = hi.value - lo.value
+        x = hi.value - fb * width / (fb - fa)
+        halved = len(widths) < 3 or width <= 0.5 * widths[-3]
+        if not halved or not (lo.value + 0.02 * width < x < hi.value - 0.02 * width):
+            x = 0.5 * (lo.value + hi.value)
+        origin = lo if x - lo.value < hi.value - x else hi
+        point = BranchPoint(x, tracker.warm(x, origin, mesh=mesh, record=record))
+        fx = _lowest(point.state, name)
+        steps += 1
+        if np.sign(fx) == np.sign(_lowest(lo.state, name)):
+            lo, fa = point, fx
+            if side == -1:
+                fb *= 0.5
+            side = -1
+        else:
+            hi, fb = point, fx
+            if side == 1:
+                fa *= 0.5
+            side = 1
+        widths.append(hi.value - lo.value)
+    return lo, hi, steps, True
+
+
+def _finer_level(n):
+    finer = [k for k in IN_PLANE_LEVELS if k > n]
+    if not finer:
+        raise ParameterError("mesh_check", n, f"a mesh coarser than {IN_PLANE_LEVELS[-1]} per side")
+    return finer[0]
+
+
+def _mesh_check(tracker, name, lo, hi, tol):
+    """The crossing of class ``name`` re-located on the next finer in-plane level, from the bracket ``lo, hi``."""
+    s = lo.state
+    finer = replace(tracker.mesh, elements_per_side=_finer_level(s.elements_per_side))
+    ends = [BranchPoint(p.value, tracker.warm(p.value, p, mesh=finer, record=False)) for p in (lo, hi)]
+    rng = tracker.bounds
+    width = hi.value - lo.value
+    # The finer mesh moves the zero; widen the bracket outwards until it changes sign again.
+    for _ in range(6):
+        if _lowest(ends[0].state, name) * _lowest(ends[1].state, name) < 0:
+            break
+        same_as_lo = np.sign(_lowest(ends[0].state, name)) == np.sign(_lowest(lo.state, name))
+        i, step = (1, 2 * width) if same_as_lo else (0, -2 * width)
+        width *= 2
+        target = min(max(ends[i].value + step, rng[0]), rng[1])
+        if target == ends[i].value:
+            return {"elements_per_side": finer.elements_per_side, "value": None, "error": None, "change": None}
+        ends[i] = BranchPoint(target, tracker.warm(target, ends[i], mesh=finer, record=False))
+    else:
+        return {"elements_per_side": finer.elements_per_side, "value": None, "error": None, "change": None}
+    flo, fhi, _, _ = _refine(tracker, name, ends[0], ends[1], tol, mesh=finer, record=False)
+    value = 0.5 * (flo.value + fhi.value)
+    coarse = 0.5 * (lo.value + hi.value)
+    return {"elements_per_side": finer.elements_per_side, "value": value, "error": 0.5 * (fhi.value - flo.value),
+            "change": value - coarse}
+
+
+def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bounds, tol=1e-3,
+                        intervals=DEFAULT_INTERVALS, mesh_check=False, **solve_kwargs):
+    """Critical values of ``parameter`` in ``range`` where the symmetric state loses (or gains) stability.
+
+    Parameters
+    ----------
+    plate : platetheory.LayeredPlate
+        The scene's plate; ``parameter`` replaces one of its properties (:func:`with_parameter`).
+    bath : platetheory.Bath
+    mesh : MeshOptions
+        Mesh of every solve (a quarter model where exact).
+    parameter : str
+        One of :data:`PARAMETERS`.
+    bounds : (float, float)
+        ``(A, B)``, ``A < B``, in the parameter's SI unit.
+    tol : float
+        Relative tolerance on each critical value (bracket half-width over value), in [1e-6, 0.1].
+    intervals : int
+        Continuation stations across the range, minus one, in [1, 100]; a crossing is found
+        when it changes the sign of a class's lowest eigenvalue between two stations.
+    mesh_check : bool
+        Recompute each crossing on the next finer level of :data:`fem3d.accuracy.IN_PLANE_LEVELS`.
+    **solve_kwargs
+        Passed to :func:`fem3d.solve_steady_state` (``linear_solver``, ``maxiter``).
+
+    Returns
+    -------
+    BifurcationResult
+
+    Raises
+    ------
+    ParameterError
+        Bad parameter, range, tolerance or intervals.
+    ConvergenceError
+        A solve failed even after halving the continuation step.
+    """
+    t0 = time.perf_counter()
+    check_parameter(plate, parameter)
+    try:
+        a, b = (float(v) for v in bounds)
+    except (TypeError, ValueError):
+        raise ParameterError("bounds", bounds, "two finite reals A < B") from None
+    if not (math.isfinite(a) and math.isfinite(b) and a < b):
+        raise ParameterError("bounds", bounds, "two finite reals A < B")
+    for v in (a, b):
+        with_parameter(plate, bath, parameter, v)
+    tol = check_real("tol", tol, 1e-6, 0.1)
+    if isinstance(intervals, bool) or not isinstance(intervals, (int, np.integer)) or not 1 <= intervals <= 100:
+        raise ParameterError("intervals", intervals, "an integer in [1, 100]")
+    tracker = _Tracker(plate, bath, mesh, parameter, (a, b), solve_kwargs)
+    stations = list(np.linspace(a, b, intervals + 1))
+    # March from the end with fewer negative directions: a warm start from a stable symmetric
+    # state keeps the symmetric branch, whereas a cold start far past a bifurcation may not.
+    first = tracker.cold(stations[0])
+    if first.negative_directions:
+        last = tracker.cold(stations[-1])
+        if last.negative_directions < first.negative_directions:
+            tracker.points.pop(0)
+            stations.reverse()
+        else:
+            tracker.points.pop()
+    origin = tracker.points[0]
+    for value in stations[1:]:
+        origin = BranchPoint(value, tracker.warm(value, origin))
+    names = [c.name for c in first.stability.classes]
+    critical, success = [], True
+    for name in names:
+        for lo, hi in _brackets(list(tracker.points), name):
+            lo, hi, steps, ok = _refine(tracker, name, lo, hi, tol)
+            success &= ok
+            value = 0.5 * (lo.value + hi.value)
+            near = lo if value - lo.value <= hi.value - value else hi
+            mode_name, shape = mode_shape(near.state, name)
+            check = _mesh_check(tracker, name, lo, hi, tol) if mesh_check else None
+            critical.append(CriticalPoint(value, 0.5 * (hi.value - lo.value), name, (lo.value, hi.value),
+                                          (_lowest(lo.state, name), _lowest(hi.state, name)), mode_name, shape,
+                                          steps, near.state, check))
+    critical.sort(key=lambda c: c.value)
+    branch = sorted(tracker.points, key=lambda p: p.value)
+    message = (f"{len(critical)} crossing(s) located to relative tolerance {tol:g}" if success
+               else f"a crossing was not resolved to {tol:g} in {MAX_REFINEMENTS} steps")
+    return BifurcationResult(parameter, (a, b), critical, branch, success, 0 if success else 1, message, tol,
+                             tracker.solves, tracker.newton, tracker.failed, first.elements_per_side,
+                             first.elements_per_layer, tracker.stability_time, time.perf_counter() - t0)
