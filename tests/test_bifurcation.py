@@ -1,0 +1,168 @@
+"""Critical points of the symmetric branch (:mod:`fem3d.bifurcation`, ``gelsheets bifurcation``).
+
+Coarse meshes (8 elements per side) and a loose tolerance keep the file fast; the
+physics checked does not depend on the mesh: the class's lowest eigenvalue has
+opposite signs on either side of the reported value, the branch followed is the
+symmetric one, and the warm start across a dilation is exact for a uniform one.
+"""
+
+import json
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from comparison.paper import STIFF_MODULUS, paper_plate
+from conftest import APPENDIX_B_TOML, run_cli
+from fem3d import MeshOptions, solve_steady_state
+from fem3d.bifurcation import dilated_start, locate_bifurcations, with_parameter
+from platetheory.errors import ParameterError
+from platetheory.models import Bath, GelLayer, LayeredPlate
+
+MESH = MeshOptions(elements_per_side=8)
+TOL = 0.01
+
+
+@pytest.fixture(scope="module")
+def square_1e7():
+    """G_b 1e7 square over alpha 0.6-0.7: the dome is stable at 0.7, has SS and AA negative directions at 0.6."""
+    return locate_bifurcations(paper_plate(STIFF_MODULUS, 0.7), mesh=MESH, parameter="alpha", bounds=(0.6, 0.7),
+                               tol=TOL, intervals=1)
+
+
+def test_crossings_in_the_bracket(square_1e7):
+    r = square_1e7
+    assert r.success and r.status == 0
+    assert {c.mode_class for c in r.critical} == {"SS", "AA"}
+    names = {c.mode_class: c.mode_name for c in r.critical}
+    assert names == {"SS": "x2-y2", "AA": "twist"}
+    for c in r.critical:
+        assert 0.6 < c.value < 0.7
+        assert c.error <= TOL * c.value
+        lo, hi = c.bracket
+        assert c.value - c.error == pytest.approx(lo) and c.value + c.error == pytest.approx(hi)
+        assert c.eigenvalues[0] * c.eigenvalues[1] < 0
+
+
+def test_eigenvalue_changes_sign_across_the_critical_value(square_1e7):
+    for c in square_1e7.critical:
+        signs = []
+        for value in (c.value * (1 - 2 * TOL), c.value * (1 + 2 * TOL)):
+            plate, bath = with_parameter(paper_plate(STIFF_MODULUS, 0.7), Bath(), "alpha", value)
+            s = solve_steady_state(plate, bath, MESH, start=c.state.displacement_at)
+            signs.append(np.sign(s.lowest_eigenvalues[c.mode_class]))
+        # Softer top layers (smaller alpha) bend more: negative below, positive above.
+        assert signs == [-1.0, 1.0]
+
+
+def test_branch_is_symmetric_and_verdicts_consistent(square_1e7):
+    for p in square_1e7.branch:
+        s = p.state
+        # A square's symmetric state: kappa_1 = kappa_2 (the x <-> y symmetry was kept), no twist.
+        assert s.kappa_1 == pytest.approx(s.kappa_2, rel=1e-6)
+        assert abs(s.kappa_xy) < 1e-6 * abs(s.kappa_1)
+        assert s.stable == all(lam > 0 for lam in s.lowest_eigenvalues.values())
+
+
+def test_no_crossing_gives_empty_critical(tmp_path):
+    scene = tmp_path / "square.toml"
+    scene.write_text(APPENDIX_B_TOML + "[mesh]\nelements_per_side = 8\n")
+    run = run_cli("bifurcation", scene, "--parameter", "alpha", "--range", "0.8", "1.0", "--intervals", "2",
+                  "--json")
+    assert run.returncode == 0, run.stderr
+    r = json.loads(run.stdout)
+    assert r["parameter"] == "alpha" and r["critical"] == []
+    points = r["branches"][0]["points"]
+    assert [p["value"] for p in points] == pytest.approx([0.8, 0.9, 1.0])
+    assert all(p["stable"] for p in points) and r["wall_time_s"] > 0
+
+
+def test_uniform_dilation_warm_start_is_exact():
+    """u'(X) = s u(X/s) is an equilibrium of the plate dilated by s: the energy depends on F only."""
+    plate = paper_plate(1e5, 0.7)
+    state = solve_steady_state(plate, mesh=MESH, stability=False)
+    s = 1.3
+    big = LayeredPlate(plate.layers, s * plate.length, s * plate.width, s * plate.thickness)
+    warm = solve_steady_state(big, mesh=MESH, stability=False, start=dilated_start(state, (s, s, s)))
+    assert warm.newton_iterations <= 1
+    assert warm.kappa_1 * s == pytest.approx(state.kappa_1, rel=1e-6)
+    # A one-directional dilation (thickness) is a good, not exact, start.
+    thick = LayeredPlate(plate.layers, plate.length, plate.width, 1.05 * plate.thickness)
+    near = solve_steady_state(thick, mesh=MESH, stability=False, start=dilated_start(state, (1, 1, 1.05)))
+    assert near.newton_iterations < state.newton_iterations + 2
+
+
+def test_with_parameter_maps_the_scene():
+    plate, bath = paper_plate(1e7, 0.7), Bath()
+    assert with_parameter(plate, bath, "thickness", 1e-3)[0].thickness == 1e-3
+    p = with_parameter(plate, bath, "thickness", 1e-3)[0]
+    assert [x.thickness_fraction for x in p.layers] == [x.thickness_fraction for x in plate.layers]
+    assert with_parameter(plate, bath, "beta", 0.3)[0].beta == pytest.approx(0.3)
+    p = with_parameter(plate, bath, "bottom_modulus", 1e5)[0]
+    assert p.layers[0].shear_modulus == 1e5 and p.alpha == pytest.approx(0.7)
+    assert with_parameter(plate, bath, "chemical_potential", -50.0)[1].chemical_potential == -50.0
+    fibred = paper_plate(1e5, 0.7, fibres=("top",))
+    p = with_parameter(fibred, bath, "fibre_stiffness", 3.0)[0]
+    assert [x.fibre_stiffness for x in p.layers] == [0.0, 3.0]
+
+
+TRILAYER = LayeredPlate((GelLayer(1e7, 0.4, 0.3), GelLayer(5e6, 0.4, 0.3), GelLayer(7e6, 0.4, 0.4)))
+
+
+@pytest.mark.parametrize("plate, name, value, match", [
+    (paper_plate(1e7, 0.7), "wibble", 1.0, "parameter"),
+    (TRILAYER, "alpha", 0.5, "alpha = 'a scene of 3 layers'"),
+    (paper_plate(1e7, 0.7), "fibre_stiffness", 3.0, "fibre_stiffness"),
+    (paper_plate(1e7, 0.7), "beta", 1.0, "beta"),
+    (paper_plate(1e7, 0.7), "thickness", 0.02, "thickness"),
+    (paper_plate(1e7, 0.7), "aspect_ratio", 0.01, "aspect_ratio"),
+    (paper_plate(1e7, 0.7), "bottom_modulus", 2e10, "bottom_modulus"),
+    (paper_plate(1e7, 0.7), "alpha", math.nan, "alpha"),
+])
+def test_with_parameter_errors_name_the_parameter(plate, name, value, match):
+    with pytest.raises(ParameterError, match=match):
+        with_parameter(plate, Bath(), name, value)
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"bounds": (0.7, 0.6)}, "bounds"), ({"bounds": (0.6,)}, "bounds"), ({"tol": 0.5}, "tol"),
+    ({"intervals": 0}, "intervals"), ({"parameter": "alpah"}, "parameter"),
+])
+def test_api_errors(kwargs, name):
+    args = {"parameter": "alpha", "bounds": (0.6, 0.7), **kwargs}
+    with pytest.raises(ParameterError) as info:
+        locate_bifurcations(paper_plate(1e7, 0.7), mesh=MESH, **args)
+    assert info.value.name == name
+
+
+@pytest.fixture
+def no_fem(monkeypatch):
+    """Make ``import fem3d.bifurcation`` fail: a rejection must come before any solve."""
+    monkeypatch.setitem(sys.modules, "fem3d.bifurcation", None)
+
+
+@pytest.mark.parametrize("args, option", [
+    (["--parameter", "wibble", "--range", "0.3", "1"], "--parameter"),
+    (["--parameter", "alpha", "--range", "1", "0.3"], "--range"),
+    (["--parameter", "alpha", "--range", "0.3", "nan"], "--range"),
+    (["--parameter", "alpha", "--range", "0.3", "1", "--tol", "0"], "--tol"),
+    (["--parameter", "alpha", "--range", "0.3", "1", "--intervals", "x"], "--intervals"),
+])
+def test_cli_rejects_before_importing_the_solver(no_fem, args, option):
+    run = run_cli("bifurcation", "appendix_b", *args)
+    assert run.returncode == 2 and run.stdout == ""
+    lines = run.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"gelsheets: error: {option} = ")
+    assert "valid:" in lines[0]
+
+
+@pytest.mark.parametrize("args, option", [
+    (["--parameter", "fibre_stiffness", "--range", "1", "2"], "--parameter"),
+    (["--parameter", "alpha", "--range", "0", "1"], "--range"),
+    (["--parameter", "thickness", "--range", "1e-4", "0.5"], "--range"),
+])
+def test_cli_rejects_values_the_scene_cannot_take(args, option):
+    run = run_cli("bifurcation", "appendix_b", *args)
+    assert run.returncode == 2 and run.stdout == ""
+    assert run.stderr.startswith(f"gelsheets: error: {option} = ") and "valid:" in run.stderr
