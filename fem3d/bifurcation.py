@@ -109,9 +109,14 @@ class CriticalPoint:
         Solves spent locating this crossing.
     state : fem3d.solve.SteadyState
         The bracket end nearer to ``value``.
+    secant_value : float
+        Zero of the line through the bracket ends' eigenvalues (inside the bracket): a
+        sharper estimate than ``value`` when ``lambda`` is nearly linear over the bracket.
     mesh_check : dict or None
-        ``{"elements_per_side", "value", "error", "change"}`` of the crossing on the next finer
-        mesh, or None when not asked.
+        The crossing on the next finer mesh: ``elements_per_side``, ``value``, ``error``,
+        ``bracket``, ``eigenvalues`` (at the bracket ends) and ``change`` (of ``secant_value``
+        from this mesh's, which resolves a change smaller than the brackets); None when
+        not asked, values None when the sign change was not found again.
     """
 
     value: float
@@ -122,6 +127,7 @@ class CriticalPoint:
     mode_name: str
     mode_shape: dict
     refinements: int
+    secant_value: float
     state: object = field(repr=False)
     mesh_check: object = None
 
@@ -129,7 +135,8 @@ class CriticalPoint:
         s = self.state
         return {"value": self.value, "error": self.error, "mode_class": self.mode_class,
                 "bracket": list(self.bracket), "eigenvalues": list(self.eigenvalues), "mode_name": self.mode_name,
-                "mode_shape": self.mode_shape, "refinements": self.refinements, "mesh_check": self.mesh_check,
+                "mode_shape": self.mode_shape, "refinements": self.refinements, "secant_value": self.secant_value,
+                "mesh_check": self.mesh_check,
                 "state": {"kappa_1": s.kappa_1, "kappa_2": s.kappa_2, "kappa_xy": s.kappa_xy,
                           "gaussian_curvature": s.gaussian_curvature, "energy": s.energy,
                           "negative_directions_by_class": s.negative_directions_by_class}}
@@ -398,6 +405,11 @@ def _finer_level(n):
     return finer[0]
 
 
+def _lost(mesh):
+    return {"elements_per_side": mesh.elements_per_side, "value": None, "error": None, "bracket": None,
+            "eigenvalues": None, "change": None}
+
+
 def _mesh_check(tracker, name, lo, hi, tol):
     """The crossing of class ``name`` re-located on the next finer in-plane level, from the bracket ``lo, hi``."""
     s = lo.state
@@ -414,15 +426,21 @@ def _mesh_check(tracker, name, lo, hi, tol):
         width *= 2
         target = min(max(ends[i].value + step, rng[0]), rng[1])
         if target == ends[i].value:
-            return {"elements_per_side": finer.elements_per_side, "value": None, "error": None, "change": None}
+            return _lost(finer)
         ends[i] = BranchPoint(target, tracker.warm(target, ends[i], mesh=finer, record=False))
     else:
-        return {"elements_per_side": finer.elements_per_side, "value": None, "error": None, "change": None}
+        return _lost(finer)
     flo, fhi, _, _ = _refine(tracker, name, ends[0], ends[1], tol, mesh=finer, record=False)
-    value = 0.5 * (flo.value + fhi.value)
-    coarse = 0.5 * (lo.value + hi.value)
-    return {"elements_per_side": finer.elements_per_side, "value": value, "error": 0.5 * (fhi.value - flo.value),
-            "change": value - coarse}
+    return {"elements_per_side": finer.elements_per_side, "value": 0.5 * (flo.value + fhi.value),
+            "error": 0.5 * (fhi.value - flo.value), "bracket": [flo.value, fhi.value],
+            "eigenvalues": [_lowest(flo.state, name), _lowest(fhi.state, name)],
+            "change": _secant_zero(flo, fhi, name) - _secant_zero(lo, hi, name)}
+
+
+def _secant_zero(lo, hi, name):
+    """Zero of the line through the bracket ends' eigenvalues: the best estimate inside the bracket."""
+    fa, fb = _lowest(lo.state, name), _lowest(hi.state, name)
+    return hi.value - fb * (hi.value - lo.value) / (fb - fa)
 
 
 def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bounds, tol=1e-3,
@@ -501,7 +519,7 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
             check = _mesh_check(tracker, name, lo, hi, tol) if mesh_check else None
             critical.append(CriticalPoint(value, 0.5 * (hi.value - lo.value), name, (lo.value, hi.value),
                                           (_lowest(lo.state, name), _lowest(hi.state, name)), mode_name, shape,
-                                          steps, near.state, check))
+                                          steps, _secant_zero(lo, hi, name), near.state, check))
     critical.sort(key=lambda c: c.value)
     branch = sorted(tracker.points, key=lambda p: p.value)
     message = (f"{len(critical)} crossing(s) located to relative tolerance {tol:g}" if success

@@ -28,7 +28,7 @@ TOL = 0.01
 def square_1e7():
     """G_b 1e7 square over alpha 0.6-0.7: the dome is stable at 0.7, has SS and AA negative directions at 0.6."""
     return locate_bifurcations(paper_plate(STIFF_MODULUS, 0.7), mesh=MESH, parameter="alpha", bounds=(0.6, 0.7),
-                               tol=TOL, intervals=1)
+                               tol=TOL, intervals=1, mesh_check=True)
 
 
 def test_crossings_in_the_bracket(square_1e7):
@@ -54,6 +54,17 @@ def test_eigenvalue_changes_sign_across_the_critical_value(square_1e7):
             signs.append(np.sign(s.lowest_eigenvalues[c.mode_class]))
         # Softer top layers (smaller alpha) bend more: negative below, positive above.
         assert signs == [-1.0, 1.0]
+
+
+def test_mesh_check_finds_the_crossing_on_the_finer_mesh(square_1e7):
+    for c in square_1e7.critical:
+        check = c.mesh_check
+        assert check["elements_per_side"] == 12
+        lo, hi = check["bracket"]
+        assert check["eigenvalues"][0] < 0 < check["eigenvalues"][1] and 0.6 <= lo < hi <= 0.7
+        assert c.bracket[0] <= c.secant_value <= c.bracket[1]
+        # 8 -> 12 per side moves the crossings by about 0.25 % (docs/bifurcation.md); 1 % is a bound.
+        assert abs(check["change"]) < 0.01 * c.value
 
 
 def test_branch_is_symmetric_and_verdicts_consistent(square_1e7):

@@ -122,7 +122,8 @@ def bifurcation_text(r):
                      f"({c['mode_name']}); state kappa_1 {s['kappa_1']:.5g}, kappa_2 {s['kappa_2']:.5g} 1/m")
         check = c["mesh_check"]
         if check is not None:
-            found = "lost" if check["value"] is None else f"{check['value']:.6g} +- {check['error']:.2g}"
+            found = ("sign change not found" if check["value"] is None else
+                     f"{check['value']:.6g} +- {check['error']:.2g}, secant estimate moved by {check['change']:+.3g}")
             lines.append(f"            on {check['elements_per_side']} per side: {found}")
     if not r["critical"]:
         lines.append("critical    none: no reflection class changes sign in the range")
