@@ -41,13 +41,13 @@ from platetheory.errors import ParameterError
 from platetheory.models import Bath, check_real
 
 from .accuracy import IN_PLANE_LEVELS
-from .branches import mode_at
+from .branches import mode_at, switch_branch
 from .mesh import MeshOptions
 from .newton import ConvergenceError
 from .solve import solve_steady_state
 
-__all__ = ["PARAMETERS", "BifurcationResult", "CriticalPoint", "BranchPoint", "check_parameter", "with_parameter",
-           "dilated_start", "mode_shape", "locate_bifurcations"]
+__all__ = ["PARAMETERS", "BifurcationResult", "CriticalPoint", "BranchPoint", "Branch", "check_parameter",
+           "with_parameter", "dilated_start", "mode_shape", "locate_bifurcations", "follow_bifurcated_branches"]
 
 #: Scene parameters a bifurcation can be searched in, with their units.
 PARAMETERS = {"alpha": "", "thickness": "m", "aspect_ratio": "", "beta": "", "fibre_stiffness": "",
@@ -79,8 +79,32 @@ class BranchPoint:
         return {"value": self.value, "stable": s.stable, "negative_directions": s.negative_directions,
                 "negative_directions_by_class": s.negative_directions_by_class,
                 "lowest_eigenvalues": s.lowest_eigenvalues, "kappa_1": s.kappa_1, "kappa_2": s.kappa_2,
-                "kappa_xy": s.kappa_xy, "gaussian_curvature": s.gaussian_curvature, "energy": s.energy,
+                "kappa_xy": s.kappa_xy, "principal_angle_deg": s.principal_angle_deg,
+                "gaussian_curvature": s.gaussian_curvature, "energy": s.energy, "symmetry": s.symmetry,
                 "newton_iterations": s.newton_iterations}
+
+
+@dataclass
+class Branch:
+    """A bifurcated branch followed from a critical point (:func:`follow_bifurcated_branches`).
+
+    Attributes
+    ----------
+    mode_class : str
+        Class of the critical mode switched along.
+    sign : int
+        Sign of the mode seed that reached this branch.
+    points : list of BranchPoint
+        The switched state, then the continuation away from the critical point.
+    """
+
+    mode_class: str
+    sign: int
+    points: list
+
+    def to_dict(self):
+        return {"kind": "bifurcated", "mode_class": self.mode_class, "sign": self.sign,
+                "points": [p.to_dict() for p in self.points]}
 
 
 @dataclass
@@ -154,6 +178,8 @@ class BifurcationResult:
         Ordered by value; empty when no class changes sign in the range.
     branch : list of BranchPoint
         Every state solved on the symmetric branch, ordered by value.
+    bifurcated : list of Branch
+        Branches followed from the first critical point (``follow=True``); else empty.
     success : bool
         Every crossing was located to the tolerance.
     status : int
@@ -181,13 +207,15 @@ class BifurcationResult:
     elements_per_layer: int
     stability_time_s: float
     wall_time_s: float
+    bifurcated: list = field(default_factory=list)
 
     def to_dict(self):
-        """JSON-ready dictionary (SI units); ``branches`` holds the symmetric branch."""
-        out = {k: v for k, v in self.__dict__.items() if k not in ("critical", "branch")}
+        """JSON-ready dictionary (SI units); ``branches``: the symmetric branch, then the bifurcated ones."""
+        out = {k: v for k, v in self.__dict__.items() if k not in ("critical", "branch", "bifurcated")}
         out["range"] = list(self.range)
         out["critical"] = [c.to_dict() for c in self.critical]
-        out["branches"] = [{"kind": "symmetric", "points": [p.to_dict() for p in self.branch]}]
+        out["branches"] = ([{"kind": "symmetric", "points": [p.to_dict() for p in self.branch]}]
+                           + [b.to_dict() for b in self.bifurcated])
         return out
 
 
@@ -443,6 +471,62 @@ def _secant_zero(lo, hi, name):
     return hi.value - fb * (hi.value - lo.value) / (fb - fa)
 
 
+def _follow(tracker, critical, far_end, intervals, amplitude):
+    """Switch from the unstable side of ``critical`` along its mode and follow every distinct stable branch."""
+    lo, hi = critical.bracket
+    unstable = min((p for p in tracker.points if p.value in (lo, hi)),
+                   key=lambda p: _lowest(p.state, critical.mode_class))
+    plate, bath = with_parameter(tracker.plate, tracker.bath, tracker.parameter, unstable.value)
+    switch = switch_branch(unstable.state, plate, bath, amplitude, depth=1, **tracker.solve_kwargs)
+    tracker.solves += len(switch.candidates)
+    branches, energies = [], []
+    for sign, state in switch.candidates:
+        # Mirror images (an x-roll and a y-roll of a square) have the same energy: follow one.
+        if not state.stable or any(abs(state.energy - e) <= 1e-8 * abs(e) for e in energies):
+            continue
+        energies.append(state.energy)
+        mesh = replace(tracker.mesh, elements_per_side=state.elements_per_side, symmetry=state.symmetry)
+        points = [BranchPoint(unstable.value, state)]
+        for value in [float(v) for v in np.linspace(unstable.value, far_end, intervals + 1)[1:]]:
+            points.append(BranchPoint(value, tracker.warm(value, points[-1], mesh=mesh, record=False)))
+        branches.append(Branch(switch.mode_class, sign, points))
+    return branches
+
+
+def follow_bifurcated_branches(result, plate, bath=Bath(), mesh=MeshOptions(), *, intervals=DEFAULT_INTERVALS,
+                               amplitude=0.02, **solve_kwargs):
+    """Switch onto the branches born at ``result``'s first critical point and follow them over the range.
+
+    The first critical point is the one nearest the stable end of the symmetric branch; the
+    switch (:func:`fem3d.branches.switch_branch`, both signs of the critical mode) starts from
+    the bracket end where the mode's eigenvalue is negative, and each distinct stable state
+    reached is followed by warm-started continuation to the far end of the range.
+
+    Parameters
+    ----------
+    result : BifurcationResult
+        From :func:`locate_bifurcations` for the same ``plate``, ``bath`` and ``mesh``.
+    intervals : int
+        Continuation steps from the critical point to the far end.
+    amplitude : float
+        Seed size of the switch (units of ``L2``), in (0, 1].
+
+    Returns
+    -------
+    list of Branch
+        Empty when ``result`` has no critical point.
+    """
+    if not result.critical:
+        return []
+    points = result.branch
+    stable_end = min((points[0], points[-1]), key=lambda p: p.state.negative_directions)
+    first = min(result.critical, key=lambda c: abs(c.value - stable_end.value))
+    far_end = result.range[1] if stable_end is points[0] else result.range[0]
+    tracker = _Tracker(plate, bath, mesh, result.parameter, result.range, solve_kwargs)
+    tracker.points = list(points)
+    return _follow(tracker, first, far_end, intervals, amplitude)
+
+
 def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bounds, tol=1e-3,
                         intervals=DEFAULT_INTERVALS, mesh_check=False, **solve_kwargs):
     """Critical values of ``parameter`` in ``range`` where the symmetric state loses (or gains) stability.
@@ -493,7 +577,7 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
     if isinstance(intervals, bool) or not isinstance(intervals, (int, np.integer)) or not 1 <= intervals <= 100:
         raise ParameterError("intervals", intervals, "an integer in [1, 100]")
     tracker = _Tracker(plate, bath, mesh, parameter, (a, b), solve_kwargs)
-    stations = list(np.linspace(a, b, intervals + 1))
+    stations = [float(v) for v in np.linspace(a, b, intervals + 1)]
     # March from the end with fewer negative directions: a warm start from a stable symmetric
     # state keeps the symmetric branch, whereas a cold start far past a bifurcation may not.
     first = tracker.cold(stations[0])

@@ -16,7 +16,7 @@ import pytest
 from comparison.paper import STIFF_MODULUS, paper_plate
 from conftest import APPENDIX_B_TOML, run_cli
 from fem3d import MeshOptions, solve_steady_state
-from fem3d.bifurcation import dilated_start, locate_bifurcations, with_parameter
+from fem3d.bifurcation import dilated_start, follow_bifurcated_branches, locate_bifurcations, with_parameter
 from platetheory.errors import ParameterError
 from platetheory.models import Bath, GelLayer, LayeredPlate
 
@@ -74,6 +74,20 @@ def test_branch_is_symmetric_and_verdicts_consistent(square_1e7):
         assert s.kappa_1 == pytest.approx(s.kappa_2, rel=1e-6)
         assert abs(s.kappa_xy) < 1e-6 * abs(s.kappa_1)
         assert s.stable == all(lam > 0 for lam in s.lowest_eigenvalues.values())
+
+
+def test_bifurcated_branch_is_a_stable_roll_below_the_saddle(square_1e7):
+    branches = follow_bifurcated_branches(square_1e7, paper_plate(STIFF_MODULUS, 0.7), mesh=MESH, intervals=1)
+    # The SS crossing comes first from the stable end; its two signs give an x-roll and a y-roll,
+    # mirror images of equal energy, of which one is followed.
+    assert [b.mode_class for b in branches] == ["SS"]
+    symmetric = {p.value: p.state for p in square_1e7.branch}
+    for p in branches[0].points:
+        s = p.state
+        assert s.stable and s.negative_directions == 0
+        assert abs(s.kappa_1 - s.kappa_2) > 0.05 * abs(s.kappa_1)  # a roll, not a dome
+        if p.value in symmetric:  # the saddle it left has a higher energy
+            assert s.energy < symmetric[p.value].energy
 
 
 def test_no_crossing_gives_empty_critical(tmp_path):

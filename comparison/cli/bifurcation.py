@@ -3,11 +3,13 @@
 Usage::
 
     gelsheets bifurcation SCENE --parameter NAME --range A B [--json] [--tol T]
-                                [--intervals N] [--mesh-check]
+                                [--intervals N] [--mesh-check] [--follow]
 
 The symmetric state of the scene is followed by continuation across
 ``[A, B]`` and every sign change of a reflection class's lowest eigenvalue is
-located to relative tolerance ``T`` (:func:`fem3d.bifurcation.locate_bifurcations`).
+located to relative tolerance ``T`` (:func:`fem3d.bifurcation.locate_bifurcations`);
+with ``--follow`` the branches born at the first critical point are followed across
+the rest of the range (:func:`fem3d.bifurcation.follow_bifurcated_branches`).
 Values are in the parameter's SI unit (``thickness`` in m, ``chemical_potential``
 in J/mol, ``bottom_modulus`` in Pa). Every input is checked before the first
 solve; bad input exits with 2 and one line naming the option and its valid range.
@@ -47,6 +49,9 @@ def add_bifurcation(subparsers):
                    help="continuation intervals across the range, an integer in [1, 100] (default 6)")
     p.add_argument("--mesh-check", action="store_true",
                    help="recompute each crossing on the next finer in-plane mesh level")
+    p.add_argument("--follow", action="store_true",
+                   help="switch onto the branches born at the first critical point (both signs of its mode) "
+                        "and follow them across the rest of the range")
     p.add_argument("--json", action="store_true", help="print the full result as JSON")
     p.set_defaults(run=run_bifurcation, text=bifurcation_text)
     return p
@@ -93,7 +98,9 @@ def run_bifurcation(args):
     parameter, bounds, tol, intervals = _arguments(args)
     scene = resolve_scene(args.scene)
 
-    from fem3d.bifurcation import check_parameter, locate_bifurcations, with_parameter
+    import time
+
+    from fem3d.bifurcation import check_parameter, follow_bifurcated_branches, locate_bifurcations, with_parameter
 
     try:
         check_parameter(scene.plate, parameter)
@@ -106,6 +113,10 @@ def run_bifurcation(args):
             raise ParameterError("--range", " ".join(args.range), exc.valid) from None
     result = locate_bifurcations(scene.plate, scene.bath, scene.mesh, parameter=parameter, bounds=bounds, tol=tol,
                                  intervals=intervals, mesh_check=args.mesh_check)
+    if args.follow:
+        t0 = time.perf_counter()
+        result.bifurcated = follow_bifurcated_branches(result, scene.plate, scene.bath, scene.mesh, intervals=intervals)
+        result.wall_time_s += time.perf_counter() - t0
     return {"scene": args.scene, "scene_sha256": scene_hash(scene), **result.to_dict()}
 
 
@@ -127,12 +138,15 @@ def bifurcation_text(r):
             lines.append(f"            on {check['elements_per_side']} per side: {found}")
     if not r["critical"]:
         lines.append("critical    none: no reflection class changes sign in the range")
-    lines.append("branch      value  stable  negative by class  kappa_1  kappa_2 (1/m)")
-    for p in r["branches"][0]["points"]:
-        by = p["negative_directions_by_class"] or {"full": p["negative_directions"]}
-        counts = " ".join(f"{k}{v}" for k, v in by.items())
-        lines.append(f"            {p['value']:<10.5g} {'yes' if p['stable'] else 'no ':<4} {counts:<18} "
-                     f"{p['kappa_1']:<8.5g} {p['kappa_2']:.5g}")
+    for branch in r["branches"]:
+        title = ("symmetric branch" if branch["kind"] == "symmetric" else
+                 f"bifurcated branch, {branch['mode_class']} mode, sign {branch['sign']:+d}")
+        lines.append(f"{title}: value  stable  negative by class  kappa_1  kappa_2 (1/m)  energy (J)")
+        for p in branch["points"]:
+            by = p["negative_directions_by_class"] or {"full": p["negative_directions"]}
+            counts = " ".join(f"{k}{v}" for k, v in by.items())
+            lines.append(f"            {p['value']:<10.5g} {'yes' if p['stable'] else 'no ':<4} {counts:<18} "
+                         f"{p['kappa_1']:<8.5g} {p['kappa_2']:<8.5g} {p['energy']:.8g}")
     lines.append(f"cost        {r['solves']} solves, {r['newton_iterations']} Newton iterations, "
                  f"{r['stability_time_s']:.3g} s stability, {r['wall_time_s']:.3g} s in all")
     return "\n".join(lines)
