@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from comparison.paper import STIFF_MODULUS, paper_plate
-from conftest import APPENDIX_B_TOML, run_cli
+from conftest import APPENDIX_B_TOML, run_cli, run_cli_subprocess
 from fem3d import MeshOptions, solve_steady_state
 from fem3d.bifurcation import dilated_start, follow_bifurcated_branches, locate_bifurcations, with_parameter
 from platetheory.errors import ParameterError
@@ -191,3 +191,9 @@ def test_cli_rejects_values_the_scene_cannot_take(args, option):
     run = run_cli("bifurcation", "appendix_b", *args)
     assert run.returncode == 2 and run.stdout == ""
     assert run.stderr.startswith(f"gelsheets: error: {option} = ") and "valid:" in run.stderr
+
+
+def test_entry_point_smoke():
+    run = run_cli_subprocess("bifurcation", "appendix_b", "--parameter", "wibble", "--range", "0", "1")
+    assert run.returncode == 2 and run.stdout == ""
+    assert run.stderr.strip().splitlines() == [run.stderr.strip()] and "--parameter = 'wibble'" in run.stderr
