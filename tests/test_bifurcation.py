@@ -197,3 +197,10 @@ def test_entry_point_smoke():
     run = run_cli_subprocess("bifurcation", "appendix_b", "--parameter", "wibble", "--range", "0", "1")
     assert run.returncode == 2 and run.stdout == ""
     assert run.stderr.strip().splitlines() == [run.stderr.strip()] and "--parameter = 'wibble'" in run.stderr
+
+
+def test_cli_parameter_list_is_the_solver_list():
+    from comparison.cli import bifurcation as cli
+    from fem3d.bifurcation import PARAMETERS
+
+    assert cli._PARAMETERS == tuple(PARAMETERS)
