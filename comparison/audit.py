@@ -207,7 +207,7 @@ def _inequality_claims(audit):
         d = float(swelling_mismatch(_G_SOFT, _ALPHA))
         example = f"par {m.parallel:.4f}, perp {m.perpendicular:.4f}, delta {d:.4f} (G_b = 1e5, alpha = 0.7, gamma = 1)"
         why = (f"fails in {len(fails)} of {len(moduli) * len(alphas) * len(gammas)} cases"
-               + ("; wrong sign: l_ob_perp > l_ob, so delta_b_perp = l_ot/l_ob_perp < delta (notes §3)"
+               + ("; wrong sign: l_ob_perp > l_ob, so delta_b_perp = l_ot/l_ob_perp < delta (docs/theory.md §3)"
                   if "second" in where else ""))
         audit.add(claim, where, claim, example, f"(2.11) with (2.9) on {grid}", _check(not fails, why))
     t, b = directional_mismatch(_G_SOFT, 1.0, 1.0, "T"), directional_mismatch(_G_SOFT, 1.0, 1.0, "B")
@@ -235,7 +235,7 @@ def _threshold_claims(audit, kappa_o):
     ratio = values[(0.1, "dry")] / values[(1.0, "dry")]
     paper_ratio = 55.71 / 22.85
     why = (f"kappa_ob scales as 1/S^2 in every reading, so kappa_ob(AR 0.1)/kappa_ob(AR 1) = {ratio:.3f} "
-           f"in all of them, the paper's ratio is {paper_ratio:.3f}; no reading gives both values (notes §5)")
+           f"in all of them, the paper's ratio is {paper_ratio:.3f}; no reading gives both values (docs/theory.md §6)")
     for ar, text in ((0.1, "55.71"), (1.0, "22.85")):
         for reading in READINGS:
             _, rel = numeric_verdict(text, values[(ar, reading)], audit.tolerance)

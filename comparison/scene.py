@@ -1,7 +1,6 @@
 """Scene files: one TOML document describing a plate, its bath and the FEM mesh.
 
-A scene is the input of ``gelsheets solve``. All quantities are SI. The format
-(issue 3, item 7)::
+A scene is the input of ``gelsheets solve``. All quantities are SI. The format::
 
     [bath]                       # optional; defaults of platetheory.models.Bath
     temperature = 293.0          # T, K

@@ -3,7 +3,7 @@
 Everything is assembled with array operations over all elements and
 quadrature points at once: one Python callback per basis pair (scikit-fem's
 ``BilinearForm``) is about 100x slower for a nonlinear tangent with 81 local
-DOFs (notes §6). The sparsity pattern is built once; each assembly is then a
+DOFs (docs/fem.md). The sparsity pattern is built once; each assembly is then a
 single ``np.bincount`` into the CSR data array.
 
 Unknowns are nondimensional displacements (divided by ``L2``), ordered

@@ -25,8 +25,8 @@ __all__ = ["start_curvatures", "contrast_continuation"]
 def start_curvatures(kappa, thickness, length, width, seeded):
     """Curvatures of the start along x and y for a plate with isotropic natural curvature ``kappa``.
 
-    ``kappa`` is the linear strip estimate (sign convention of notes §1).
-    Below the Ritz pitchfork (notes §5, Poisson ratio 1/2) the start takes the
+    ``kappa`` is the linear strip estimate (sign convention of docs/theory.md §1).
+    Below the Ritz pitchfork (docs/theory.md §7, Poisson ratio 1/2) the start takes the
     Ritz sphere branch, a dome flatter than ``kappa`` because of the
     stretching its Gaussian curvature forces (appendix B: 4 Newton iterations
     instead of 7). Past the pitchfork an unseeded start keeps ``kappa`` in

@@ -12,7 +12,7 @@ and :func:`midline_curvature` take any callable ``points(X, Y) -> (n, 3)``
 (tested on analytic surfaces); :func:`fit_curvature` and
 :func:`fit_midline_curvature` apply them to a finite-element solution.
 
-Frame and sign convention (notes §1): ``n`` is the upward normal
+Frame and sign convention (docs/theory.md §1): ``n`` is the upward normal
 ``r_X x r_Y / |r_X x r_Y|``; the tangent map ``[r_X r_Y]`` from the dry plane
 to the tangent plane factors as ``R U`` (polar decomposition: ``U`` a
 symmetric stretch, ``R`` a rotation), and ``e_x = R E_X``, ``e_y = R E_Y = n x e_x``

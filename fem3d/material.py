@@ -2,7 +2,7 @@
 
 At a steady state in a bath of chemical potential ``mu_e`` the pressure is
 eliminated and the gel is a compressible hyperelastic solid with energy per
-unit dry volume (notes §1)
+unit dry volume (docs/theory.md §1)
 
     W(F) = G/2 (F:F - 3) + G gamma/2 (|F e|^2 - 1)^2
          + (R T/Omega) [(J - 1) ln(1 - 1/J) + chi (1 - 1/J)] - (mu_e/Omega)(J - 1),

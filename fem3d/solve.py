@@ -40,7 +40,7 @@ class SteadyState:
     """A converged steady swollen state and what was measured on it.
 
     Curvatures are of the deformed middle surface at the plate centre, in 1/m
-    (sign convention of notes §1: positive where concave towards +z).
+    (sign convention of docs/theory.md §1: positive where concave towards +z).
 
     Attributes
     ----------

@@ -1,11 +1,11 @@
-"""Natural curvature of a swollen bilayer by several reduced models (notes §4).
+"""Natural curvature of a swollen bilayer by several reduced models (docs/theory.md §4).
 
 The natural curvature ``kappa_o`` is the curvature a narrow strip cut out of
 the bilayer takes in the bath, the input of the bifurcation threshold (3.14).
 Models, selectable by name (see :data:`CURVATURE_MODELS`):
 
 ``"nonlinear-drained-beam"``
-    Exact large-stretch drained strip, narrow-beam variant (notes §4). The
+    Exact large-stretch drained strip, narrow-beam variant (docs/theory.md §4). The
     swollen strip is bent into a circular arc; the in-plane stretch from dry at
     current height ``y`` above the bottom face is ``l0 (1 + k y)``; every fibre
     is in uniaxial stress, its lateral and thickness stretches set by zero
@@ -13,7 +13,7 @@ Models, selectable by name (see :data:`CURVATURE_MODELS`):
     + p Omega = mu_e``). The current thickness follows from ``dy/dY = l3``;
     zero axial force and zero bending moment fix ``l0`` and ``k``; the result is
     the mid-surface curvature ``k / (1 + k h_s/2)``. Assumes plane sections,
-    no shear, no edge effects. 69.71 1/m for the reference case below (notes §4:
+    no shear, no edge effects. 69.71 1/m for the reference case below (docs/theory.md §4:
     69.69; the paper: 69.5).
 ``"nonlinear-drained-plate"``
     Same, plate-strip variant: every fibre is in equibiaxial in-plane stress
@@ -28,7 +28,7 @@ Models, selectable by name (see :data:`CURVATURE_MODELS`):
     ``E_s = 9 K_s G_s / (3 K_s + G_s)``. Linear in the misfit. 71.65 1/m.
 ``"non-euclidean-plate"``
     Non-Euclidean plate theory for a top layer growing in-plane by ``l``
-    relative to the bottom (Pezzulla et al. 2016, notes §4):
+    relative to the bottom (Pezzulla et al. 2016, docs/theory.md §4):
     ``kappa_o = 3 beta (1-beta)(l^2-1) / (h [1 + beta (l^2-1)])``, equal
     layer moduli. Applied here in the bottom layer's free-swollen metric:
     ``l = delta`` (exact), ``h = l_ob h_dry``. Ignores the modulus contrast
@@ -39,10 +39,10 @@ Models, selectable by name (see :data:`CURVATURE_MODELS`):
     much the reading of the inputs matters.
 
 Sign: positive when the top layer lies on the convex side (``alpha < 1``: the
-softer top swells more). In the FEM convention of notes §1 (positive where the
+softer top swells more). In the FEM convention of docs/theory.md §1 (positive where the
 surface is concave towards +z) such a dome has negative curvature.
 
-Reference case (notes §4): ``G_b = 1e7`` Pa, ``alpha = 0.7``, ``beta = 0.6``,
+Reference case (docs/theory.md §4): ``G_b = 1e7`` Pa, ``alpha = 0.7``, ``beta = 0.6``,
 ``h = 0.7`` mm, default bath; the paper (section 3.3) quotes 69.5 1/m.
 
 >>> from platetheory.models import bilayer
@@ -104,7 +104,7 @@ class DrainedModuli:
 
 
 def drained_moduli(shear_modulus: float, chi: float = 0.4, bath: Bath = Bath()) -> "DrainedModuli":
-    """Drained moduli about free swelling: ``G_s = G/l_o``, ``K_s = (l_o/3) d sigma_m/dl``, ``E_s`` (notes §4).
+    """Drained moduli about free swelling: ``G_s = G/l_o``, ``K_s = (l_o/3) d sigma_m/dl``, ``E_s`` (docs/theory.md §4).
 
     ``sigma_m(l) = G/l - (mu_e - mu_hat(l^3))/Omega`` is the mean Cauchy stress
     of a homogeneous stretch ``l`` at fixed ``mu_e``; it vanishes at ``l_o``.
@@ -181,7 +181,7 @@ def timoshenko_curvature(e1: ArrayLike, h1: ArrayLike, e2: ArrayLike, h2: ArrayL
 def non_euclidean_curvature(growth: ArrayLike, beta: ArrayLike, thickness: ArrayLike) -> float | np.ndarray:
     """Natural curvature ``3 beta (1-beta)(l^2-1) / (h [1 + beta (l^2-1)])`` (1/m) of a growing bilayer.
 
-    Non-Euclidean plate theory (notes §4): top layer of thickness fraction
+    Non-Euclidean plate theory (docs/theory.md §4): top layer of thickness fraction
     ``beta`` grows in-plane by ``l`` relative to the bottom; equal moduli.
 
     >>> round(float(non_euclidean_curvature(1.1, 0.5, 1.0)), 5)

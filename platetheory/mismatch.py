@@ -4,7 +4,7 @@ The mismatch is the ratio of the free-swelling stretches the two layers would
 take if they were not bonded: ``delta = l_ot / l_ob`` (2.8), with ``l_o`` the
 root of (2.7) for each layer's shear modulus (``G_t = alpha G_b``). For
 ``1/l^3 -> 0`` it tends to ``alpha^(-1/5)`` (2.8); for stiff gels (small
-swelling) the asymptotic value overestimates the exact one (notes §3: at
+swelling) the asymptotic value overestimates the exact one (docs/theory.md §3: at
 ``alpha = 0.3``, exact 1.2536 for ``G_b = 1e5`` Pa and 1.1755 for 1e7 Pa,
 asymptotic 1.2723).
 
@@ -14,7 +14,7 @@ architecture ``"T"`` (fibres in the top layer) gives
 architecture ``"B"`` (fibres in the bottom layer) gives
 ``delta_par = l_ot / l_ob_par`` > delta > ``delta_perp = l_ot / l_ob_perp``.
 The second inequality of the paper's (2.13) has the wrong sign: since
-``l_ob_perp > l_ob``, ``delta_b_perp < delta`` (notes §3). Architecture
+``l_ob_perp > l_ob``, ``delta_b_perp < delta`` (docs/theory.md §3). Architecture
 ``"TB"`` (both layers reinforced with the same ``gamma``) is the natural
 extension ``l_ot_par / l_ob_par``, ``l_ot_perp / l_ob_perp``; it is not in (2.11).
 

@@ -2,7 +2,7 @@
 
 All quantities are SI. Every constructor validates its input and raises
 :class:`~platetheory.errors.ParameterError` naming the parameter, the value and
-the valid range. Defaults are those of ``shared/notes/formulas.md`` §1, which
+the valid range. Defaults are those of ``docs/theory.md`` §1, which
 reproduce the paper's free-swelling stretches (the paper states none).
 
 Examples

@@ -1,4 +1,4 @@
-"""Uniform-curvature (Ritz) plate model of the sphere → cylinder transition (notes §5).
+"""Uniform-curvature (Ritz) plate model of the sphere → cylinder transition (docs/theory.md §7).
 
 The plate is given a uniform curvature (principal curvatures ``kappa_1``,
 ``kappa_2``) and its energy per unit area is the bending energy about the
@@ -70,7 +70,7 @@ class RitzState:
 
 
 def stretching_coefficient_disk(radius):
-    """``Q = R^4/384`` (m^4): ``U_s = Q E h K^2 A`` for a disk (exact; notes §5).
+    """``Q = R^4/384`` (m^4): ``U_s = Q E h K^2 A`` for a disk (exact; docs/theory.md §7).
 
     >>> stretching_coefficient_disk(2.0) == 16 / 384
     True

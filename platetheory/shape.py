@@ -3,7 +3,7 @@
 ``<r^4> = (1/A) ∫ r^4 dA`` is taken about the centroid. ``S`` is the length
 that enters the bifurcation threshold (3.14) through ``eps = h/S``; the factor
 2/9 makes ``S`` the radius-like length of the threshold of Pezzulla et al.
-(2016). Closed forms (notes §5):
+(2016). Closed forms (docs/theory.md §5):
 
 * rectangle ``L1 x L2``: ``<r^4> = (L1^4 + L2^4)/80 + L1^2 L2^2/72``;
   square ``S = 0.30490 L``;
@@ -40,7 +40,7 @@ def shape_factor(mean_r4):
 
 
 def mean_r4_rectangle(length, width):
-    """``<r^4> = (L1^4 + L2^4)/80 + L1^2 L2^2/72`` (m^4) of an ``L1 x L2`` rectangle (notes §5).
+    """``<r^4> = (L1^4 + L2^4)/80 + L1^2 L2^2/72`` (m^4) of an ``L1 x L2`` rectangle (docs/theory.md §5).
 
     >>> round(mean_r4_rectangle(2.0, 2.0), 6)
     0.622222
@@ -51,7 +51,7 @@ def mean_r4_rectangle(length, width):
 
 
 def shape_factor_rectangle(length, width):
-    """Shape factor (m) of an ``L1 x L2`` rectangle, vectorised (notes §5).
+    """Shape factor (m) of an ``L1 x L2`` rectangle, vectorised (docs/theory.md §5).
 
     >>> round(shape_factor_rectangle(0.01, 0.01) / 0.01, 5)
     0.3049
@@ -71,7 +71,7 @@ def shape_factor_ellipse(semi_axis_a, semi_axis_b):
 
 
 def shape_factor_disk(radius):
-    """Shape factor (m) of a disk: ``S = (2/27)^(1/4) R = 0.52169 R`` (notes §5).
+    """Shape factor (m) of a disk: ``S = (2/27)^(1/4) R = 0.52169 R`` (docs/theory.md §5).
 
     >>> round(shape_factor_disk(2.0), 4)
     1.0434

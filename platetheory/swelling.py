@@ -3,7 +3,7 @@
 The unknown is solved for in the variable ``s = ln(J - 1)``: ``J - 1`` spans
 thirty decades between ``G = 1e2`` and ``1e10`` Pa, and only a logarithmic
 variable keeps both the bracket and the relative accuracy uniform over that
-range (notes §2).
+range (docs/theory.md §2).
 """
 
 import numpy as np

@@ -1,9 +1,9 @@
-"""Symbolic derivation (sympy) of the steady-state gel energy, its stress and tangent (notes §1).
+"""Symbolic derivation (sympy) of the steady-state gel energy, its stress and tangent (docs/theory.md §1).
 
 For tests and documentation only: the CLI and the numeric modules never import it.
 
 Energy per unit dry volume at a steady state in a bath of chemical potential
-``mu_e`` (notes §1, Legendre transform of (2.1)–(2.4)):
+``mu_e`` (docs/theory.md §1, Legendre transform of (2.1)–(2.4)):
 
     W(F) = G/2 (F:F - 3) + G gamma/2 (|F e|^2 - 1)^2
          + (R T/Omega) [(J - 1) ln(1 - 1/J) + chi (1 - 1/J)] - (mu_e/Omega)(J - 1)
@@ -49,7 +49,7 @@ def chemical_potential_expression():
 
 
 def energy_expression(fibres=False):
-    """``(W, F, params)``: the energy of notes §1 as a sympy expression in the 9 entries of ``F``.
+    """``(W, F, params)``: the energy of docs/theory.md §1 as a sympy expression in the 9 entries of ``F``.
 
     Parameters
     ----------

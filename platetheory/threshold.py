@@ -7,11 +7,11 @@ equal energy is ``kappa_bar_ob = kappa_ob h = C eps^2`` with ``eps = h/S``,
 ``C = sqrt((20 + 14 sqrt 2)/27) = ((2 + sqrt 2)/3)^(3/2) = 1.21410``.
 Revised form (3.15): ``eps^2 -> l_ob f(alpha, beta) eps^2`` with
 ``f = 1 - beta + beta alpha^(-1/5)``; ``l_ob f h`` is the swollen thickness
-under the asymptotic mismatch (notes §5).
+under the asymptotic mismatch (docs/theory.md §6).
 
 The paper does not say whether ``h`` and ``S`` are dry or swollen lengths,
 and its numbers (55.71 → 22.85 1/m) are reproduced by no single reading
-(notes §5). The reading is therefore an explicit argument, one of
+(docs/theory.md §6). The reading is therefore an explicit argument, one of
 :data:`READINGS`:
 
 ``"dry"``             (3.14) with dry ``h`` and dry ``S``: ``C h/S^2``.
