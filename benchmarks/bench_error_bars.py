@@ -33,11 +33,11 @@ CASES = {
 QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature")
 
 
-def run_case(name, plate, tol):
+def run_case(name, plate, tol, max_dofs):
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        accurate = solve_to_tolerance(plate, tolerance=tol, stability=False)
+        accurate = solve_to_tolerance(plate, tolerance=tol, max_dofs=max_dofs, stability=False)
     cost = time.perf_counter() - t0
     n, m = accurate.state.elements_per_side, accurate.state.elements_per_layer
     n_ref = next(k for k in IN_PLANE_LEVELS if k >= 1.5 * n)
@@ -59,6 +59,7 @@ def main(argv=None):
     parser.add_argument("--tol", type=float, default=0.01)
     parser.add_argument("--cases", default=None, help="comma-separated prefixes of the case names")
     parser.add_argument("--json", default=None)
+    parser.add_argument("--max-dofs", type=int, default=60000, help="budget of the tolerance loop (free DOFs)")
     args = parser.parse_args(argv)
     rows = []
     print("| case | quantity | value | bar | fine solve | true error | bar/true | mesh | ref mesh | tol met | cost s |")
@@ -66,7 +67,7 @@ def main(argv=None):
     for name, plate in CASES.items():
         if args.cases and not any(name.startswith(c) for c in args.cases.split(",")):
             continue
-        for r in run_case(name, plate, args.tol):
+        for r in run_case(name, plate, args.tol, args.max_dofs):
             rows.append(r)
             print(f"| {r['case']} | {r['quantity']} | {r['value']:.6g} | {r['error_bar']:.3g} | {r['reference']:.6g} | "
                   f"{r['true_error']:.3g} | {r['ratio']:.3g} | {r['mesh']} | {r['reference_mesh']} | {r['met']} | "
