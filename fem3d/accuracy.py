@@ -91,7 +91,7 @@ class ErrorEstimate:
     meshes: list
 
     def relative(self, values):
-        """``{quantity: E / scale}`` with the scale of :func:`relative_scale` for curvatures."""
+        """``{quantity: E / scale}`` for the curvatures, ``scale`` as in :func:`solve_to_tolerance`."""
         return {q: self.errors[q] / _scale(q, values) for q in _CURVATURES}
 
 
@@ -112,6 +112,9 @@ class AccurateState:
         ``""``, or why the loop stopped short (budget, fit error dominating).
     wall_time_s : float
         All solves included.
+    history : list of dict
+        Each step of the tolerance loop: the mesh, the worst relative error and the
+        parts of the estimate against the allowed error.
     """
 
     state: object

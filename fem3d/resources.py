@@ -191,15 +191,23 @@ def estimate_resources(layers, options, quarter, linear_solver="auto"):
                             (layers, nz, element, quarter, solver))
 
 
-def available_memory_mb():
-    """Memory (MB) available to a new allocation: ``MemAvailable`` on Linux, physical memory elsewhere, or None."""
+def _proc_mb(path, field):
+    """A ``kB`` field of a Linux ``/proc`` file in MB, or None where there is no such file or field."""
     try:
-        with open("/proc/meminfo") as fh:
+        with open(path) as fh:
             for line in fh:
-                if line.startswith("MemAvailable:"):
+                if line.startswith(field + ":"):
                     return int(line.split()[1]) / 1024.0
     except OSError:
         pass
+    return None
+
+
+def available_memory_mb():
+    """Memory (MB) available to a new allocation: ``MemAvailable`` on Linux, physical memory elsewhere, or None."""
+    available = _proc_mb("/proc/meminfo", "MemAvailable")
+    if available is not None:
+        return available
     try:
         return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") / _MB
     except (AttributeError, ValueError, OSError):
@@ -251,13 +259,9 @@ def peak_memory_mb():
     ``/proc/self/status``): ``getrusage``'s ``ru_maxrss`` survives ``fork`` and ``exec``,
     so a fresh child of a large process would report its parent's peak.
     """
-    try:
-        with open("/proc/self/status") as fh:
-            for line in fh:
-                if line.startswith("VmHWM:"):
-                    return int(line.split()[1]) / 1024.0
-    except OSError:
-        pass
+    peak = _proc_mb("/proc/self/status", "VmHWM")
+    if peak is not None:
+        return peak
     try:
         import resource
     except ImportError:
