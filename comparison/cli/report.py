@@ -15,7 +15,7 @@ def add_report(subparsers) -> argparse.ArgumentParser:
         description="Solve (or read from the cache) the paper's FEM studies, compare each point with every "
                     "reduced model, audit the paper's claims and write DIR/index.html, DIR/figures/*.png, "
                     "DIR/tables/*.csv and DIR/results.json.")
-    p.add_argument("--quick", action="store_true", help="coarse meshes and fewer points (~40 s on 2 cores)")
+    p.add_argument("--quick", action="store_true", help="coarse meshes and fewer points (~2 min on 2 cores)")
     p.add_argument("--out", default="gelsheets-report", metavar="DIR", help="output directory (default gelsheets-report)")
     p.add_argument("--study", action="append", default=None, metavar="NAME", dest="studies",
                    help=f"restrict to this study (repeatable): {', '.join(STUDY_NAMES)}")
