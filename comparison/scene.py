@@ -46,9 +46,9 @@ from pathlib import Path
 import re
 import tomllib
 
-from fem3d.options import MeshOptions
+from fem3d.options import MeshOptions, check_tolerance
 from platetheory.errors import ParameterError
-from platetheory.models import Bath, GelLayer, LayeredPlate, check_real
+from platetheory.models import Bath, GelLayer, LayeredPlate
 
 __all__ = ["Scene", "BUILTIN_SCENES", "load_scene", "parse_scene",
            "builtin_scene", "resolve_scene", "scene_to_dict", "scene_from_dict", "scene_to_toml", "scene_hash"]
@@ -109,7 +109,7 @@ class Scene:
         if not isinstance(self.explicit_mesh, bool):
             raise ParameterError("explicit_mesh", self.explicit_mesh, "True or False")
         if self.tolerance is not None:
-            object.__setattr__(self, "tolerance", check_real("mesh.tolerance", self.tolerance, 1e-5, 0.5))
+            object.__setattr__(self, "tolerance", check_tolerance("mesh.tolerance", self.tolerance))
         default_r = Bath().gas_constant
         if self.bath.gas_constant != default_r:
             raise ParameterError("bath.gas_constant", self.bath.gas_constant,
@@ -192,7 +192,7 @@ def _parse_mesh(raw):
     options = {key: v for key, v in raw.items() if key != "tolerance"}
     tolerance = None
     if "tolerance" in raw:
-        tolerance = check_real("mesh.tolerance", _number("mesh.tolerance", raw["tolerance"]), 1e-5, 0.5)
+        tolerance = check_tolerance("mesh.tolerance", _number("mesh.tolerance", raw["tolerance"]))
     return _build("mesh", MeshOptions, **options), any(k in raw for k in _MESH_COUNTS), tolerance
 
 

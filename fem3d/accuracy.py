@@ -39,10 +39,11 @@ import warnings
 import numpy as np
 
 from platetheory.errors import ParameterError
-from platetheory.models import Bath, check_real
+from platetheory.models import Bath
 
 from .curvature import fit_curvature
 from .mesh import MeshOptions
+from .options import check_tolerance
 from .solve import FIT_SAMPLES, solve_steady_state
 
 __all__ = ["IN_PLANE_LEVELS", "SAFETY", "ErrorEstimate", "AccurateState", "AccuracyWarning",
@@ -280,7 +281,7 @@ def solve_to_tolerance(plate, bath=Bath(), tolerance=1e-2, *, mesh=MeshOptions()
     AccurateState
     """
     t0 = time.perf_counter()
-    tolerance = check_real("tolerance", tolerance, 1e-5, 0.5)
+    tolerance = check_tolerance("tolerance", tolerance)
     stability = solve_kwargs.pop("stability", True)
     ladder = _Ladder(plate, bath, mesh.element, dict(solve_kwargs, symmetry=mesh.symmetry))
     n, m = mesh.elements_per_side, mesh.elements_per_layer

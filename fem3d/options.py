@@ -19,7 +19,7 @@ from platetheory.errors import ParameterError
 from platetheory.models import check_real
 
 __all__ = ["MeshOptions", "ELEMENTS", "SYMMETRIES", "MAX_ELEMENTS", "DEFAULT_ELEMENTS_PER_SIDE",
-           "DEFAULT_ELEMENTS_PER_LAYER", "check_imperfection"]
+           "DEFAULT_ELEMENTS_PER_LAYER", "check_imperfection", "check_tolerance"]
 
 ELEMENTS = ("hex2", "hexs2")
 """Element families: 27-node triquadratic and 20-node serendipity hexahedra."""
@@ -42,6 +42,14 @@ def check_imperfection(name, value):
         return check_real(name, value, 0.0, 1.0)
     except ParameterError as err:
         raise ParameterError(name, value, f"{err.valid} (units of the plate width L2)") from None
+
+
+def check_tolerance(name, value):
+    """A relative tolerance of the principal curvatures as a float in [1e-5, 0.5].
+
+    The one validator of this parameter, for the tolerance loop, the scene and the command line.
+    """
+    return check_real(name, value, 1e-5, 0.5)
 
 
 @dataclass(frozen=True)

@@ -201,9 +201,8 @@ class SteadyState:
         t0 = time.perf_counter()
         verdict = analyse_stability(self.problem, self.displacement / pm.length_scale,
                                     eigenvalue_scale=self.problem.stress_scale / pm.length_scale**2)
-        self.stability, self.stable = verdict, verdict.stable
-        self.negative_directions, self.negative_directions_by_class = verdict.negative_directions, verdict.by_class
-        self.lowest_eigenvalues = verdict.lowest_eigenvalues()
+        for name, value in _stability_fields(verdict).items():
+            setattr(self, name, value)
         self.stability_time_s = time.perf_counter() - t0
         self.wall_time_s += self.stability_time_s
         return self
@@ -343,6 +342,15 @@ def _bent_start(problem, plate, bath, bend, imperfection):
     return (pos - X).T.ravel()[problem.free]
 
 
+def _stability_fields(verdict):
+    """The :class:`SteadyState` fields of a stability verdict (None: not checked)."""
+    if verdict is None:
+        return {"stability": None, "stable": None, "negative_directions": None,
+                "negative_directions_by_class": None, "lowest_eigenvalues": {}}
+    return {"stability": verdict, "stable": verdict.stable, "negative_directions": verdict.negative_directions,
+            "negative_directions_by_class": verdict.by_class, "lowest_eigenvalues": verdict.lowest_eigenvalues()}
+
+
 def _warm_start(problem, start):
     """Free DOFs of ``start``'s displacement at the mesh nodes (nondimensional)."""
     ell = problem.plate_mesh.length_scale
@@ -474,10 +482,7 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         kappa_yy=c.kappa_yy, kappa_xy=c.kappa_xy, principal_angle_deg=c.principal_angle_deg,
         curvature_alignment=c.alignment, self_contact=contact.detected,
         self_contact_penetration=contact.penetration,
-        energy=res.energy * energy_scale, stable=verdict and verdict.stable,
-        negative_directions=verdict and verdict.negative_directions,
-        negative_directions_by_class=verdict and verdict.by_class,
-        lowest_eigenvalues=verdict.lowest_eigenvalues() if verdict else {},
+        energy=res.energy * energy_scale, **_stability_fields(verdict),
         newton_iterations=newton_its, residual_history=history, continuation_steps=steps,
         dofs=len(problem.free), symmetry="quarter" if pm.quarter else "full", element=mesh.element,
         elements_per_side=2 * -(-mesh.elements_per_side // 2) if pm.quarter else mesh.elements_per_side,
@@ -487,5 +492,5 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         profile_y=mid.y.to_dict(),
         curvature_fit_spread=spread, kappa_fe=[c_fe.kappa_1 / ell, c_fe.kappa_2 / ell], assembly_time_s=res.assembly_time, linear_solve_time_s=res.solve_time,
         stability_time_s=t_stab - t_solved, wall_time_s=time.perf_counter() - t_start, peak_memory_mb=peak_memory_mb(),
-        problem=problem, displacement=u * ell, stability=verdict)
+        problem=problem, displacement=u * ell)
 

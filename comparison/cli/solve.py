@@ -30,7 +30,7 @@ import os
 import sys
 import warnings
 
-from fem3d.options import check_imperfection
+from fem3d.options import check_imperfection, check_tolerance
 from platetheory.errors import ParameterError
 from platetheory.files import writable_directory
 
@@ -98,15 +98,13 @@ def _imperfection(text):
 
 def _tolerance(text, scene):
     """``--tol`` (or the scene's, or the default) as a float in [1e-5, 0.5]."""
-    from platetheory.models import check_real
-
     if text is None:
         return scene.tolerance if scene.tolerance is not None else DEFAULT_TOLERANCE
     try:
         value = float(text)
     except ValueError:
         raise ParameterError("--tol", text, "a finite real in [1e-05, 0.5]") from None
-    return check_real("--tol", value, 1e-5, 0.5)
+    return check_tolerance("--tol", value)
 
 
 def _check_output(path, option):
