@@ -244,10 +244,24 @@ def negative_count(K, M, sigma):
     return inertia((K - sigma * M).tocsr())
 
 
-def _class_stability(problem, u, name, extra):
+def _lowest_pairs(K, M, factor, sigma, k, n):
+    """The ``k`` eigenpairs of ``K v = lambda M v`` nearest ``sigma`` (shift-invert Lanczos), ascending."""
+    op = spla.LinearOperator(K.shape, matvec=factor.solve, dtype=float)
+    try:
+        vals, vecs = spla.eigsh(K, k=k, M=M, sigma=sigma, which="LM", OPinv=op)
+    except spla.ArpackNoConvergence:
+        if n > DENSE_LIMIT:
+            raise StabilityError(f"shift-invert Lanczos did not converge on {n} DOFs "
+                                 f"(limit of the dense fallback {DENSE_LIMIT}); try a coarser mesh") from None
+        vals, vecs = la.eigh(K.toarray(), M.toarray(), subset_by_index=[0, k - 1])
+    order = np.argsort(vals)
+    return vals[order], vecs[:, order]
+
+
+def _class_stability(problem, u, name, extra, K_all, M_all):
     dofs = class_dofs(problem, name)
-    K = problem.tangent_on(u, dofs)
-    M = problem.mass_matrix(dofs)
+    K = K_all[dofs][:, dofs]
+    M = M_all[dofs][:, dofs]
     scale = K.diagonal().sum() / M.diagonal().sum()
     W = _rigid_fields(problem, u, name)[dofs]
     # M-orthonormal rigid basis; its Rayleigh quotients measure the round-off of the null vectors.
@@ -258,24 +272,22 @@ def _class_stability(problem, u, name, extra):
     sigma = -tol
     factor = _Factor((K - sigma * M).tocsr())
     count, n_fact = factor.negative, 1
-    while factor.negative:
-        # Walk the shift down by decades until no eigenvalue lies below it.
-        sigma *= 10.0
-        if -sigma > 1e6 * scale:
-            raise StabilityError(f"class {name}: no lower bound of the spectrum found down to {sigma:.3g}")
-        factor = _Factor((K - sigma * M).tocsr())
-        n_fact += 1
     k = min(count + len(RIGID_MODES[name]) + extra, len(dofs) - 1)
-    op = spla.LinearOperator(K.shape, matvec=factor.solve, dtype=float)
-    try:
-        vals, vecs = spla.eigsh(K, k=k, M=M, sigma=sigma, which="LM", OPinv=op)
-    except spla.ArpackNoConvergence:
-        if len(dofs) > DENSE_LIMIT:
-            raise StabilityError(f"class {name}: shift-invert Lanczos did not converge on {len(dofs)} DOFs "
-                                 f"(limit of the dense fallback {DENSE_LIMIT}); try a coarser mesh") from None
-        vals, vecs = la.eigh(K.toarray(), M.toarray(), subset_by_index=[0, k - 1])
-    order = np.argsort(vals)
-    vals, vecs = vals[order], vecs[:, order]
+    while True:
+        try:
+            vals, vecs = _lowest_pairs(K, M, factor, sigma, k, len(dofs))
+        except StabilityError as exc:
+            raise StabilityError(f"class {name}: {exc}") from None
+        # Nearest the shift are the lowest ones when nothing lies below it, or when every one of the
+        # `count` eigenvalues below -tol is among them; otherwise walk the shift down by decades.
+        if np.sum(vals < -tol) == count or factor.negative == 0:
+            break
+        while factor.negative:
+            sigma *= 10.0
+            if -sigma > 1e6 * scale:
+                raise StabilityError(f"class {name}: no lower bound of the spectrum found down to {sigma:.3g}")
+            factor = _Factor((K - sigma * M).tocsr())
+            n_fact += 1
     # Drop the eigenvectors that lie (almost) in the rigid subspace.
     overlap = np.linalg.norm(W.T @ (M @ vecs), axis=0)
     rigid = np.argsort(overlap)[len(overlap) - W.shape[1]:]
@@ -314,9 +326,12 @@ def analyse_stability(problem, u, *, extra=2, eigenvalue_scale=1.0):
     """
     t0 = time.perf_counter()
     names = REFLECTION_CLASSES if problem.plate_mesh.quarter else ("full",)
+    # One assembly of the tangent and mass on every DOF; each class is a slice of them.
+    every = np.arange(problem.ndofs)
+    K_all, M_all = problem.tangent_on(u, every), problem.mass_matrix(every)
     classes, tols, n_fact = [], [], 0
     for name in names:
-        c, tol, n = _class_stability(problem, u, name, extra)
+        c, tol, n = _class_stability(problem, u, name, extra, K_all, M_all)
         classes.append(c)
         tols.append(tol)
         n_fact += n
