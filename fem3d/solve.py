@@ -445,13 +445,12 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         x0 = _warm_start(problem, start)
     else:
         x0 = _bent_start(problem, plate, bath, float(bent_start), imperfection)
-        bend, fibres = 1.0, any(layer.has_fibres for layer in plate.layers)
+        bend = 1.0
         while bent_start and not np.isfinite(problem.energy(problem.full_vector(x0))):
-            # The linear estimate over-bends strongly mismatched stacks until J < 1 inside. With
-            # fibres (whose stiffness it ignores) the bending is halved, down to 1/16; an isotropic
-            # stack goes flat at once: a halved dome can start near the bifurcation, where roundoff
-            # breaks the symmetry of an unseeded solve.
-            bend = bend / 2 if fibres and bend > 1 / 16 else 0.0
+            # The linear estimate over-bends strongly mismatched stacks until J < 1 inside: the
+            # bending is halved, down to 1/16, then the start is flat. (Going flat at once cost the
+            # G_b 1e9 / alpha 0.05 plate 134 Newton iterations and a contrast continuation; halving, 56.)
+            bend = bend / 2 if bend > 1 / 16 else 0.0
             x0 = _bent_start(problem, plate, bath, bend, imperfection)
     try:
         res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter, escape_saddles=escape)

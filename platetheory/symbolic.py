@@ -16,6 +16,8 @@ with ``dW/dJ = (mu_hat(J) - mu_e)/Omega = -p``, so ``P = dW/dF`` is the stress
 ['G', 'Omega', 'R', 'T', 'chi', 'mu_e']
 """
 
+import functools
+
 import numpy as np
 import sympy as sp
 
@@ -26,6 +28,17 @@ _G, _R, _T, _OMEGA, _CHI, _MU, _GAMMA = sp.symbols("G R T Omega chi mu_e gamma",
 _E = sp.Matrix(sp.symbols("e1:4", real=True))
 _F = sp.Matrix(3, 3, lambda i, j: sp.Symbol(f"F{i + 1}{j + 1}", real=True))
 _J = sp.Symbol("J", positive=True)
+
+
+def _once_per_flag(derive):
+    """Cache ``derive(fibres)`` by ``bool(fibres)``: a derivation takes seconds, sympy objects are immutable."""
+    cached = functools.lru_cache(maxsize=None)(derive)
+
+    @functools.wraps(derive)
+    def wrapper(fibres=False):
+        return cached(bool(fibres))
+
+    return wrapper
 
 
 def _params(fibres):
@@ -48,6 +61,7 @@ def chemical_potential_expression():
     return sp.simplify(_MU + _OMEGA * sp.diff(_volumetric(_J), _J)), _J
 
 
+@_once_per_flag
 def energy_expression(fibres=False):
     """``(W, F, params)``: the energy of docs/theory.md §1 as a sympy expression in the 9 entries of ``F``.
 
@@ -64,12 +78,14 @@ def energy_expression(fibres=False):
     return w, _F, _params(fibres)
 
 
+@_once_per_flag
 def first_piola_expression(fibres=False):
     """``P = dW/dF`` as a 3 x 3 sympy Matrix (first Piola stress, Pa)."""
     w, F, _ = energy_expression(fibres)
     return sp.Matrix(3, 3, lambda i, j: sp.diff(w, F[i, j]))
 
 
+@_once_per_flag
 def tangent_expression(fibres=False):
     """``A_iJkL = d^2 W / dF_iJ dF_kL`` as a rank-4 sympy Array."""
     P = first_piola_expression(fibres)
@@ -77,6 +93,7 @@ def tangent_expression(fibres=False):
                       for j in range(3)] for i in range(3)])
 
 
+@_once_per_flag
 def numeric_functions(fibres=False):
     """NumPy callables ``(energy, first_piola, tangent)``, each ``f(F, *params)`` with ``F`` a 3x3 array.
 
@@ -92,7 +109,7 @@ def numeric_functions(fibres=False):
     args = (list(F),) + params
 
     def wrap(expr):
-        f = sp.lambdify(args, expr, "numpy")
+        f = sp.lambdify(args, expr, "numpy", cse=True)
         return lambda Fv, *p: np.asarray(f(list(np.asarray(Fv, dtype=float).ravel()), *p), dtype=float)
 
     return wrap(w), wrap(P), wrap(A)
