@@ -104,8 +104,8 @@ class SurfaceCurvature:
     kappa_xy: float
     principal_angle_deg: float
     alignment: str
-    patch_radius: float = None
-    patch_bending: float = None
+    patch_radius: float | None = None
+    patch_bending: float | None = None
 
     @property
     def aligned(self):
@@ -197,7 +197,7 @@ def deformed_points(problem, u, X, Y, Z):
     return np.column_stack([X, Y, Z]) + disp
 
 
-_GRIDS = weakref.WeakKeyDictionary()
+_GRIDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _interpolate(problem, U, X, Y, Z):

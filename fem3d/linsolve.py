@@ -85,7 +85,7 @@ def superlu(K):
     return solve
 
 
-_PARDISO = {}
+_PARDISO: dict = {}
 
 
 def pardiso(K):

@@ -108,7 +108,7 @@ class ResourceEstimate:
     factor_mb: float
     peak_mb: float
     seconds_per_iteration: float
-    _inputs: tuple = None
+    _inputs: tuple | None = None
 
     def __str__(self):
         return (f"{self.dofs:,} DOFs, {self.nonzeros:,} nonzeros: about {self.peak_mb / 1024:.2g} GB and "

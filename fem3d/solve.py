@@ -146,7 +146,7 @@ class SteadyState:
     wall_time_s: float
     peak_memory_mb: object
     problem: object = field(default=None, repr=False)
-    displacement: np.ndarray = field(default=None, repr=False)
+    displacement: np.ndarray | None = field(default=None, repr=False)
     stability: object = field(default=None, repr=False)
 
     def to_dict(self, surface=False):
