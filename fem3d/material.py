@@ -30,6 +30,9 @@ True
 """
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from platetheory.errors import ParameterError
 
 __all__ = ["Material", "CompositeMaterial", "NeoHooke", "FloryHuggins", "Fibres", "gel_material",
            "energy_density", "first_piola", "tangent_modulus"]
@@ -45,25 +48,27 @@ class Material:
     and :class:`CompositeMaterial` adds the result there only.
     """
 
-    elements = None
+    elements: NDArray[np.intp] | None = None
 
-    def energy(self, F):
+    def energy(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         raise NotImplementedError
 
-    def stress(self, F):
+    def stress(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         raise NotImplementedError
 
-    def tangent(self, F):
+    def tangent(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         raise NotImplementedError
 
-    def __and__(self, other):
+    def __and__(self, other: "Material") -> "CompositeMaterial":
         return CompositeMaterial(self, other)
 
 
 class CompositeMaterial(Material):
     """The sum of material terms (``a & b & c``), evaluated term by term."""
 
-    def __init__(self, *terms):
+    terms: tuple[Material, ...]
+
+    def __init__(self, *terms: Material) -> None:
         self.terms = tuple(t for term in terms for t in (term.terms if isinstance(term, CompositeMaterial)
                                                          else (term,)))
 
@@ -79,36 +84,36 @@ class CompositeMaterial(Material):
                 out[term.elements] += getattr(term, method)(F[term.elements])
         return out
 
-    def energy(self, F):
+    def energy(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         return self._sum("energy", F)
 
-    def stress(self, F):
+    def stress(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         return self._sum("stress", F)
 
-    def tangent(self, F):
+    def tangent(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         return self._sum("tangent", F)
 
 
 class NeoHooke(Material):
     """Network term ``g/2 (F:F - 3)`` (units of ``R T / Omega``)."""
 
-    def __init__(self, g):
+    def __init__(self, g: ArrayLike) -> None:
         self.g = np.asarray(g, dtype=float)
 
-    def energy(self, F):
+    def energy(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         return 0.5 * self.g * (np.einsum("...ij,...ij->...", F, F) - 3.0)
 
-    def stress(self, F):
+    def stress(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         return self.g[..., None, None] * F
 
-    def tangent(self, F):
+    def tangent(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         return self.g[..., None, None, None, None] * _EYE[:, None, :, None] * _EYE[None, :, None, :]
 
 
 class FloryHuggins(Material):
     """Mixing and bath term ``(J - 1) ln(1 - 1/J) + chi (1 - 1/J) - m (J - 1)``; ``+inf`` for ``J <= 1``."""
 
-    def __init__(self, chi, m):
+    def __init__(self, chi: ArrayLike, m: float) -> None:
         self.chi, self.m = np.asarray(chi, dtype=float), m
 
     def _derivatives(self, J):
@@ -120,19 +125,19 @@ class FloryHuggins(Material):
         d2w = inv**2 / (J - 1.0) - 2.0 * self.chi * inv**3
         return w, dw, d2w
 
-    def energy(self, F):
+    def energy(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         J = np.linalg.det(F)
         ok = J > 1.0
         w, _, _ = self._derivatives(np.where(ok, J, 2.0))
         return np.where(ok, w, np.inf)
 
-    def stress(self, F):
+    def stress(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         """``W' J F^{-T}``; requires ``J > 1``."""
         J = np.linalg.det(F)
         _, dw, _ = self._derivatives(J)
         return (dw * J)[..., None, None] * np.linalg.inv(F).swapaxes(-1, -2)
 
-    def tangent(self, F):
+    def tangent(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         """With ``H = F^{-T}``: ``(W'' J^2 + W' J) H_iJ H_kL - W' J H_iL H_kJ``."""
         J = np.linalg.det(F)
         Finv = np.linalg.inv(F)
@@ -147,7 +152,8 @@ class FloryHuggins(Material):
 class Fibres(Material):
     """Fibre term ``g gamma/2 (|F e|^2 - 1)^2`` of eq. (2.2); ``e`` unit, shape ``(..., 3)``."""
 
-    def __init__(self, g, gamma, e, elements=None):
+    def __init__(self, g: ArrayLike, gamma: ArrayLike, e: ArrayLike,
+                 elements: NDArray[np.intp] | None = None) -> None:
         self.c = np.asarray(g, dtype=float) * np.asarray(gamma, dtype=float)
         self.e = np.asarray(e, dtype=float)
         self.elements = elements
@@ -157,16 +163,16 @@ class Fibres(Material):
         Fe = np.einsum("...ij,...j->...i", F, e)
         return e, Fe, np.einsum("...i,...i->...", Fe, Fe)
 
-    def energy(self, F):
+    def energy(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         _, _, I4 = self._invariant(F)
         return 0.5 * self.c * (I4 - 1.0) ** 2
 
-    def stress(self, F):
+    def stress(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         """``2 g gamma (|F e|^2 - 1) F e (x) e`` (2.5)."""
         e, Fe, I4 = self._invariant(F)
         return (2.0 * self.c * (I4 - 1.0))[..., None, None] * Fe[..., :, None] * e[..., None, :]
 
-    def tangent(self, F):
+    def tangent(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         """``c [2 (Fe (x) e) (x) (Fe (x) e) + (I4 - 1) delta_ik e_J e_L]``, ``c = 2 g gamma``."""
         e, Fe, I4 = self._invariant(F)
         N = Fe[..., :, None] * e[..., None, :]
@@ -176,20 +182,25 @@ class Fibres(Material):
             * e[..., None, :, None, None] * e[..., None, None, None, :]
 
 
-def gel_material(g, chi, m, gamma=None, e=None, fibre_elements=None):
+def gel_material(g: ArrayLike, chi: ArrayLike, m: float, gamma: ArrayLike | None = None, e: ArrayLike | None = None,
+                 fibre_elements: NDArray[np.intp] | None = None) -> CompositeMaterial:
     """The gel of eq. (2.2): ``NeoHooke(g) & FloryHuggins(chi, m)``, ``& Fibres`` when ``gamma`` is given.
 
     ``fibre_elements`` restricts the fibre term to those leading indices of
-    ``F``; ``g`` is then indexed with them for the fibre stiffness.
+    ``F``; ``g`` is then indexed with them for the fibre stiffness. ``gamma``
+    without ``e`` raises :class:`~platetheory.errors.ParameterError`.
     """
     material = NeoHooke(g) & FloryHuggins(chi, m)
     if gamma is None:
         return material
+    if e is None:
+        raise ParameterError("e", e, "a unit fibre direction, shape (..., 3), when gamma is given")
     g_fibre = np.asarray(g) if fibre_elements is None else np.asarray(g)[fibre_elements]
     return material & Fibres(g_fibre, gamma, e, fibre_elements)
 
 
-def energy_density(F, g, chi, m, gamma=None, e=None):
+def energy_density(F: NDArray[np.float64], g: ArrayLike, chi: ArrayLike, m: float, gamma: ArrayLike | None = None,
+                   e: ArrayLike | None = None) -> NDArray[np.float64]:
     """Nondimensional energy ``W(F) / (R T / Omega)`` per unit dry volume (:func:`gel_material`).
 
     Parameters
@@ -219,7 +230,8 @@ def energy_density(F, g, chi, m, gamma=None, e=None):
     return gel_material(g, chi, m, gamma, e).energy(F)
 
 
-def first_piola(F, g, chi, m, gamma=None, e=None):
+def first_piola(F: NDArray[np.float64], g: ArrayLike, chi: ArrayLike, m: float, gamma: ArrayLike | None = None,
+                e: ArrayLike | None = None) -> NDArray[np.float64]:
     """First Piola stress ``P = dW/dF`` (units of ``R T / Omega``), shape ``(..., 3, 3)``.
 
     Arguments as in :func:`energy_density`; requires ``J > 1`` everywhere.
@@ -227,6 +239,7 @@ def first_piola(F, g, chi, m, gamma=None, e=None):
     return gel_material(g, chi, m, gamma, e).stress(F)
 
 
-def tangent_modulus(F, g, chi, m, gamma=None, e=None):
+def tangent_modulus(F: NDArray[np.float64], g: ArrayLike, chi: ArrayLike, m: float, gamma: ArrayLike | None = None,
+                    e: ArrayLike | None = None) -> NDArray[np.float64]:
     """``A_iJkL = d^2 W / dF_iJ dF_kL``, shape ``(..., 3, 3, 3, 3)`` (:func:`gel_material`)."""
     return gel_material(g, chi, m, gamma, e).tangent(F)

@@ -48,6 +48,12 @@ def test_energy_is_infinite_below_the_dry_state():
     assert energy_density(F, 0.1, 0.4, 0.0) == np.inf
 
 
+def test_fibre_stiffness_without_a_direction_is_rejected():
+    # np.asarray(None, dtype=float) is NaN: without the check the energy would be NaN.
+    with pytest.raises(ParameterError, match="^e = None"):
+        energy_density(1.5 * np.eye(3), 0.1, 0.4, 0.0, gamma=2.0)
+
+
 @pytest.mark.parametrize("element", ["hex2", "hexs2"])
 def test_assembled_residual_and_tangent_match_finite_differences(element):
     plate = LayeredPlate((GelLayer(1e7, 0.4, 0.4), GelLayer(7e6, 0.4, 0.6, (0.0, 1.0, 0.0), 2.0)),
