@@ -10,11 +10,19 @@ Unknowns are nondimensional displacements (divided by ``L2``), ordered
 node-major: DOF ``3 n + i`` is component ``i`` at node ``n``.
 """
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import NDArray
 import scipy.sparse as sp
 from skfem import Basis, ElementHex2, ElementHexS2
 
-from .material import gel_material
+from .material import CompositeMaterial, gel_material
+
+if TYPE_CHECKING:
+    from platetheory.models import Bath, LayeredPlate
+
+    from .mesh import PlateMesh
 
 __all__ = ["SwellingProblem"]
 
@@ -23,6 +31,8 @@ _ELEMENTS = {"hex2": ElementHex2, "hexs2": ElementHexS2}
 # lowest order free of spurious zero-energy modes for both element families;
 # scikit-fem's default for Hex2 (intorder 6, 64 points) costs 2.4x more.
 INTORDER = 4
+# Per-element shear moduli, Flory parameters and fibre stiffnesses (None without fibres).
+_Materials = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]
 
 
 class SwellingProblem:
@@ -43,7 +53,7 @@ class SwellingProblem:
         Unconstrained DOFs (rigid motions and symmetry planes removed).
     """
 
-    def __init__(self, plate_mesh, plate, bath, element="hex2"):
+    def __init__(self, plate_mesh: "PlateMesh", plate: "LayeredPlate", bath: "Bath", element: str = "hex2") -> None:
         mesh = plate_mesh.mesh
         self.plate_mesh = plate_mesh
         self.basis = Basis(mesh, _ELEMENTS[element](), intorder=INTORDER)
@@ -77,12 +87,12 @@ class SwellingProblem:
         self._build_pattern()
 
     # -- continuation in the layer contrast ---------------------------------
-    def material_arrays(self):
+    def material_arrays(self) -> _Materials:
         """Copy of the per-element material data, for :meth:`set_contrast`."""
         fib = (self.fibre_gamma.copy(),) if len(self.fibre_elements) else (None,)
         return (self.g.copy(), self.chi.copy()) + fib
 
-    def set_contrast(self, s, target):
+    def set_contrast(self, s: float, target: _Materials) -> None:
         """Interpolate the materials between a homogeneous plate (``s = 0``) and ``target`` (``s = 1``).
 
         At ``s = 0`` every element has the volume-weighted geometric mean of
@@ -136,14 +146,15 @@ class SwellingProblem:
         return scatter, keep, (c.astype(np.int32), indptr.astype(np.int32), (n, n)), len(keys)
 
     # -- kinematics --------------------------------------------------------
-    def deformation_gradient(self, u):
+    def deformation_gradient(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
         """``F`` at every quadrature point, shape (nelems, nq, 3, 3), for full DOF vector ``u``."""
         ue = u[self.element_dofs].reshape(len(self.element_dofs), -1, 3)  # (ne, nb, 3)
         F = np.einsum("eai,eqaJ->eqiJ", ue, self.grad)
         F += np.eye(3)
         return F
 
-    def deformation_gradient_at(self, u, point, inside=None):
+    def deformation_gradient_at(self, u: NDArray[np.float64], point: NDArray[np.float64],
+                                inside: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
         """``F`` (3, 3) at one nondimensional material point, exactly from the FE field.
 
         ``F`` jumps across element faces; ``inside`` (a point) selects the
@@ -157,7 +168,7 @@ class SwellingProblem:
         ue = u[self.element_dofs[elem[0]]].reshape(-1, 3)
         return np.eye(3) + ue.T @ grad
 
-    def material(self):
+    def material(self) -> CompositeMaterial:
         """The gel of every element as one composed material (:func:`fem3d.material.gel_material`).
 
         Built from the current per-element data, so it follows :meth:`set_contrast`;
@@ -169,7 +180,7 @@ class SwellingProblem:
                             fibre_elements=self.fibre_elements)
 
     # -- energy and derivatives -------------------------------------------
-    def energy(self, u):
+    def energy(self, u: NDArray[np.float64]) -> float:
         """Total nondimensional energy ``E(u) / (R T L2^3 / Omega)``; ``+inf`` if ``J <= 1`` anywhere."""
         w = self.material().energy(self.deformation_gradient(u))
         if not np.all(np.isfinite(w)):
@@ -180,12 +191,12 @@ class SwellingProblem:
         material = self.material()
         return material.stress(F), material.tangent(F) if with_tangent else None
 
-    def residual(self, u):
+    def residual(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
         """Gradient of the energy with respect to the free DOFs."""
         P, _ = self._stress_and_tangent(self.deformation_gradient(u), False)
         return self._assemble_vector(P)
 
-    def residual_and_tangent(self, u):
+    def residual_and_tangent(self, u: NDArray[np.float64]) -> tuple[NDArray[np.float64], sp.csr_matrix]:
         """``(r, K)``: gradient and Hessian of the energy on the free DOFs (CSR)."""
         P, A = self._stress_and_tangent(self.deformation_gradient(u), True)
         return self._assemble_vector(P), self._assemble_matrix(A)
@@ -208,14 +219,14 @@ class SwellingProblem:
         data = np.bincount(scatter, weights=Ke[keep], minlength=nnz)
         return sp.csr_matrix((data, *csr[:2]), shape=csr[2])
 
-    def full_vector(self, u_free):
+    def full_vector(self, u_free: NDArray[np.float64]) -> NDArray[np.float64]:
         """Embed free-DOF values into a full DOF vector (constrained DOFs zero)."""
         u = np.zeros(self.ndofs)
         u[self.free] = u_free
         return u
 
     # -- perturbations of a converged state (stability) ----------------------
-    def tangent_on(self, u, dofs):
+    def tangent_on(self, u: NDArray[np.float64], dofs: NDArray[np.intp]) -> sp.csr_matrix:
         """Hessian of the energy at full DOF vector ``u`` on the DOF subset ``dofs`` (CSR).
 
         ``dofs`` (sorted, unique) need not be :attr:`free`: the stability analysis
@@ -227,7 +238,7 @@ class SwellingProblem:
         _, A = self._stress_and_tangent(self.deformation_gradient(u), True)
         return self._assemble_matrix(A, self._patterns[key])
 
-    def mass_matrix(self, dofs):
+    def mass_matrix(self, dofs: NDArray[np.intp]) -> sp.csr_matrix:
         """Consistent mass matrix ``int v . w dX`` of displacements on ``dofs`` (dry volume, CSR)."""
         if not hasattr(self, "_mass"):
             phi = np.stack([np.asarray(self.basis.basis[a][0]) for a in range(self.basis.Nbfun)])  # (nb, ne, nq)

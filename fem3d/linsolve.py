@@ -48,13 +48,21 @@ The default, :func:`auto`, uses PARDISO from :data:`PARDISO_FROM` DOFs on when
 0.57 s), SciPy's SuperLU otherwise.
 """
 
+from collections.abc import Callable
 import functools
 
+import numpy as np
+from numpy.typing import NDArray
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 __all__ = ["superlu", "pardiso", "auto", "default_linear_solver", "LINEAR_SOLVERS", "PARDISO_FROM",
-           "SUPERLU_OPTIONS"]
+           "SUPERLU_OPTIONS", "Solve", "LinearSolver"]
+
+#: ``solve(b) -> x`` with ``K x = b``, ``b`` and ``x`` 1-D.
+Solve = Callable[[NDArray[np.float64]], NDArray[np.float64]]
+#: The contract of a linear solver (module docstring): ``factorize(K) -> solve``.
+LinearSolver = Callable[[sp.csr_matrix], Solve]
 
 #: Options of :func:`superlu` (also the ones to use for any other factorisation of a tangent).
 SUPERLU_OPTIONS = dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=1e-3, options=dict(SymmetricMode=True))
@@ -63,7 +71,7 @@ SUPERLU_OPTIONS = dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=1e-3, optio
 PARDISO_FROM = 6000
 
 
-def superlu(K):
+def superlu(K: sp.csr_matrix) -> Solve:
     """SciPy SuperLU with a symmetric ordering (always available).
 
     The tangent is symmetric: minimum degree on ``K + K^T`` with SuperLU's
@@ -88,7 +96,7 @@ def superlu(K):
 _PARDISO: dict = {}
 
 
-def pardiso(K):
+def pardiso(K: sp.csr_matrix) -> Solve:
     """MKL PARDISO through ``pypardiso`` (optional dependency ``gelsheets[fast]``).
 
     Real symmetric indefinite mode on the upper triangle. One solver instance
@@ -118,14 +126,14 @@ def _has_pypardiso():
     return True
 
 
-def auto(K):
+def auto(K: sp.csr_matrix) -> Solve:
     """PARDISO for systems of at least :data:`PARDISO_FROM` DOFs when installed, else SuperLU."""
     return (pardiso if K.shape[0] >= PARDISO_FROM and _has_pypardiso() else superlu)(K)
 
 
-LINEAR_SOLVERS = {"auto": auto, "superlu": superlu, "pardiso": pardiso}
+LINEAR_SOLVERS: dict[str, LinearSolver] = {"auto": auto, "superlu": superlu, "pardiso": pardiso}
 
 
-def default_linear_solver():
+def default_linear_solver() -> LinearSolver:
     """The measured default, :func:`auto`."""
     return auto
