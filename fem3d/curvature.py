@@ -43,13 +43,19 @@ A cylinder of curvature 2 rolled about the diagonal of the material square:
 (45.0, 'oblique', False)
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 import weakref
 
 import numpy as np
 from numpy.polynomial import legendre
+from numpy.typing import ArrayLike, NDArray
 
 from platetheory.errors import ParameterError
+
+if TYPE_CHECKING:
+    from .assembly import SwellingProblem
 
 __all__ = ["SurfaceCurvature", "CurvatureProfile", "MidlineCurvature", "ALIGNMENT_TOLERANCE_DEG",
            "UMBILIC_TOLERANCE", "DIAGONAL_TIE_DEG", "PATCH_BENDING", "deformed_points", "mid_surface_points",
@@ -63,6 +69,8 @@ UMBILIC_TOLERANCE = 1e-4
 DIAGONAL_TIE_DEG = 1e-2
 #: Largest bending angle ``max|kappa| * radius`` (rad) a fit patch may span (see :func:`surface_curvature`).
 PATCH_BENDING = 1.0
+#: A surface given by its points: ``points(X, Y) -> (n, 3)`` deformed positions of the material points.
+SurfacePoints = Callable[[NDArray[np.float64], NDArray[np.float64]], ArrayLike]
 
 
 @dataclass(frozen=True)
@@ -104,15 +112,15 @@ class SurfaceCurvature:
     kappa_xy: float
     principal_angle_deg: float
     alignment: str
-    patch_radius: float | None = None
+    patch_radius: tuple[float, ...] | None = None
     patch_bending: float | None = None
 
     @property
-    def aligned(self):
+    def aligned(self) -> bool:
         """True when "kappa_1 along x, kappa_2 along y" is a correct description."""
         return self.alignment != "oblique"
 
-    def scaled(self, length):
+    def scaled(self, length: float) -> "SurfaceCurvature":
         """The same curvatures in SI units for a length scale ``length`` (m): 1/m, 1/m^2, m."""
         inv = 1.0 / length
         return replace(self, kappa_1=self.kappa_1 * inv, kappa_2=self.kappa_2 * inv, gaussian=self.gaussian * inv**2,
@@ -150,11 +158,11 @@ class CurvatureProfile:
     centre = property(lambda self: self.curvatures[0], doc="The :class:`SurfaceCurvature` at the centre.")
     edge = property(lambda self: self.curvatures[-1], doc="The :class:`SurfaceCurvature` at the plate edge.")
 
-    def scaled(self, length):
+    def scaled(self, length: float) -> "CurvatureProfile":
         """The profile in SI units (stations in m, curvatures in 1/m) for a length scale ``length`` (m)."""
         return CurvatureProfile(self.axis, self.s * length, tuple(c.scaled(length) for c in self.curvatures))
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, list[float]]:
         """JSON-ready lists: ``s``, the tensor components, principal values and angles at the stations."""
         names = ("kappa_xx", "kappa_yy", "kappa_xy", "kappa_1", "kappa_2", "principal_angle_deg")
         return {"s": self.s.tolist(), **{name: self._values(name).tolist() for name in names}}
@@ -167,12 +175,13 @@ class MidlineCurvature:
     x: CurvatureProfile
     y: CurvatureProfile
 
-    def scaled(self, length):
+    def scaled(self, length: float) -> "MidlineCurvature":
         """Both profiles in SI units (see :meth:`CurvatureProfile.scaled`)."""
         return MidlineCurvature(self.x.scaled(length), self.y.scaled(length))
 
 
-def deformed_points(problem, u, X, Y, Z):
+def deformed_points(problem: "SwellingProblem", u: NDArray[np.float64], X: NDArray[np.float64], Y: NDArray[np.float64],
+                    Z: NDArray[np.float64]) -> NDArray[np.float64]:
     """Deformed positions of the material points ``(X, Y, Z)`` (nondimensional).
 
     For a quarter model, points with ``X < 0`` or ``Y < 0`` are obtained by
@@ -249,7 +258,8 @@ def _tensor_grid(basis):
     return axes, cell_of, origin, np.linalg.inv(A)
 
 
-def mid_surface_points(problem, u, X, Y):
+def mid_surface_points(problem: "SwellingProblem", u: NDArray[np.float64], X: NDArray[np.float64],
+                       Y: NDArray[np.float64]) -> NDArray[np.float64]:
     """Deformed positions of the middle-surface material points ``(X, Y, h/2)``, shape (n, 3)."""
     return deformed_points(problem, u, X, Y, np.full_like(X, problem.plate_mesh.mid_height))
 
@@ -365,8 +375,10 @@ def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adapti
     return results
 
 
-def surface_curvature(points, half_extent, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13, *,
-                      adaptive=True, min_radius=0.0, bending=PATCH_BENDING):
+def surface_curvature(points: SurfacePoints, half_extent: tuple[float, float], X0: float = 0.0, Y0: float = 0.0,
+                      radius: float | None = None, degree: int = 6, samples: int = 13, *, adaptive: bool = True,
+                      min_radius: float | tuple[float, float] = 0.0,
+                      bending: float = PATCH_BENDING) -> SurfaceCurvature:
     """Curvature tensor at material point ``(X0, Y0)`` of the surface ``points(X, Y)``.
 
     Each component of ``r(X, Y)`` is fitted by a polynomial of total degree
@@ -423,8 +435,10 @@ def surface_curvature(points, half_extent, X0=0.0, Y0=0.0, radius=None, degree=6
                           min_radius, bending)[0]
 
 
-def midline_curvature(points, half_extent, stations=9, radius=None, degree=6, samples=13, *, min_radius=0.0,
-                      bending=PATCH_BENDING):
+def midline_curvature(points: SurfacePoints, half_extent: tuple[float, float], stations: int = 9,
+                      radius: float | None = None, degree: int = 6, samples: int = 13, *,
+                      min_radius: float | tuple[float, float] = 0.0,
+                      bending: float = PATCH_BENDING) -> MidlineCurvature:
     """Curvature tensor along both mid-lines, centre to edge, with adaptive patches.
 
     Stations are evenly spaced on ``[0, a]`` along ``Y = 0`` and on ``[0, b]``
@@ -466,7 +480,9 @@ def _element_size(problem):
     return tuple(float(np.max(np.diff(np.unique(c)))) for c in p[:2])
 
 
-def fit_curvature(problem, u, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13, adaptive=True):
+def fit_curvature(problem: "SwellingProblem", u: NDArray[np.float64], X0: float = 0.0, Y0: float = 0.0,
+                  radius: float | None = None, degree: int = 6, samples: int = 13,
+                  adaptive: bool = True) -> SurfaceCurvature:
     """Curvature tensor of the deformed middle surface at material point ``(X0, Y0)``.
 
     :func:`surface_curvature` applied to the finite-element solution, with the
@@ -505,7 +521,7 @@ def fit_curvature(problem, u, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13,
                              X0, Y0, radius, degree, samples, adaptive=adaptive, min_radius=_element_size(problem))
 
 
-def fit_midline_curvature(problem, u, stations=9):
+def fit_midline_curvature(problem: "SwellingProblem", u: NDArray[np.float64], stations: int = 9) -> MidlineCurvature:
     """Curvature along both mid-lines of the deformed middle surface (:func:`midline_curvature`).
 
     Returns
@@ -517,7 +533,8 @@ def fit_midline_curvature(problem, u, stations=9):
                              stations, min_radius=_element_size(problem))
 
 
-def fe_curvature(problem, u, X0=0.0, Y0=0.0):
+def fe_curvature(problem: "SwellingProblem", u: NDArray[np.float64], X0: float = 0.0,
+                 Y0: float = 0.0) -> SurfaceCurvature:
     """Principal curvatures from the finite-element field's own derivatives at ``(X0, Y0)``.
 
     ``r_X`` and ``r_Y`` are the exact FE gradients; their derivatives come from
