@@ -39,14 +39,20 @@ A strip of width 1 rolled about the x axis through 1.2 turns, thickness 0.05:
 False
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from platetheory.errors import ParameterError
 
-from .curvature import deformed_points, mid_surface_points
+from .curvature import SurfacePoints, deformed_points, mid_surface_points
+
+if TYPE_CHECKING:
+    from .assembly import SwellingProblem
 
 __all__ = ["SelfContact", "find_self_contact", "self_contact", "CONTACT_SEPARATION"]
 
@@ -76,16 +82,16 @@ class SelfContact:
 
     detected: bool
     penetration: float
-    first: tuple
-    second: tuple
+    first: tuple[float, ...] | None
+    second: tuple[float, ...] | None
     pairs: int
-    spacing: tuple
+    spacing: tuple[float, ...]
 
-    def scaled(self, length):
+    def scaled(self, length: float) -> "SelfContact":
         """Lengths in metres for a length scale ``length`` (m)."""
         scale = lambda p: None if p is None else tuple(v * length for v in p)  # noqa: E731
         return replace(self, penetration=self.penetration * length, first=scale(self.first),
-                       second=scale(self.second), spacing=scale(self.spacing))
+                       second=scale(self.second), spacing=tuple(v * length for v in self.spacing))
 
 
 def _grid(half_extent, spacing):
@@ -94,7 +100,9 @@ def _grid(half_extent, spacing):
     return np.linspace(-a, a, n[0]), np.linspace(-b, b, n[1])
 
 
-def find_self_contact(points, half_extent, thickness, spacing=None, separation=CONTACT_SEPARATION):
+def find_self_contact(points: SurfacePoints, half_extent: tuple[float, float],
+                      thickness: float | Callable[[NDArray[np.float64], NDArray[np.float64]], NDArray[np.float64]],
+                      spacing: float | None = None, separation: float = CONTACT_SEPARATION) -> SelfContact:
     """Check a deformed sheet ``points(X, Y)`` of local thickness ``thickness`` for self-overlap.
 
     Parameters
@@ -170,7 +178,7 @@ def find_self_contact(points, half_extent, thickness, spacing=None, separation=C
                        len(flagged), (float(dx), float(dy)))
 
 
-def self_contact(problem, u, spacing=None):
+def self_contact(problem: "SwellingProblem", u: NDArray[np.float64], spacing: float | None = None) -> SelfContact:
     """:func:`find_self_contact` on a finite-element solution (a quarter model is reflected to the full plate).
 
     The local swollen thickness is the distance between the deformed images of
