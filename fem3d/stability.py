@@ -38,12 +38,19 @@ bifurcation), so every state is checked, and checked on the *whole* plate:
 
 from dataclasses import dataclass, field
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 import scipy.linalg as la
 import scipy.sparse.linalg as spla
 
 from platetheory.errors import SolverError
+
+if TYPE_CHECKING:
+    import scipy.sparse as sp
+
+    from .assembly import SwellingProblem
 
 __all__ = ["StabilityError", "StabilityResult", "ClassStability", "REFLECTION_CLASSES", "RIGID_MODES",
            "DENSE_LIMIT", "analyse_stability", "class_dofs", "inertia", "negative_count"]
@@ -112,47 +119,47 @@ class StabilityResult:
     time_s : float
     """
 
-    classes: tuple
+    classes: tuple[ClassStability, ...]
     eigenvalue_scale: float
     tolerance: float
     factorisations: int
     time_s: float
 
     @property
-    def negative_directions(self):
+    def negative_directions(self) -> int:
         """Negative directions of the full plate: the sum over the classes."""
         return sum(c.negative_directions for c in self.classes)
 
     @property
-    def stable(self):
+    def stable(self) -> bool:
         """No negative direction in any class."""
         return self.negative_directions == 0
 
     @property
-    def by_class(self):
+    def by_class(self) -> dict[str, int] | None:
         """``{class: negative directions}``; ``None`` on a full mesh (no classes)."""
         if self.classes[0].name == "full":
             return None
         return {c.name: c.negative_directions for c in self.classes}
 
-    def lowest_eigenvalues(self):
+    def lowest_eigenvalues(self) -> dict[str, float | None]:
         """``{class: lowest eigenvalue in Pa/m^2}`` (rigid motions excluded)."""
         return {c.name: float(c.eigenvalues[0]) * self.eigenvalue_scale if len(c.eigenvalues) else None
                 for c in self.classes}
 
-    def unstable_modes(self):
+    def unstable_modes(self) -> list[tuple[str, float, NDArray[np.float64]]]:
         """``[(class, eigenvalue in Pa/m^2, mode)]`` of every negative direction, lowest first."""
         out = [(c.name, float(lam) * self.eigenvalue_scale, c.modes[:, i]) for c in self.classes
                for i, lam in enumerate(c.eigenvalues[:c.negative_directions])]
         return sorted(out, key=lambda m: m[1])
 
-    def lowest_mode(self):
+    def lowest_mode(self) -> tuple[str, float, NDArray[np.float64]]:
         """``(class, eigenvalue in Pa/m^2, mode)`` of the lowest eigenvalue over all classes."""
         c = min((c for c in self.classes if len(c.eigenvalues)), key=lambda c: c.eigenvalues[0])
         return c.name, float(c.eigenvalues[0]) * self.eigenvalue_scale, c.modes[:, 0]
 
 
-def class_dofs(problem, name):
+def class_dofs(problem: "SwellingProblem", name: str) -> NDArray[np.intp]:
     """Sorted DOFs of reflection class ``name`` on ``problem``'s mesh (mirror conditions only).
 
     Parameters
@@ -227,7 +234,7 @@ def _block_diagonal_negatives(d):
     return neg
 
 
-def inertia(A):
+def inertia(A: "sp.csr_matrix") -> int:
     """Number of negative eigenvalues of the symmetric sparse matrix ``A`` (Sylvester's law).
 
     Examples
@@ -239,7 +246,7 @@ def inertia(A):
     return _Factor(A).negative
 
 
-def negative_count(K, M, sigma):
+def negative_count(K: "sp.csr_matrix", M: "sp.csr_matrix", sigma: float) -> int:
     """Number of eigenvalues of ``K v = lambda M v`` below ``sigma`` (``M`` positive definite)."""
     return inertia((K - sigma * M).tocsr())
 
@@ -302,7 +309,8 @@ def _class_stability(problem, u, name, extra, K_all, M_all):
     return ClassStability(name, count, vals, modes, len(dofs)), tol, n_fact
 
 
-def analyse_stability(problem, u, *, extra=2, eigenvalue_scale=1.0):
+def analyse_stability(problem: "SwellingProblem", u: NDArray[np.float64], *, extra: int = 2,
+                      eigenvalue_scale: float = 1.0) -> StabilityResult:
     """Negative directions of the full plate at the equilibrium ``u``, by reflection class.
 
     Parameters
