@@ -38,8 +38,12 @@ from dataclasses import dataclass
 import math
 import os
 import sys
+from typing import TYPE_CHECKING
 
 from platetheory.errors import ParameterError
+
+if TYPE_CHECKING:
+    from .options import MeshOptions
 
 __all__ = ["ResourceEstimate", "estimate_resources", "check_resources", "available_memory_mb", "peak_memory_mb",
            "assembly_words", "BASELINE_MB", "MEASURED_OVER_LISTED", "FILL_FIT", "SOLVER_FILL", "FACTOR_TIME_FIT",
@@ -51,7 +55,7 @@ _NQ = 27
 _MB = 2.0**20
 
 
-def assembly_words(nb, nq=_NQ):
+def assembly_words(nb: int, nq: int = _NQ) -> tuple[float, int]:
     """8-byte words per element held by the assembly: ``(persistent, extra during a tangent)``.
 
     Persistent: ``grad``, ``gradw``, ``_grad_qL_b`` (``3 nq nb 3``), scikit-fem's
@@ -110,7 +114,7 @@ class ResourceEstimate:
     seconds_per_iteration: float
     _inputs: tuple | None = None
 
-    def __str__(self):
+    def __str__(self) -> str:
         return (f"{self.dofs:,} DOFs, {self.nonzeros:,} nonzeros: about {self.peak_mb / 1024:.2g} GB and "
                 f"{self.seconds_per_iteration:.2g} s per Newton iteration with {self.linear_solver}")
 
@@ -148,7 +152,8 @@ def _solver_name(linear_solver, dofs):
     return linear_solver
 
 
-def estimate_resources(layers, options, quarter, linear_solver="auto"):
+def estimate_resources(layers: int, options: "MeshOptions", quarter: bool,
+                       linear_solver: str = "auto") -> ResourceEstimate:
     """Predict DOFs, nonzeros, memory and time of a solve (module docstring), without allocating.
 
     Parameters
@@ -174,6 +179,7 @@ def estimate_resources(layers, options, quarter, linear_solver="auto"):
     (2404, 72)
     """
     n, nz, element = options.elements_per_side, options.elements_per_layer, options.element
+    assert n is not None and nz is not None  # MeshOptions fills in its defaults
     nx = _grid(n, quarter)
     elements, nodes, dofs, nnz = _counts(nx, layers * nz, element, quarter)
     solver = _solver_name(linear_solver, dofs)
@@ -203,7 +209,7 @@ def _proc_mb(path, field):
     return None
 
 
-def available_memory_mb():
+def available_memory_mb() -> float | None:
     """Memory (MB) available to a new allocation: ``MemAvailable`` on Linux, physical memory elsewhere, or None."""
     available = _proc_mb("/proc/meminfo", "MemAvailable")
     if available is not None:
@@ -214,7 +220,7 @@ def available_memory_mb():
         return None
 
 
-def check_resources(estimate, available=None):
+def check_resources(estimate: ResourceEstimate, available: float | None = None) -> ResourceEstimate:
     """Raise ``ParameterError("elements_per_side", ...)`` when ``estimate`` needs more memory than is available.
 
     Parameters
@@ -237,6 +243,7 @@ def check_resources(estimate, available=None):
     available = available_memory_mb() if available is None else available
     if available is None or estimate.peak_mb <= available:
         return estimate
+    assert estimate._inputs is not None  # recorded by estimate_resources
     layers, nz, element, quarter, solver = estimate._inputs
     fits = [n for n in range(1, estimate.elements_per_side)
             if _peak(n, layers, nz, element, quarter, solver) <= available]
@@ -252,7 +259,7 @@ def _peak(n, layers, nz, element, quarter, solver):
                               quarter, solver).peak_mb
 
 
-def peak_memory_mb():
+def peak_memory_mb() -> float | None:
     """Peak resident memory (MB) of this process so far, or None where unavailable.
 
     On Linux the high-water mark of this process's own address space (``VmHWM`` of
