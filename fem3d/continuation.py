@@ -15,14 +15,24 @@ over 50 iterations). A start already on the right branch removes that travel.
   fails.
 """
 
+from collections.abc import Callable
 import math
+from typing import TYPE_CHECKING
 
 from platetheory.ritz import ritz_equilibria, stretching_coefficient_rectangle
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+    from .assembly import SwellingProblem
+    from .newton import ConvergenceError, NewtonResult
 
 __all__ = ["start_curvatures", "contrast_continuation"]
 
 
-def start_curvatures(kappa, thickness, length, width, seeded):
+def start_curvatures(kappa: float, thickness: float, length: float, width: float,
+                     seeded: bool) -> tuple[float, float]:
     """Curvatures of the start along x and y for a plate with isotropic natural curvature ``kappa``.
 
     ``kappa`` is the linear strip estimate (sign convention of docs/theory.md §1).
@@ -72,7 +82,10 @@ def start_curvatures(kappa, thickness, length, width, seeded):
     return (0.0, kappa) if sign < 0 else (kappa, 0.0)
 
 
-def contrast_continuation(problem, start, solve, direct_failure, first_step=0.25, min_step=1.0 / 256):
+def contrast_continuation(problem: "SwellingProblem", start: "Callable[[], NDArray[np.float64]]",
+                          solve: "Callable[[NDArray[np.float64]], NewtonResult]", direct_failure: "ConvergenceError",
+                          first_step: float = 0.25,
+                          min_step: float = 1.0 / 256) -> "tuple[NewtonResult, int, list[float], int]":
     """Ramp the contrast ``s`` from 0 (homogeneous plate) to 1, adapting the step.
 
     Parameters
@@ -96,7 +109,7 @@ def contrast_continuation(problem, start, solve, direct_failure, first_step=0.25
     target = problem.material_arrays()
     problem.set_contrast(0.0, target)
     x = start()
-    s, ds, res = 0.0, first_step, None
+    s, ds = 0.0, first_step
     its, history, steps = direct_failure.iterations, list(direct_failure.residual_history), 0
     while s < 1.0:
         trial = min(1.0, s + ds)
