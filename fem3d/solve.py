@@ -8,9 +8,12 @@ ratios, timings in a :class:`SteadyState`.
 """
 
 from dataclasses import dataclass, field
+import os
 import time
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from platetheory.errors import ParameterError
 from platetheory.models import Bath, check_real
@@ -24,7 +27,7 @@ from .continuation import contrast_continuation, start_curvatures
 from .mesh import MeshOptions, plate_mesh, quarter_is_exact
 from .resources import check_resources, estimate_resources, peak_memory_mb
 from .newton import ConvergenceError, minimize_energy
-from .stability import analyse_stability
+from .stability import StabilityResult, analyse_stability
 
 __all__ = ["SteadyState", "solve_steady_state", "FIT_SAMPLES"]
 
@@ -120,9 +123,9 @@ class SteadyState:
     self_contact: bool
     self_contact_penetration: float
     energy: float
-    stable: object
-    negative_directions: object
-    negative_directions_by_class: object
+    stable: bool | None
+    negative_directions: int | None
+    negative_directions_by_class: dict[str, int] | None
     lowest_eigenvalues: dict
     newton_iterations: int
     residual_history: list
@@ -144,12 +147,12 @@ class SteadyState:
     linear_solve_time_s: float
     stability_time_s: float
     wall_time_s: float
-    peak_memory_mb: object
-    problem: object = field(default=None, repr=False)
-    displacement: np.ndarray | None = field(default=None, repr=False)
-    stability: object = field(default=None, repr=False)
+    peak_memory_mb: float | None
+    problem: SwellingProblem = field(repr=False)
+    displacement: np.ndarray = field(repr=False)
+    stability: StabilityResult | None = field(default=None, repr=False)
 
-    def to_dict(self, surface=False):
+    def to_dict(self, surface: bool = False) -> dict[str, Any]:
         """JSON-ready dictionary of every measured quantity (SI units).
 
         With ``surface=True`` it also holds ``"surface"``: :meth:`surface`'s arrays as lists.
@@ -159,7 +162,7 @@ class SteadyState:
             out["surface"] = _plain(self.surface())
         return out
 
-    def surface(self, resolution=17):
+    def surface(self, resolution: int = 17) -> dict[str, Any]:
         """The deformed top face of the whole plate, for renderings coloured by ``J``.
 
         Parameters
@@ -195,7 +198,7 @@ class SteadyState:
         return {"points": pos(0, 0, 0) * pm.length_scale, "volume_ratio": np.linalg.det(F),
                 "shape": (resolution, resolution)}
 
-    def check_stability(self):
+    def check_stability(self) -> "SteadyState":
         """Fill the stability fields of a state solved with ``stability=False``; returns ``self``."""
         pm = self.problem.plate_mesh
         t0 = time.perf_counter()
@@ -207,7 +210,7 @@ class SteadyState:
         self.wall_time_s += self.stability_time_s
         return self
 
-    def write_modes(self, path):
+    def write_modes(self, path: str | os.PathLike[str]) -> list[str]:
         """Write the unstable mode shapes to ``path`` (VTU) beside the displacement.
 
         Each mode is a point field ``mode_<class>_<i>`` (dimensionless, M-normalised;
@@ -228,14 +231,15 @@ class SteadyState:
         if not modes:
             modes = sorted(((c.name, float(c.eigenvalues[0]) * verdict.eigenvalue_scale, c.modes[:, 0])
                             for c in verdict.classes if len(c.eigenvalues)), key=lambda m: m[1])
-        fields, count = {}, {}
+        fields: dict[str, np.ndarray] = {}
+        count: dict[str, int] = {}
         for name, _, v in modes:
             count[name] = count.get(name, -1) + 1
             fields[f"mode_{name}_{count[name]}"] = v
         write_vtu(path, self.problem, self.displacement, fields)
         return list(fields)
 
-    def displacement_at(self, points):
+    def displacement_at(self, points: ArrayLike) -> NDArray[np.float64]:
         """Displacement (m), shape (n, 3), at dry material points (m), shape (n, 3).
 
         Points outside a quarter model's quadrant are obtained by the mirror
@@ -249,7 +253,7 @@ class SteadyState:
         u = self.displacement / ell
         return (deformed_points(self.problem, u, P[:, 0], P[:, 1], P[:, 2]) - P) * ell
 
-    def write_vtu(self, path):
+    def write_vtu(self, path: str | os.PathLike[str]) -> None:
         """Write displacement (m), ``J`` and layer id on a linear sub-mesh to ``path`` (VTU).
 
         The file is written to a temporary name beside ``path`` and renamed, so
