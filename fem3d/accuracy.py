@@ -34,6 +34,7 @@ against fine solves is in ``docs/accuracy.md`` and ``tests/test_accuracy.py``.
 
 from dataclasses import dataclass, field
 import time
+from typing import Any
 import warnings
 
 import numpy as np
@@ -44,7 +45,7 @@ from platetheory.models import Bath
 from .curvature import fit_curvature
 from .mesh import MeshOptions
 from .options import check_tolerance
-from .solve import FIT_SAMPLES, solve_steady_state
+from .solve import FIT_SAMPLES, SteadyState, solve_steady_state
 
 __all__ = ["IN_PLANE_LEVELS", "SAFETY", "ErrorEstimate", "AccurateState", "AccuracyWarning",
            "estimate_error", "solve_to_tolerance", "ESTIMATED_QUANTITIES"]
@@ -91,7 +92,7 @@ class ErrorEstimate:
     fit: dict
     meshes: list
 
-    def relative(self, values):
+    def relative(self, values: dict[str, float]) -> dict[str, float]:
         """``{quantity: E / scale}`` for the curvatures, ``scale`` as in :func:`solve_to_tolerance`."""
         return {q: self.errors[q] / _scale(q, values) for q in _CURVATURES}
 
@@ -118,15 +119,15 @@ class AccurateState:
         parts of the estimate against the allowed error.
     """
 
-    state: object
+    state: SteadyState
     estimate: ErrorEstimate
-    tolerance: object
+    tolerance: float | None
     met: bool
     stopped_because: str = ""
     wall_time_s: float = 0.0
     history: list = field(default_factory=list)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         """``state.to_dict()`` plus ``<quantity>_error`` keys (absolute, same units) and the meshes."""
         out = self.state.to_dict()
         out.update({f"{q}_error": e for q, e in self.estimate.errors.items()})

@@ -12,13 +12,20 @@ branch is solved on the full plate.
 """
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from platetheory.models import Bath, check_real
 
 from .mesh import MeshOptions
-from .solve import solve_steady_state
+from .solve import SteadyState, solve_steady_state
+
+if TYPE_CHECKING:
+    from platetheory.models import LayeredPlate
+
+    from .assembly import SwellingProblem
 
 __all__ = ["BranchSwitch", "mode_at", "switch_branch"]
 
@@ -43,19 +50,19 @@ class BranchSwitch:
         antisymmetric about a mirror plane: the other gives the mirror-image state).
     """
 
-    selected: object
-    symmetric: object
-    mode_class: object = None
-    mode_eigenvalue: object = None
-    candidates: list = field(default_factory=list)
+    selected: SteadyState
+    symmetric: SteadyState
+    mode_class: str | None = None
+    mode_eigenvalue: float | None = None
+    candidates: list[tuple[int, SteadyState]] = field(default_factory=list)
 
     @property
-    def switched(self):
+    def switched(self) -> bool:
         """True when the selected state is not the symmetric one."""
         return self.selected is not self.symmetric
 
 
-def mode_at(problem, mode, name, points):
+def mode_at(problem: "SwellingProblem", mode: NDArray[np.float64], name: str, points: ArrayLike) -> NDArray[np.float64]:
     """A mode of reflection class ``name`` at dry points (nondimensional), shape (n, 3).
 
     On a quarter model the mode is extended to the full plate by its parities:
@@ -76,7 +83,8 @@ def mode_at(problem, mode, name, points):
     return v
 
 
-def switch_branch(state, plate, bath=Bath(), amplitude=0.02, *, depth=2, **solve_kwargs):
+def switch_branch(state: SteadyState, plate: "LayeredPlate", bath: Bath = Bath(), amplitude: float = 0.02, *,
+                  depth: int = 2, **solve_kwargs: Any) -> BranchSwitch:
     """Follow the lowest unstable mode of ``state`` (both signs) and keep the stable state of lowest energy.
 
     Parameters
