@@ -32,6 +32,7 @@ so all levels stay on the branch that solve found. The validation of the bound
 against fine solves is in ``docs/accuracy.md`` and ``tests/test_accuracy.py``.
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 import time
 import warnings
@@ -186,6 +187,9 @@ class _Ladder:
         mesh = MeshOptions(elements_per_side=n, elements_per_layer=m, element=self.element,
                            symmetry=self.kwargs.get("symmetry", "auto"))
         kwargs = {k: v for k, v in self.kwargs.items() if k != "symmetry"}
+        if kwargs.get("progress") is not None:
+            report, context = kwargs["progress"], f"{n}x{m} {role}"
+            kwargs["progress"] = lambda info: report(dataclasses.replace(info, context=context))
         if self.first is not None:
             kwargs.pop("imperfection", None)
             kwargs["start"] = self.first.displacement_at
@@ -236,7 +240,9 @@ def estimate_error(plate, bath=Bath(), mesh=MeshOptions(), **solve_kwargs):
         As for :func:`fem3d.solve_steady_state`; ``mesh.elements_per_side`` must
         have a coarser level in :data:`IN_PLANE_LEVELS` below it (any value >= 6).
     **solve_kwargs
-        Passed to :func:`fem3d.solve_steady_state` (``imperfection``, ``linear_solver``, ...).
+        Passed to :func:`fem3d.solve_steady_state` (``imperfection``, ``linear_solver``, ...);
+        a ``progress`` callback gets each :class:`fem3d.newton.NewtonProgress` with its
+        ``context`` naming the mesh and its role, e.g. ``"8x1 in-plane probe"``.
 
     Returns
     -------
@@ -274,7 +280,7 @@ def solve_to_tolerance(plate, bath=Bath(), tolerance=1e-2, *, mesh=MeshOptions()
         Budget: no mesh beyond this many free DOFs is solved; the loop stops short
         with an :class:`AccuracyWarning` stating the estimate reached.
     **solve_kwargs
-        Passed to :func:`fem3d.solve_steady_state`.
+        Passed to :func:`fem3d.solve_steady_state`; ``progress`` as for :func:`estimate_error`.
 
     Returns
     -------

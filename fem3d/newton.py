@@ -53,7 +53,7 @@ import scipy.sparse as sp
 
 from platetheory.errors import SolverError
 
-__all__ = ["ConvergenceError", "IterationRecord", "NewtonResult", "minimize_energy", "arc_step"]
+__all__ = ["ConvergenceError", "IterationRecord", "NewtonProgress", "NewtonResult", "minimize_energy", "arc_step"]
 
 
 class ConvergenceError(SolverError):
@@ -112,6 +112,29 @@ class IterationRecord:
     step_norm: float
 
 
+@dataclass(frozen=True)
+class NewtonProgress:
+    """What a ``progress`` callback of :func:`minimize_energy` receives at each iteration.
+
+    Attributes
+    ----------
+    iteration : int
+        1 for the first iteration.
+    residual : float
+        Norm of the energy gradient at the iterate the iteration starts from.
+    energy : float
+        Energy there (nondimensional).
+    context : str
+        Which solve this is, filled in by callers that run several (e.g. the mesh of
+        :func:`fem3d.accuracy.solve_to_tolerance`); empty from Newton itself.
+    """
+
+    iteration: int
+    residual: float
+    energy: float
+    context: str = ""
+
+
 @dataclass
 class NewtonResult:
     """Outcome of :func:`minimize_energy`.
@@ -152,7 +175,7 @@ class NewtonResult:
     records: list = field(default_factory=list, repr=False)
 
 
-def minimize_energy(problem, x0, linear_solver, maxiter=60, xtol=1e-10, *, escape_saddles=False):
+def minimize_energy(problem, x0, linear_solver, maxiter=60, xtol=1e-10, *, escape_saddles=False, progress=None):
     """Minimise ``problem.energy`` over the free DOFs from ``x0``.
 
     Parameters
@@ -172,6 +195,9 @@ def minimize_energy(problem, x0, linear_solver, maxiter=60, xtol=1e-10, *, escap
         Leave saddles along negative curvature (look for a minimum). False:
         the nearest stationary point, so that a symmetric start reaches the
         symmetric state (module docstring).
+    progress : callable, optional
+        ``progress(NewtonProgress)``, called once per iteration once its residual is known
+        (for a progress display; its return value is ignored).
 
     Returns
     -------
@@ -195,6 +221,8 @@ def minimize_energy(problem, x0, linear_solver, maxiter=60, xtol=1e-10, *, escap
         t1 = time.perf_counter()
         res.assembly_time += t1 - t0
         res.residual_history.append(float(np.linalg.norm(r)))
+        if progress is not None:
+            progress(NewtonProgress(it, res.residual_history[-1], E))
         solve, d, kind, nfact = _newton_direction(K, r, linear_solver, escape_saddles)
         res.solve_time += time.perf_counter() - t1
         res.factorizations += nfact

@@ -207,12 +207,13 @@ class SteadyState:
         self.wall_time_s += self.stability_time_s
         return self
 
-    def write_modes(self, path):
+    def write_modes(self, path, **options):
         """Write the unstable mode shapes to ``path`` (VTU) beside the displacement.
 
         Each mode is a point field ``mode_<class>_<i>`` (dimensionless, M-normalised;
-        on a quarter model, the quarter of a mode whose parities extend it to the
-        full plate). A stable state gets the lowest mode of every class instead.
+        on a quarter model reflected into the whole plate by the parities of its class).
+        A stable state gets the lowest mode of every class instead. ``options``
+        (``reference``, ``full_plate``) as for :func:`fem3d.export.write_vtu`.
 
         Returns
         -------
@@ -228,11 +229,14 @@ class SteadyState:
         if not modes:
             modes = sorted(((c.name, float(c.eigenvalues[0]) * verdict.eigenvalue_scale, c.modes[:, 0])
                             for c in verdict.classes if len(c.eigenvalues)), key=lambda m: m[1])
-        fields, count = {}, {}
+        fields, classes, count = {}, {}, {}
         for name, _, v in modes:
             count[name] = count.get(name, -1) + 1
             fields[f"mode_{name}_{count[name]}"] = v
-        write_vtu(path, self.problem, self.displacement, fields)
+            classes[f"mode_{name}_{count[name]}"] = name
+        quarter = self.problem.plate_mesh.quarter
+        write_vtu(path, self.problem, self.displacement, fields, field_classes=classes if quarter else None,
+                  **options)
         return list(fields)
 
     def displacement_at(self, points):
@@ -249,15 +253,17 @@ class SteadyState:
         u = self.displacement / ell
         return (deformed_points(self.problem, u, P[:, 0], P[:, 1], P[:, 2]) - P) * ell
 
-    def write_vtu(self, path):
+    def write_vtu(self, path, **options):
         """Write displacement (m), ``J`` and layer id on a linear sub-mesh to ``path`` (VTU).
 
+        The whole plate (a quarter model reflected) at its deformed positions;
+        ``options`` (``reference``, ``full_plate``) as for :func:`fem3d.export.write_vtu`.
         The file is written to a temporary name beside ``path`` and renamed, so
         an interrupted export never leaves a partial file.
         """
         from .export import write_vtu
 
-        write_vtu(path, self.problem, self.displacement)
+        write_vtu(path, self.problem, self.displacement, **options)
 
 
 def _plain(v):
@@ -378,7 +384,7 @@ def _deformed_aspect_ratio(problem, u):
 
 def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0.0, linear_solver=None,
                        bent_start=True, continuation=True, stability=True, maxiter=60, start=None,
-                       escape_saddles=None):
+                       escape_saddles=None, progress=None):
     """Steady swollen state of ``plate`` in ``bath`` by 3D finite elements.
 
     Parameters
@@ -413,6 +419,9 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         Let Newton leave a saddle along negative curvature (:func:`fem3d.newton.minimize_energy`).
         Default: only for seeded solves (``imperfection > 0``); a warm start keeps the
         branch it starts on, so a refined probe of an unstable state stays on it.
+    progress : callable, optional
+        Passed to :func:`fem3d.newton.minimize_energy`: called with a
+        :class:`fem3d.newton.NewtonProgress` at every Newton iteration (continuation included).
 
     Returns
     -------
@@ -454,14 +463,16 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
             bend = bend / 2 if fibres and bend > 1 / 16 else 0.0
             x0 = _bent_start(problem, plate, bath, bend, imperfection)
     try:
-        res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter, escape_saddles=escape)
+        res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter, escape_saddles=escape,
+                              progress=progress)
         newton_its, history, steps = res.iterations, res.residual_history, 0
     except ConvergenceError as direct_failure:
         if not continuation:
             raise
         res, newton_its, history, steps = contrast_continuation(
             problem, lambda: _bent_start(problem, plate, bath, False, imperfection),
-            lambda x: minimize_energy(problem, x, linear_solver, maxiter=maxiter, escape_saddles=escape),
+            lambda x: minimize_energy(problem, x, linear_solver, maxiter=maxiter, escape_saddles=escape,
+                                      progress=progress),
             direct_failure)
     u = problem.full_vector(res.x)
     t_solved = time.perf_counter()

@@ -158,7 +158,7 @@ def test_vtu_export_round_trips(tmp_path):
     res.write_vtu(path)
     assert sorted(os.listdir(tmp_path)) == ["plate.vtu"]
     mesh = meshio.read(path)
-    assert mesh.points.shape[0] == 5 * 5 * 5  # 2x2x2 elements split into 4x4x4 cells
+    assert mesh.points.shape[0] == 9 * 9 * 5  # the quarter's 2x2x2 elements, reflected, split into 8x8x4 cells
     J = mesh.cell_data["J"][0]
     assert J.min() > 1.0 and set(np.unique(mesh.cell_data["layer"][0])) == {0, 1}
     # Cell-averaged J spans the layer-centre values.
