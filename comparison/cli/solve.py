@@ -2,8 +2,9 @@
 
 Usage::
 
-    gelsheets solve SCENE [--json] [--tol REL] [--symmetry auto|quarter|full]
-                          [--imperfection EPS] [--vtu FILE] [--modes FILE]
+    gelsheets solve SCENE [--json] [--quiet] [--tol REL] [--symmetry auto|quarter|full]
+                          [--imperfection EPS] [--vtu FILE] [--vtu-reference deformed|dry]
+                          [--modes FILE]
 
 Every FEM number comes with an error bar (:mod:`fem3d.accuracy`): a scene with
 element counts is solved on that mesh and its error estimated from two coarser
@@ -19,6 +20,14 @@ input is checked before the solve starts, including that the ``--vtu``
 destination directory is writable, so a long solve is never wasted on a bad
 argument.
 
+The answer explains itself: the inputs are echoed, the FEM numbers are followed
+by the reduced predictions for the same plate with their differences from the
+FEM (:class:`ReducedPredictions`, built from :func:`comparison.tables.disagreement_rows`,
+the one home of those comparisons), the shape class in words, and for an
+unstable state what its negative directions mean and the command that follows
+them. A solve that takes more than :data:`PROGRESS_DELAY_S` shows its Newton
+iterations on stderr (``--quiet`` silences them; stdout holds only the answer).
+
 Exit status: 0 for a converged solve, 2 for bad input, 1 for a failed solve
 (non-convergence raises), with one line ``gelsheets: error: <message>`` on
 stderr. The ``--vtu`` file is written before anything is printed, atomically.
@@ -26,8 +35,11 @@ stderr. The ``--vtu`` file is written before anything is printed, atomically.
 :mod:`fem3d` is imported only once the input is valid, so the error paths stay fast.
 """
 
+from dataclasses import asdict, dataclass
 import os
 import sys
+import textwrap
+import time
 import warnings
 
 from fem3d.options import check_imperfection, check_tolerance
@@ -36,10 +48,21 @@ from platetheory.files import writable_directory
 
 from ..scene import BUILTIN_SCENES, resolve_scene, scene_hash
 
-__all__ = ["add_solve", "run_solve", "DEFAULT_TOLERANCE"]
+__all__ = ["add_solve", "run_solve", "solve_text", "DEFAULT_TOLERANCE", "PROGRESS_DELAY_S", "SIGN_CONVENTION",
+           "SolveProgress", "ReducedRow", "ReducedPredictions", "reduced_predictions", "shape_description"]
 
 DEFAULT_TOLERANCE = 1e-2
 """Relative error of the principal curvatures ``gelsheets solve`` refines to by default."""
+
+PROGRESS_DELAY_S = 2.0
+"""Seconds of solving after which the Newton progress appears on stderr."""
+
+SIGN_CONVENTION = ("magnitudes are compared: a FEM curvature is positive where the middle surface is concave "
+                   "towards +z, so the dome of a top that swells more is negative")
+"""How the reduced predictions are compared with the FEM (stated once in the output)."""
+
+REMEDY_IMPERFECTION = "1e-3"
+"""The ``--imperfection`` an unstable state's hint suggests."""
 
 
 def add_solve(subparsers):
@@ -66,6 +89,8 @@ def add_solve(subparsers):
     p.add_argument("scene", metavar="SCENE",
                    help=f"scene TOML file, or a built-in scene name ({', '.join(BUILTIN_SCENES)})")
     p.add_argument("--json", action="store_true", help="print the full result as JSON")
+    p.add_argument("--quiet", action="store_true",
+                   help=f"no progress line on stderr (shown for solves longer than {PROGRESS_DELAY_S:g} s)")
     p.add_argument("--tol", metavar="REL", default=None,
                    help=f"refine until the estimated relative error of the principal curvatures is below REL "
                         f"(in [1e-5, 0.5]; default the scene's [mesh] tolerance, else {DEFAULT_TOLERANCE:g}); "
@@ -73,7 +98,11 @@ def add_solve(subparsers):
     p.add_argument("--symmetry", choices=SYMMETRIES, default=None,
                    help="quarter model where exact (auto, the default), quarter, or the full plate")
     p.add_argument("--vtu", metavar="FILE", default=None,
-                   help="also write the deformed plate as a VTU file for ParaView (written atomically)")
+                   help="also write the whole plate (a quarter model reflected) as a VTU file for ParaView, "
+                        "at its deformed positions (written atomically)")
+    p.add_argument("--vtu-reference", choices=("deformed", "dry"), default="deformed",
+                   help="coordinates of the --vtu and --modes points: deformed (default: ParaView shows the "
+                        "shape as it opens) or the dry mesh (then Warp By Vector on 'displacement')")
     p.add_argument("--modes", metavar="FILE", default=None,
                    help="write the unstable mode shapes (or, for a stable state, the lowest mode of each "
                         "reflection class) as point fields of a VTU file")
@@ -117,6 +146,178 @@ def _check_output(path, option):
     writable_directory(os.path.dirname(os.path.abspath(path)), option, create=False, value=path)
 
 
+class SolveProgress:
+    """Newton progress on a stream, once a solve has run for ``delay`` seconds.
+
+    A callable for the ``progress`` hook of :func:`fem3d.accuracy.solve_to_tolerance`:
+    on a terminal one line rewritten in place (``\r``), otherwise one plain line per
+    Newton iteration; :meth:`close` clears the terminal line. ``delay`` defaults to
+    :data:`PROGRESS_DELAY_S`.
+
+    Examples
+    --------
+    >>> import io
+    >>> from fem3d.newton import NewtonProgress
+    >>> clock = iter([0.0, 1.0, 3.0]).__next__
+    >>> out = io.StringIO()
+    >>> progress = SolveProgress(out, delay=2.0, clock=clock)
+    >>> progress(NewtonProgress(1, 1e-3, -0.5, "12x1 reported"))   # at 1 s: nothing yet
+    >>> progress(NewtonProgress(2, 4e-6, -0.5, "12x1 reported"))
+    >>> out.getvalue()
+    'gelsheets: solving 12x1 reported: Newton iteration 2, residual 4.00e-06, 3 s elapsed\n'
+    """
+
+    def __init__(self, stream, delay=None, clock=time.perf_counter):
+        self.stream, self.clock = stream, clock
+        self.delay = PROGRESS_DELAY_S if delay is None else delay
+        self.start = clock()
+        self.tty = bool(getattr(stream, "isatty", lambda: False)())
+        self.width = 0
+
+    def __call__(self, info):
+        elapsed = self.clock() - self.start
+        if elapsed < self.delay:
+            return
+        where = f" {info.context}" if info.context else ""
+        line = (f"gelsheets: solving{where}: Newton iteration {info.iteration}, residual {info.residual:.2e}, "
+                f"{elapsed:.0f} s elapsed")
+        if self.tty:
+            self.stream.write("\r" + line.ljust(self.width))
+            self.width = max(self.width, len(line))
+        else:
+            self.stream.write(line + "\n")
+        self.stream.flush()
+
+    def close(self):
+        """Clear the rewritten line of a terminal (plain lines stay)."""
+        if self.tty and self.width:
+            self.stream.write("\r" + " " * self.width + "\r")
+            self.stream.flush()
+
+
+@dataclass(frozen=True)
+class ReducedRow:
+    """One reduced prediction next to the FEM (a row of :func:`comparison.tables.disagreement_rows`).
+
+    Attributes
+    ----------
+    model : str
+        ``"natural/<model>"``, ``"ritz-rectangle/<lengths>"``, ``"threshold/<reading>"``, ``"mismatch/..."``.
+    quantity : str
+        What is compared (``"|kappa_1|"``, ``"kappa_2"``, ``"K"``, ``"regime"``, ...).
+    reduced, fem : float or str
+        The two values (SI: 1/m, 1/m^2), or categories (a regime verdict and the FEM state).
+    relative_difference : float or None
+        ``(reduced - fem) / |fem|`` for numbers (None for categories or a vanishing FEM value).
+    agrees : bool or None
+        For categories: the prediction matches the FEM state; None for numbers.
+    note : str
+        The comparison's details (the models' inputs, which FEM value).
+    """
+
+    model: str
+    quantity: str
+    reduced: object
+    fem: object
+    relative_difference: object
+    agrees: object
+    note: str
+
+
+@dataclass(frozen=True)
+class ReducedPredictions:
+    """The reduced models' predictions for the solved plate, compared with the FEM.
+
+    Attributes
+    ----------
+    rows : tuple of ReducedRow
+        Every comparison that applies to this plate.
+    not_applicable : tuple of str
+        Why models do not apply (``"<models>: <reason>"``), e.g. fibres or more than two layers.
+    sign_convention : str
+        :data:`SIGN_CONVENTION`.
+    """
+
+    rows: tuple
+    not_applicable: tuple
+    sign_convention: str = SIGN_CONVENTION
+
+    def to_dict(self):
+        """JSON-ready: ``{"rows": [...], "not_applicable": [...], "sign_convention": str}``."""
+        return {"rows": [asdict(row) for row in self.rows], "not_applicable": list(self.not_applicable),
+                "sign_convention": self.sign_convention}
+
+
+def reduced_predictions(scene, fem):
+    """The reduced predictions for ``scene``'s plate against the FEM state ``fem``.
+
+    Parameters
+    ----------
+    scene : comparison.scene.Scene
+    fem : comparison.results.FemSummary
+
+    Returns
+    -------
+    ReducedPredictions
+    """
+    from ..results import PointResult
+    from ..scene import scene_to_dict
+    from ..tables import disagreement_rows
+
+    rows, missing = [], []
+    for row in disagreement_rows([PointResult(None, {}, scene_to_dict(scene), {}, fem)]):
+        if row["note"].startswith("n/a: "):
+            missing.append(f"{row['model']}: {row['note'][5:]}")
+            continue
+        numeric = row["rel_diff"] is not None or not isinstance(row["reduced"], str)
+        rows.append(ReducedRow(row["model"], row["quantity"], row["reduced"], row["fem"], row["rel_diff"],
+                               None if numeric else not row["flag"], row["note"]))
+    return ReducedPredictions(tuple(rows), tuple(dict.fromkeys(missing)))
+
+
+def _larger_direction(r):
+    """Words for the direction of the larger principal curvature."""
+    first = abs(r["kappa_1"]) >= abs(r["kappa_2"])
+    if r["curvature_alignment"] == "oblique":
+        angle = r["principal_angle_deg"] + (0.0 if first else 90.0)
+        return f"curved at {angle:+.1f} deg from x (a diagonal roll)"
+    return "curved along x (its axis along y)" if first else "curved along y (its axis along x)"
+
+
+def shape_description(r, shape):
+    """The shape class of :func:`comparison.classify.classify_state` in a researcher's words.
+
+    Parameters
+    ----------
+    r : dict
+        :meth:`fem3d.solve.SteadyState.to_dict` keys ``kappa_1``, ``kappa_2``,
+        ``curvature_alignment``, ``principal_angle_deg``, ``self_contact``.
+    shape : str
+        The class (``"flat"``, ``"sphere-like"``, ``"dome"``, ``"developable"``, ``"anticlastic"``).
+
+    Examples
+    --------
+    >>> r = {"kappa_1": -40.0, "kappa_2": -1.0, "curvature_alignment": "axes", "principal_angle_deg": 0.0,
+    ...      "self_contact": False}
+    >>> shape_description(r, "developable")
+    'developable roll, curved along x (its axis along y), top face convex'
+    """
+    from ..classify import FLAT_TOLERANCE, SPHERE_TOLERANCE
+
+    big = r["kappa_1"] if abs(r["kappa_1"]) >= abs(r["kappa_2"]) else r["kappa_2"]
+    face = "top face convex" if big < 0 else "bottom face convex"
+    words = {
+        "flat": f"flat (|kappa| L2 <= {FLAT_TOLERANCE:g})",
+        "sphere-like": f"sphere-like dome (principal curvatures within {SPHERE_TOLERANCE:.0%}, K > 0), {face}",
+        "dome": f"dome with unequal curvatures (K > 0), {face}",
+        "developable": f"developable roll, {_larger_direction(r)}, {face}",
+        "anticlastic": "anticlastic saddle (K < 0)",
+    }[shape]
+    if r["self_contact"]:
+        words += "; self-contact: the sheet passes through itself"
+    return words
+
+
 def _direction_labels(r):
     if r["curvature_alignment"] == "oblique":
         angle = r["principal_angle_deg"]
@@ -124,6 +325,127 @@ def _direction_labels(r):
     if r["curvature_alignment"] == "umbilic":
         return "(umbilic: every direction)", "(umbilic: every direction)"
     return "(along x)", "(along y)"
+
+
+def _count(n, word, plural=None):
+    """``"1 Newton iteration"``, ``"2 Newton iterations"``."""
+    return f"{n} {word if n == 1 else plural or word + 's'}"
+
+
+def _input_lines(inputs):
+    scene = inputs["scene"]
+    plate, bath, mesh = scene["plate"], scene["bath"], scene["mesh"]
+    lines = [f"plate         L1 {plate['length']:.4g} m x L2 {plate['width']:.4g} m, h {plate['thickness']:.4g} m "
+             f"(L2/h {plate['width'] / plate['thickness']:.3g}); {_count(len(scene['layer']), 'layer')}, "
+             "bottom first"]
+    for i, layer in enumerate(scene["layer"]):
+        fibres = ""
+        if "fibre_direction" in layer:
+            e = ", ".join(f"{c:g}" for c in layer["fibre_direction"])
+            fibres = f", fibres along ({e}) with gamma {layer['fibre_stiffness']:g}"
+        lines.append(f"  layer {i}     G {layer['shear_modulus']:.4g} Pa, chi {layer['chi']:g}, thickness fraction "
+                     f"{layer['thickness_fraction']:g} ({layer['thickness_fraction'] * plate['thickness']:.3g} m)"
+                     f"{fibres}")
+    lines.append(f"bath          T {bath['temperature']:g} K, mu_e {bath['chemical_potential']:g} J/mol, "
+                 f"Omega {bath['molar_volume']:g} m^3/mol")
+    if "elements_per_side" in mesh:
+        request = f"the scene's mesh, {mesh['elements_per_side']} per side, {mesh['elements_per_layer']} per layer"
+    else:
+        request = f"refine to relative error {inputs['tolerance']:g}"
+    seeded = f", --imperfection={inputs['imperfection']:g}" if inputs["imperfection"] else ""
+    lines.append(f"request       {request}, {mesh['element']} elements, symmetry {inputs['symmetry']}{seeded}")
+    return lines
+
+
+def _difference(row):
+    return "n/a" if row.relative_difference is None else f"{100 * row.relative_difference:+.1f} %"
+
+
+def _cell(row):
+    if row.agrees is not None:
+        return f"{row.reduced}: {'agrees' if row.agrees else 'DIFFERS'}"
+    return f"{row.reduced:.4g} ({_difference(row)})"
+
+
+def _fem_cell(row):
+    return f"{row.fem}" if row.agrees is not None else f"{row.fem:.4g}"
+
+
+_TITLES = {"natural": "natural curvature",
+           "ritz-rectangle": "Ritz rectangle, uniform curvatures (kappa_o nonlinear-drained-plate, nu 1/2)",
+           "threshold": "threshold verdict: kappa_o against the bifurcation curvature kappa_ob",
+           "mismatch": "layer mismatch delta (FEM: (J_top/J_bottom)^(1/3) of the bonded layers)"}
+_UNITS = {"K": " (1/m^2)", "delta": "", "regime": "", "branch": ""}
+
+
+def _reduced_lines(reduced, fem_label):
+    """The reduced predictions by model family: a FEM row, then one row per model."""
+    lines = ["reduced       the reduced models for this plate; difference = (reduced - |FEM|) / |FEM|"]
+    lines += textwrap.wrap(reduced.sign_convention, 110, initial_indent=" " * 14, subsequent_indent=" " * 14)
+    groups = {}
+    for row in reduced.rows:
+        family, _, name = row.model.partition("/")
+        groups.setdefault(family, {}).setdefault(name, []).append(row)
+    w = 26
+    for family, models in groups.items():
+        first = next(iter(models.values()))
+        columns = [f"{row.quantity}{_UNITS.get(row.quantity.strip('|'), ' (1/m)')}" for row in first]
+        if family == "natural":
+            # every compared FEM magnitude meets the same kappa_o: one value, a difference per column
+            lines.append(f"  {_TITLES[family]:<{w + 2}}{'kappa_o (1/m)':<16}"
+                         + "".join(f"{c:<16}" for c in columns).rstrip())
+            lines.append(f"    {'FEM magnitudes':<{w}}{'':<16}" + "".join(f"{_fem_cell(r):<16}" for r in first).rstrip())
+            for name, rows in models.items():
+                lines.append(f"    {name:<{w}}{rows[0].reduced:<16.4g}"
+                             + "".join(f"{_difference(r):<16}" for r in rows).rstrip())
+        elif family in ("threshold", "mismatch"):
+            lines.append(f"  {_TITLES.get(family, family)}")
+            if family == "threshold":
+                lines.append(f"    {'FEM':<{w}}{fem_label}")
+            for name, rows in models.items():
+                for row in rows:
+                    cell = (f"{_cell(row)}; {row.note}" if family == "threshold"
+                            else f"{row.reduced:.4g} vs {row.fem:.4g} ({_difference(row)})")
+                    lines.append(f"    {name:<{w}}{cell}")
+        else:
+            lines.append(f"  {_TITLES.get(family, family)}")
+            lines.append(f"    {'':<{w}}" + "".join(f"{c:<20}" for c in columns).rstrip())
+            lines.append(f"    {'FEM':<{w}}" + "".join(f"{_fem_cell(r):<20}" for r in first).rstrip())
+            for name, rows in models.items():
+                label = f"{name} lengths" if family == "ritz-rectangle" else name
+                lines.append(f"    {label:<{w}}" + "".join(f"{_cell(r):<20}" for r in rows).rstrip())
+    for reason in reduced.not_applicable:
+        lines.append(f"  not applicable: {reason}")
+    return lines
+
+
+def _hint(r):
+    """What an unstable state means, and the command that follows its lowest mode."""
+    classes = ("; classes: S or A = symmetric or antisymmetric about x = 0 (first letter), then y = 0 (second)"
+               if r["negative_directions_by_class"] else "")
+    lines = ["hint          this state is a saddle of the energy, not a minimum: along each negative direction the "
+             "energy falls,",
+             f"              so the plate will not stay here{classes}."]
+    if r["inputs"]["imperfection"] and not r.get("branch"):
+        lines.append(f"              Seeding with --imperfection={r['inputs']['imperfection']:g} found no stable "
+                     "state; try a larger amplitude, e.g. --imperfection=1e-2.")
+    else:
+        lines.append(f"              Rerun with --imperfection={REMEDY_IMPERFECTION} to follow the lowest mode "
+                     f"to a stable state: {r['rerun']}")
+    return lines
+
+
+def _viewing(r):
+    dry = r["inputs"]["vtu_reference"] == "dry"
+    how = ("dry mesh: in ParaView apply Warp By Vector on 'displacement' to see the shape" if dry else
+           "whole plate at its deformed positions: open it in ParaView as it is")
+    lines = []
+    if r.get("vtu"):
+        lines.append(f"vtu           {r['vtu']}: {how}; colour by 'J' (volume ratio) or 'layer'")
+    if r.get("modes"):
+        lines.append(f"modes         {r['modes']}: point fields mode_<class>_<i>; Warp By Vector on one, with a "
+                     "scale factor, shows that mode")
+    return lines
 
 
 def solve_text(r):
@@ -134,20 +456,23 @@ def solve_text(r):
            else f"refined to tol {est['tolerance']:g} ({'met' if est['met'] else 'NOT met'}); meshes solved {meshes}")
     l1, l2 = _direction_labels(r)
     by_class = r["negative_directions_by_class"]
-    classes = "" if by_class is None else "  by class " + " ".join(f"{k} {v}" for k, v in by_class.items())
+    classes = "" if by_class is None else "; by class " + ", ".join(f"{k} {v}" for k, v in by_class.items())
     verdict = "stable" if r["stable"] else "UNSTABLE"
     n = r["negative_directions"]
     lines = [
         f"scene         {r['scene']}  (sha256 {r['scene_sha256'][:12]})",
+        *_input_lines(r["inputs"]),
         f"mesh          {r['elements_per_side']} per side, {r['elements_per_layer']} per layer, {r['symmetry']} "
         f"model, {r['dofs']} DOFs; {how}",
-        f"solve         {r['newton_iterations']} Newton iterations, {r['continuation_steps']} continuation steps, "
-        f"{r['wall_time_s']:.3g} s in all",
+        f"solve         {_count(r['newton_iterations'], 'Newton iteration')}, "
+        f"{_count(r['continuation_steps'], 'continuation step')}, {r['wall_time_s']:.3g} s in all",
         f"kappa_1       {r['kappa_1']:.6g} +- {r['kappa_1_error']:.2g} 1/m   {l1}",
         f"kappa_2       {r['kappa_2']:.6g} +- {r['kappa_2_error']:.2g} 1/m   {l2}",
         f"tensor        kappa_xx {r['kappa_xx']:.6g}  kappa_yy {r['kappa_yy']:.6g}  kappa_xy {r['kappa_xy']:.4g} 1/m",
-        f"K             {r['gaussian_curvature']:.6g} +- {r['gaussian_curvature_error']:.2g} 1/m^2",
-        f"stability     {verdict}: {n} negative direction{'' if n == 1 else 's'} of the full plate{classes}",
+        f"K             {r['gaussian_curvature']:.6g} +- {r['gaussian_curvature_error']:.2g} 1/m^2"
+        + (f"   (fit spread {r['curvature_fit_spread']:.2g})" if r.get("curvature_fit_spread") is not None else ""),
+        f"shape         {r['shape']}",
+        f"stability     {verdict}: {_count(n, 'negative direction')} of the full plate{classes}",
         f"volume ratio  bottom {r['volume_ratio_bottom']:.6g}   top {r['volume_ratio_top']:.6g}",
     ]
     if r["self_contact"]:
@@ -156,11 +481,28 @@ def solve_text(r):
     if r.get("branch"):
         b = r["branch"]
         lines.append(f"branch        switched from the symmetric state along its {b['mode_class']} mode "
-                     f"(eigenvalue {b['mode_eigenvalue']:.3g} Pa/m^2), {b['candidates']} candidates solved")
-    for name in ("vtu", "modes"):
-        if r.get(name):
-            lines.append(f"{name:<13} written to {r[name]}")
+                     f"(eigenvalue {b['mode_eigenvalue']:.3g} Pa/m^2), {_count(b['candidates'], 'candidate')} solved")
+    if r["stable"] is False:
+        lines += _hint(r)
+    lines += _reduced_lines(ReducedPredictions(tuple(ReducedRow(**row) for row in r["reduced"]["rows"]),
+                                               tuple(r["reduced"]["not_applicable"])),
+                            f"{r['shape_class']}, {'stability not checked' if r['stable'] is None else verdict.lower()}")
+    lines += _viewing(r)
     return "\n".join(lines)
+
+
+def _rerun_command(args):
+    """The command line of this run, seeded with :data:`REMEDY_IMPERFECTION`."""
+    import shlex
+
+    words = ["gelsheets", "solve", args.scene]
+    for option, value in (("--tol", args.tol), ("--symmetry", args.symmetry), ("--vtu", args.vtu),
+                          ("--modes", args.modes)):
+        if value is not None:
+            words += [option, value]
+    if args.vtu_reference != "deformed":
+        words += ["--vtu-reference", args.vtu_reference]
+    return " ".join(shlex.quote(w) for w in words + [f"--imperfection={REMEDY_IMPERFECTION}"])
 
 
 def run_solve(args):
@@ -169,15 +511,17 @@ def run_solve(args):
     Parameters
     ----------
     args : argparse.Namespace
-        With ``scene``, ``json``, ``tol``, ``symmetry``, ``vtu``, ``modes`` and
-        ``imperfection`` (see :func:`add_solve`).
+        With ``scene``, ``json``, ``quiet``, ``tol``, ``symmetry``, ``vtu``, ``vtu_reference``,
+        ``modes`` and ``imperfection`` (see :func:`add_solve`).
 
     Returns
     -------
     dict
         :meth:`fem3d.accuracy.AccurateState.to_dict` (the state, ``<quantity>_error`` keys,
-        ``error_estimate``) plus ``scene``, ``scene_sha256``, ``vtu``, ``modes``, ``branch``
-        and ``warnings``.
+        ``error_estimate``) plus ``scene``, ``scene_sha256``, ``inputs`` (the scene as
+        :func:`comparison.scene.scene_to_dict` and the options), ``shape_class`` and ``shape``
+        (:func:`shape_description`), ``reduced`` (:meth:`ReducedPredictions.to_dict`),
+        ``rerun``, ``vtu``, ``modes``, ``branch`` and ``warnings``.
 
     Raises
     ------
@@ -197,33 +541,50 @@ def run_solve(args):
     from fem3d.accuracy import estimate_error, solve_to_tolerance
     from fem3d.branches import switch_branch
 
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        if scene.explicit_mesh:
-            accurate = estimate_error(scene.plate, scene.bath, mesh)
-        else:
-            accurate = solve_to_tolerance(scene.plate, scene.bath, tol, mesh=mesh)
-        branch = None
-        if eps > 0 and not accurate.state.stable:
-            switch = switch_branch(accurate.state, scene.plate, scene.bath, eps)
-            if switch.switched:
-                s = switch.selected
-                on = MeshOptions(elements_per_side=s.elements_per_side, elements_per_layer=s.elements_per_layer,
-                                 element=s.element, symmetry=s.symmetry)
-                accurate = estimate_error(scene.plate, scene.bath, on, start=s.displacement_at)
-                branch = {"mode_class": switch.mode_class, "mode_eigenvalue": switch.mode_eigenvalue,
-                          "candidates": len(switch.candidates)}
+    from ..classify import fem_state
+    from ..results import FemSummary
+    from ..scene import scene_to_dict
+
+    progress = None if args.quiet else SolveProgress(sys.stderr)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            if scene.explicit_mesh:
+                accurate = estimate_error(scene.plate, scene.bath, mesh, progress=progress)
+            else:
+                accurate = solve_to_tolerance(scene.plate, scene.bath, tol, mesh=mesh, progress=progress)
+            branch = None
+            if eps > 0 and not accurate.state.stable:
+                switch = switch_branch(accurate.state, scene.plate, scene.bath, eps, progress=progress)
+                if switch.switched:
+                    s = switch.selected
+                    on = MeshOptions(elements_per_side=s.elements_per_side, elements_per_layer=s.elements_per_layer,
+                                     element=s.element, symmetry=s.symmetry)
+                    accurate = estimate_error(scene.plate, scene.bath, on, start=s.displacement_at,
+                                              progress=progress)
+                    branch = {"mode_class": switch.mode_class, "mode_eigenvalue": switch.mode_eigenvalue,
+                              "candidates": len(switch.candidates)}
+    finally:
+        if progress is not None:
+            progress.close()
     result = accurate.state
     for path, option, writer in ((args.vtu, "--vtu", "write_vtu"), (args.modes, "--modes", "write_modes")):
         if path is None:
             continue
         try:
-            getattr(result, writer)(path)
+            getattr(result, writer)(path, reference=args.vtu_reference)
         except OSError as exc:
             raise ParameterError(option, path, f"a writable file path ({exc.strerror or exc})") from exc
     messages = [str(w.message) for w in caught]
     for message in messages:
         if not args.json:
             print(f"gelsheets: warning: {message}", file=sys.stderr)
-    return {"scene": args.scene, "scene_sha256": scene_hash(scene), "vtu": args.vtu, "modes": args.modes,
-            "branch": branch, "warnings": messages, **accurate.to_dict()}
+    out = accurate.to_dict()
+    fem = FemSummary.from_dict(out)
+    shape, _ = fem_state(fem, scene.plate.width)
+    inputs = {"scene": scene_to_dict(scene), "tolerance": None if scene.explicit_mesh else tol,
+              "symmetry": mesh.symmetry, "imperfection": eps, "vtu_reference": args.vtu_reference}
+    return {"scene": args.scene, "scene_sha256": scene_hash(scene), "inputs": inputs, "vtu": args.vtu,
+            "modes": args.modes, "branch": branch, "warnings": messages, **out, "shape_class": shape,
+            "shape": shape_description(out, shape), "reduced": reduced_predictions(scene, fem).to_dict(),
+            "rerun": None if result.stable is not False else _rerun_command(args)}
