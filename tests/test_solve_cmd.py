@@ -11,10 +11,12 @@ import os
 import sys
 import types
 
+import numpy as np
 import pytest
 
 from comparison.cli import main as gelsheets
 from conftest import APPENDIX_B_TOML
+from fem3d.newton import NewtonProgress
 from fem3d.options import MeshOptions
 from platetheory.errors import SolverError
 
@@ -156,11 +158,11 @@ class StandInResult:
         del out["vtu_error"]
         return out
 
-    def write_vtu(self, path):
+    def write_vtu(self, path, reference="deformed"):
         if self.vtu_error:
             raise OSError(28, "No space left on device")
         with open(path, "w") as f:
-            f.write("<VTKFile/>")
+            f.write(f"<VTKFile {reference}/>")
 
 
 @dataclass
@@ -179,22 +181,44 @@ class StandInConvergenceError(SolverError):
     """Like fem3d.ConvergenceError, a failed solve of valid input."""
 
 
+_REDUCED = {}
+
+
 @pytest.fixture
 def stand_in(monkeypatch):
-    """``fem3d.accuracy``'s two entry points replaced; each call is recorded in ``calls``."""
+    """``fem3d.accuracy``'s two entry points replaced; each call is recorded in ``calls``.
+
+    The reduced predictions (about 1 s of platetheory solves each) are computed once per
+    scene and FEM state across the tests.
+    """
     import fem3d.accuracy
+    import comparison.cli.solve as solve_cmd
+    from comparison.scene import scene_hash
+
+    compute = solve_cmd.reduced_predictions
+
+    def reduced(scene, fem):
+        key = (scene_hash(scene), fem.kappa_1, fem.kappa_2, fem.gaussian_curvature, fem.stable, fem.self_contact)
+        return _REDUCED[key] if key in _REDUCED else _REDUCED.setdefault(key, compute(scene, fem))
+
+    monkeypatch.setattr(solve_cmd, "reduced_predictions", reduced)
 
     module = types.SimpleNamespace(calls=[], result=StandInResult())
 
-    def run(kind, plate, bath, mesh, tolerance=None):
+    def run(kind, plate, bath, mesh, tolerance=None, progress=None):
         module.calls.append({"kind": kind, "plate": plate, "bath": bath, "mesh": mesh, "tolerance": tolerance})
+        for it, residual in enumerate((1e-3, 4e-6, 1e-12), start=1):
+            if progress is not None:
+                progress(NewtonProgress(it, residual, -0.5, "2x1 reported"))
         if module.result is None:
             raise StandInConvergenceError("Newton stalled after 40 iterations\nresidual history: 1, 0.5")
         return StandInAccurate(module.result, tolerance)
 
-    monkeypatch.setattr(fem3d.accuracy, "estimate_error", lambda plate, bath, mesh: run("explicit", plate, bath, mesh))
+    monkeypatch.setattr(fem3d.accuracy, "estimate_error",
+                        lambda plate, bath, mesh, progress=None: run("explicit", plate, bath, mesh, progress=progress))
     monkeypatch.setattr(fem3d.accuracy, "solve_to_tolerance",
-                        lambda plate, bath, tol, *, mesh: run("tolerance", plate, bath, mesh, tol))
+                        lambda plate, bath, tol, *, mesh, progress=None: run("tolerance", plate, bath, mesh, tol,
+                                                                             progress))
     return module
 
 
@@ -204,7 +228,8 @@ def test_arguments_reach_the_solver(good_scene, stand_in, capsys):
     assert call["kind"] == "explicit" and call["mesh"] == MeshOptions(2, 1, "hex2", "full")
     assert [layer.shear_modulus for layer in call["plate"].layers] == [1e7, 7e6]
     out = capsys.readouterr().out
-    assert "-38.2 +- 0.1 1/m   (along x)" in out and "stable" in out
+    assert "-38.2 +- 0.1 1/m   (along x)" in out and "stable: 0 negative directions of" in out
+    assert "7 Newton iterations, 0 continuation steps," in out
 
 
 def test_builtin_scene_by_name_is_refined_to_the_tolerance(stand_in, capsys):
@@ -255,19 +280,155 @@ def test_bad_tolerance_is_rejected_before_the_solve(good_scene, no_fem, tol, cap
 def test_vtu_written_then_reported(tmp_path, good_scene, stand_in, capsys):
     target = tmp_path / "out.vtu"
     assert gelsheets(["solve", good_scene, "--vtu", str(target)]) == 0
-    assert target.read_text() == "<VTKFile/>"
-    assert str(target) in capsys.readouterr().out
+    assert target.read_text() == "<VTKFile deformed/>"
+    out = capsys.readouterr().out
+    assert f"vtu           {target}: whole plate at its deformed positions" in out
+    assert gelsheets(["solve", good_scene, "--vtu", str(target), "--vtu-reference", "dry"]) == 0
+    assert target.read_text() == "<VTKFile dry/>" and "Warp By Vector" in capsys.readouterr().out
     stand_in.result = StandInResult(vtu_error=True)
     assert gelsheets(["solve", good_scene, "--json", "--vtu", str(tmp_path / "full.vtu")]) == 2
     line = one_error_line(capsys)
     assert line.startswith("gelsheets: error: --vtu") and "No space left" in line
 
 
+def test_reduced_predictions_follow_the_fem_numbers(good_scene, stand_in, capsys):
+    from comparison.scene import load_scene
+    from platetheory import CURVATURE_MODELS, READINGS, natural_curvature, regime
+
+    assert gelsheets(["solve", good_scene, "--json"]) == 0
+    reduced = json.loads(capsys.readouterr().out)["reduced"]
+    scene = load_scene(good_scene)
+    rows = {(row["model"], row["quantity"]): row for row in reduced["rows"]}
+    fem = StandInResult()
+    for model in CURVATURE_MODELS:   # the stand-in is sphere-like: both principal curvatures compared
+        kappa = natural_curvature(scene.plate, scene.bath, model)
+        for quantity, value in (("|kappa_1|", fem.kappa_1), ("|kappa_2|", fem.kappa_2)):
+            row = rows[(f"natural/{model}", quantity)]
+            assert row["reduced"] == pytest.approx(kappa, rel=1e-12)
+            assert row["relative_difference"] == pytest.approx((kappa - abs(value)) / abs(value), rel=1e-12)
+    for reading in READINGS:
+        row = rows[(f"threshold/{reading}", "regime")]
+        assert row["reduced"] == regime(scene.plate, reading, bath=scene.bath).verdict
+        assert row["agrees"] == (row["reduced"] == "spherical")   # a stable sphere-like FEM state
+    ritz = rows[("ritz-rectangle/swollen", "kappa_1")]
+    assert ritz["reduced"] > 0 and ritz["fem"] == abs(fem.kappa_1)
+    assert reduced["not_applicable"] == [] and "negative" in reduced["sign_convention"]
+    # the text shows the same numbers, a difference in % per compared FEM magnitude
+    assert gelsheets(["solve", good_scene]) == 0
+    out = capsys.readouterr().out
+    kappa = natural_curvature(scene.plate, scene.bath, "nonlinear-drained-beam")
+    diff = 100 * (kappa - abs(fem.kappa_1)) / abs(fem.kappa_1)
+    line = next(line for line in out.splitlines() if line.strip().startswith("nonlinear-drained-beam"))
+    assert line.split()[1:3] == [f"{kappa:.4g}", f"{diff:+.1f}"]
+    assert "shape         sphere-like dome" in out and "top face convex" in out
+
+
+def test_fibre_plate_says_why_the_reduced_models_do_not_apply(tmp_path, stand_in, capsys):
+    path = tmp_path / "fibres.toml"
+    path.write_text(GOOD.replace("shear_modulus = 7e6", "shear_modulus = 7e6\nfibre_direction = [0, 1, 0]\n"
+                                                        "fibre_stiffness = 10"))
+    assert gelsheets(["solve", str(path), "--json"]) == 0
+    reduced = json.loads(capsys.readouterr().out)["reduced"]
+    assert not any(row["model"].startswith(("natural/", "ritz", "threshold/")) for row in reduced["rows"])
+    assert any("architecture T" in reason for reason in reduced["not_applicable"])
+    assert gelsheets(["solve", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "not applicable: natural/*: architecture T: the model is for isotropic layers" in out
+    assert "fibres along (0, 1, 0) with gamma 10" in out                    # the input is echoed
+
+
+def test_inputs_are_echoed(good_scene, stand_in, capsys):
+    assert gelsheets(["solve", good_scene, "--symmetry", "full", "--json"]) == 0
+    inputs = json.loads(capsys.readouterr().out)["inputs"]
+    assert inputs["scene"]["layer"][0]["shear_modulus"] == 1e7 and inputs["scene"]["plate"]["thickness"] == 7e-4
+    assert inputs["symmetry"] == "full" and inputs["tolerance"] is None and inputs["imperfection"] == 0.0
+    assert gelsheets(["solve", "appendix_b", "--tol", "0.02"]) == 0
+    out = capsys.readouterr().out
+    for text in ("L1 0.01 m x L2 0.01 m, h 0.0007 m", "layer 0     G 1e+07 Pa, chi 0.4, thickness fraction 0.4",
+                 "T 293 K, mu_e 0 J/mol", "refine to relative error 0.02", "symmetry auto"):
+        assert text in out
+
+
+@pytest.mark.parametrize("k1, k2, alignment, angle, words", [
+    (-40.0, -1.0, "axes", 0.0, "developable roll, curved along x (its axis along y), top face convex"),
+    (-1.0, -40.0, "axes", 0.0, "developable roll, curved along y (its axis along x), top face convex"),
+    (-40.0, 1.0, "oblique", 45.0, "developable roll, curved at +45.0 deg from x (a diagonal roll)"),
+    (30.0, 20.0, "axes", 0.0, "dome with unequal curvatures (K > 0), bottom face convex"),
+    (-40.0, 20.0, "axes", 0.0, "anticlastic saddle (K < 0)"),
+    (1e-4, 1e-4, "umbilic", 0.0, "flat (|kappa| L2 <= 0.001)"),
+])
+def test_shape_class_in_words(k1, k2, alignment, angle, words):
+    from comparison.classify import classify_state
+    from comparison.cli.solve import shape_description
+
+    r = {"kappa_1": k1, "kappa_2": k2, "curvature_alignment": alignment, "principal_angle_deg": angle,
+         "self_contact": False}
+    assert shape_description(r, classify_state(k1, k2, k1 * k2, 1e-2)).startswith(words)
+    r["self_contact"] = True
+    assert shape_description(r, classify_state(k1, k2, k1 * k2, 1e-2)).endswith("passes through itself")
+
+
+def test_unstable_state_explains_itself_and_gives_the_rerun_command(good_scene, stand_in, capsys):
+    stand_in.result = StandInResult(stable=False, negative_directions=1, newton_iterations=1, continuation_steps=1,
+                                    negative_directions_by_class={"SS": 1, "SA": 0, "AS": 0, "AA": 0})
+    assert gelsheets(["solve", good_scene, "--tol", "0.05"]) == 0
+    out = capsys.readouterr().out
+    assert "1 Newton iteration, 1 continuation step," in out      # singular counts
+    assert "UNSTABLE: 1 negative direction of the full plate; by class SS 1, SA 0, AS 0, AA 0" in out
+    assert "saddle of the energy" in out and "symmetric or antisymmetric about x = 0" in out
+    assert f"gelsheets solve {good_scene} --tol 0.05 --imperfection=1e-3" in out
+    # the regime verdicts do not count an unstable sphere-like state as spherical
+    assert "spherical: DIFFERS" in out
+    assert gelsheets(["solve", good_scene, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["rerun"].endswith("--imperfection=1e-3")
+
+
+def test_progress_goes_to_stderr_only(good_scene, stand_in, capsys, monkeypatch):
+    import comparison.cli.solve as solve_cmd
+
+    monkeypatch.setattr(solve_cmd, "PROGRESS_DELAY_S", 0.0)
+    assert gelsheets(["solve", good_scene, "--json"]) == 0
+    out, err = capsys.readouterr()
+    json.loads(out)                                         # stdout is the JSON answer alone
+    lines = err.splitlines()
+    assert len(lines) == 3 and lines[1].startswith("gelsheets: solving 2x1 reported: Newton iteration 2, "
+                                                   "residual 4.00e-06, ")
+    assert gelsheets(["solve", good_scene, "--json", "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_progress_on_a_terminal_is_one_line_rewritten():
+    import io
+
+    from comparison.cli.solve import SolveProgress
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    stream, clock = Terminal(), iter([0.0, 5.0, 6.0]).__next__
+    progress = SolveProgress(stream, delay=2.0, clock=clock)
+    progress(NewtonProgress(1, 1e-3, 0.0, "12x1 reported"))
+    progress(NewtonProgress(12, 1e-9, 0.0))
+    progress.close()
+    text = stream.getvalue()
+    assert "\n" not in text and text.endswith("\r")
+    _, first, second, cleared, _ = text.split("\r")
+    assert "iteration 12, residual 1.00e-09, 6 s elapsed" in second
+    assert len(second) == len(first) == len(cleared) and not cleared.strip()   # the longer line fully overwritten
+
+
 # ---------------------------------------------------------------- end to end (the real FEM)
 def test_end_to_end_small_mesh(good_scene, tmp_path, capsys):
+    meshio = pytest.importorskip("meshio")
     target = tmp_path / "plate.vtu"
     assert gelsheets(["solve", good_scene, "--json", "--vtu", str(target)]) == 0
     result = json.loads(capsys.readouterr().out)
+    # the whole plate (2 per side: one quarter element, reflected, split in two) at its deformed positions
+    vtu = meshio.read(target)
+    assert result["symmetry"] == "quarter" and vtu.points.shape == (5 * 5 * 5, 3)
+    dry = vtu.points - vtu.point_data["displacement"]
+    assert np.allclose(np.sort(np.unique(dry[:, 0].round(12))), np.linspace(-5e-3, 5e-3, 5), atol=1e-12)
     keys = ("kappa_1", "kappa_2", "gaussian_curvature", "energy", "stable", "negative_directions",
             "newton_iterations", "dofs", "wall_time_s", "volume_ratio_top", "volume_ratio_bottom")
     assert set(keys) <= set(result)
@@ -277,7 +438,6 @@ def test_end_to_end_small_mesh(good_scene, tmp_path, capsys):
     assert result["kappa_1"] < 0 and result["kappa_2"] < 0
     assert result["gaussian_curvature"] == pytest.approx(result["kappa_1"] * result["kappa_2"], rel=1e-6)
     assert result["volume_ratio_top"] > result["volume_ratio_bottom"] > 1
-    assert target.stat().st_size > 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["good.toml", "plate.vtu"]
 
 

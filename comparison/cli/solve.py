@@ -394,7 +394,8 @@ def _reduced_lines(reduced, fem_label):
             # every compared FEM magnitude meets the same kappa_o: one value, a difference per column
             lines.append(f"  {_TITLES[family]:<{w + 2}}{'kappa_o (1/m)':<16}"
                          + "".join(f"{c:<16}" for c in columns).rstrip())
-            lines.append(f"    {'FEM magnitudes':<{w}}{'':<16}" + "".join(f"{_fem_cell(r):<16}" for r in first).rstrip())
+            lines.append(f"    {'FEM magnitudes':<{w}}{'':<16}"
+                         + "".join(f"{_fem_cell(r):<16}" for r in first).rstrip())
             for name, rows in models.items():
                 lines.append(f"    {name:<{w}}{rows[0].reduced:<16.4g}"
                              + "".join(f"{_difference(r):<16}" for r in rows).rstrip())
@@ -404,8 +405,13 @@ def _reduced_lines(reduced, fem_label):
                 lines.append(f"    {'FEM':<{w}}{fem_label}")
             for name, rows in models.items():
                 for row in rows:
-                    cell = (f"{_cell(row)}; {row.note}" if family == "threshold"
-                            else f"{row.reduced:.4g} vs {row.fem:.4g} ({_difference(row)})")
+                    if family == "threshold":
+                        cell = f"{_cell(row)}; {row.note}"
+                    elif row.agrees is not None:  # a predicted sign (fibres)
+                        cell = f"{row.quantity} {row.reduced}, FEM {row.fem}: "
+                        cell += f"{'agrees' if row.agrees else 'DIFFERS'}; {row.note}"
+                    else:
+                        cell = f"{row.reduced:.4g} vs {row.fem:.4g} ({_difference(row)})"
                     lines.append(f"    {name:<{w}}{cell}")
         else:
             lines.append(f"  {_TITLES.get(family, family)}")
