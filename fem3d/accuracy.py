@@ -47,7 +47,7 @@ from .mesh import MeshOptions
 from .options import check_tolerance
 from .solve import FIT_SAMPLES, solve_steady_state
 
-__all__ = ["IN_PLANE_LEVELS", "SAFETY", "ErrorEstimate", "AccurateState", "AccuracyWarning",
+__all__ = ["IN_PLANE_LEVELS", "SAFETY", "ErrorEstimate", "AccurateState", "AccuracyWarning", "StageProgress",
            "estimate_error", "solve_to_tolerance", "ESTIMATED_QUANTITIES"]
 
 #: Elements per side of the in-plane ladder (ratio ~1.5, even so that quarter models nest).
@@ -64,6 +64,22 @@ ESTIMATED_QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature", "volume_rati
 _CURVATURES = ("kappa_1", "kappa_2", "gaussian_curvature")
 #: Largest free-DOF count the tolerance loop solves (a finer level is not attempted).
 DEFAULT_MAX_DOFS = 60000
+
+
+@dataclass(frozen=True)
+class StageProgress:
+    """What a ``progress`` callback receives when a stage other than Newton starts.
+
+    Attributes
+    ----------
+    stage : str
+        E.g. ``"checking stability"``.
+    context : str
+        The mesh and its role, e.g. ``"12x1 reported"``.
+    """
+
+    stage: str
+    context: str
 
 
 class AccuracyWarning(UserWarning):
@@ -183,7 +199,11 @@ class _Ladder:
         key = (n, m)
         if key in self.states:
             state = self.states[key]
-            return state.check_stability() if stability and state.stable is None else state
+            if not stability or state.stable is not None:
+                return state
+            if self.kwargs.get("progress") is not None:
+                self.kwargs["progress"](StageProgress("checking stability", f"{n}x{m} {role}"))
+            return state.check_stability()
         mesh = MeshOptions(elements_per_side=n, elements_per_layer=m, element=self.element,
                            symmetry=self.kwargs.get("symmetry", "auto"))
         kwargs = {k: v for k, v in self.kwargs.items() if k != "symmetry"}
@@ -242,7 +262,8 @@ def estimate_error(plate, bath=Bath(), mesh=MeshOptions(), **solve_kwargs):
     **solve_kwargs
         Passed to :func:`fem3d.solve_steady_state` (``imperfection``, ``linear_solver``, ...);
         a ``progress`` callback gets each :class:`fem3d.newton.NewtonProgress` with its
-        ``context`` naming the mesh and its role, e.g. ``"8x1 in-plane probe"``.
+        ``context`` naming the mesh and its role, e.g. ``"8x1 in-plane probe"``, and a
+        :class:`StageProgress` before a separate stability check.
 
     Returns
     -------

@@ -16,6 +16,7 @@ import pytest
 
 from comparison.cli import main as gelsheets
 from conftest import APPENDIX_B_TOML
+from fem3d.accuracy import StageProgress
 from fem3d.newton import NewtonProgress
 from fem3d.options import MeshOptions
 from platetheory.errors import SolverError
@@ -409,21 +410,28 @@ def test_progress_on_a_terminal_is_one_line_rewritten():
     stream, clock = Terminal(), iter([0.0, 5.0, 6.0]).__next__
     progress = SolveProgress(stream, delay=2.0, clock=clock)
     progress(NewtonProgress(1, 1e-3, 0.0, "12x1 reported"))
-    progress(NewtonProgress(12, 1e-9, 0.0))
+    progress(StageProgress("checking stability", "12x1 reported"))
     progress.close()
     text = stream.getvalue()
     assert "\n" not in text and text.endswith("\r")
     _, first, second, cleared, _ = text.split("\r")
-    assert "iteration 12, residual 1.00e-09, 6 s elapsed" in second
+    assert second.startswith("gelsheets: checking stability 12x1 reported, 6 s elapsed")
     assert len(second) == len(first) == len(cleared) and not cleared.strip()   # the longer line fully overwritten
 
 
 # ---------------------------------------------------------------- end to end (the real FEM)
-def test_end_to_end_small_mesh(good_scene, tmp_path, capsys):
+def test_end_to_end_small_mesh(good_scene, tmp_path, capsys, monkeypatch):
+    import comparison.cli.solve as solve_cmd
+
     meshio = pytest.importorskip("meshio")
+    monkeypatch.setattr(solve_cmd, "PROGRESS_DELAY_S", 0.0)
     target = tmp_path / "plate.vtu"
     assert gelsheets(["solve", good_scene, "--json", "--vtu", str(target)]) == 0
-    result = json.loads(capsys.readouterr().out)
+    out, err = capsys.readouterr()
+    result = json.loads(out)
+    # the progress lines of the reported solve are Newton's own residuals, one per iteration
+    reported = [line.split("residual ")[1].split(",")[0] for line in err.splitlines() if " reported: " in line]
+    assert reported == [f"{r:.2e}" for r in result["residual_history"][:-1]]
     # the whole plate (2 per side: one quarter element, reflected, split in two) at its deformed positions
     vtu = meshio.read(target)
     assert result["symmetry"] == "quarter" and vtu.points.shape == (5 * 5 * 5, 3)

@@ -149,7 +149,8 @@ def _check_output(path, option):
 class SolveProgress:
     """Newton progress on a stream, once a solve has run for ``delay`` seconds.
 
-    A callable for the ``progress`` hook of :func:`fem3d.accuracy.solve_to_tolerance`:
+    A callable for the ``progress`` hook of :func:`fem3d.accuracy.solve_to_tolerance`
+    (:class:`fem3d.newton.NewtonProgress` and :class:`fem3d.accuracy.StageProgress`):
     on a terminal one line rewritten in place (``\r``), otherwise one plain line per
     Newton iteration; :meth:`close` clears the terminal line. ``delay`` defaults to
     :data:`PROGRESS_DELAY_S`.
@@ -179,8 +180,11 @@ class SolveProgress:
         if elapsed < self.delay:
             return
         where = f" {info.context}" if info.context else ""
-        line = (f"gelsheets: solving{where}: Newton iteration {info.iteration}, residual {info.residual:.2e}, "
-                f"{elapsed:.0f} s elapsed")
+        if hasattr(info, "stage"):
+            line = f"gelsheets: {info.stage}{where}, {elapsed:.0f} s elapsed"
+        else:
+            line = (f"gelsheets: solving{where}: Newton iteration {info.iteration}, residual {info.residual:.2e}, "
+                    f"{elapsed:.0f} s elapsed")
         if self.tty:
             self.stream.write("\r" + line.ljust(self.width))
             self.width = max(self.width, len(line))
