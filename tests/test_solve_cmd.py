@@ -187,7 +187,7 @@ _REDUCED = {}
 
 @pytest.fixture
 def stand_in(monkeypatch):
-    """``fem3d.accuracy``'s two entry points replaced; each call is recorded in ``calls``.
+    """``fem3d.accuracy``'s two entry points replaced, each call recorded in ``calls``; no branch switch.
 
     The reduced predictions (about 1 s of platetheory solves each) are computed once per
     scene and FEM state across the tests.
@@ -203,6 +203,8 @@ def stand_in(monkeypatch):
         return _REDUCED[key] if key in _REDUCED else _REDUCED.setdefault(key, compute(scene, fem))
 
     monkeypatch.setattr(solve_cmd, "reduced_predictions", reduced)
+    import fem3d.branches
+    monkeypatch.setattr(fem3d.branches, "switch_branch", lambda *args, **kwargs: types.SimpleNamespace(switched=False))
 
     module = types.SimpleNamespace(calls=[], result=StandInResult())
 
@@ -376,12 +378,18 @@ def test_unstable_state_explains_itself_and_gives_the_rerun_command(good_scene, 
     out = capsys.readouterr().out
     assert "1 Newton iteration, 1 continuation step," in out      # singular counts
     assert "UNSTABLE: 1 negative direction of the full plate; by class SS 1, SA 0, AS 0, AA 0" in out
-    assert "saddle of the energy" in out and "symmetric or antisymmetric about x = 0" in out
+    words = " ".join(out.split())           # the hint is wrapped
+    assert "saddle of the energy" in words and "symmetric or antisymmetric about x = 0" in words
     assert f"gelsheets solve {good_scene} --tol 0.05 --imperfection=1e-3" in out
     # the regime verdicts do not count an unstable sphere-like state as spherical
     assert "spherical: DIFFERS" in out
     assert gelsheets(["solve", good_scene, "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["rerun"].endswith("--imperfection=1e-3")
+    assert json.loads(capsys.readouterr().out)["rerun"] == f"gelsheets solve {good_scene} --json --imperfection=1e-3"
+    # seeded and still unstable (the stand-in never switches): a larger amplitude is suggested
+    assert gelsheets(["solve", good_scene, "--imperfection=1e-3"]) == 0
+    out = capsys.readouterr().out
+    assert "did not reach a stable state" in " ".join(out.split())
+    assert f"gelsheets solve {good_scene} --imperfection=0.01" in out
 
 
 def test_progress_goes_to_stderr_only(good_scene, stand_in, capsys, monkeypatch):

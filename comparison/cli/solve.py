@@ -147,7 +147,7 @@ def _check_output(path, option):
 
 
 class SolveProgress:
-    """Newton progress on a stream, once a solve has run for ``delay`` seconds.
+    r"""Newton progress on a stream, once a solve has run for ``delay`` seconds.
 
     A callable for the ``progress`` hook of :func:`fem3d.accuracy.solve_to_tolerance`
     (:class:`fem3d.newton.NewtonProgress` and :class:`fem3d.accuracy.StageProgress`):
@@ -433,15 +433,16 @@ def _hint(r):
     """What an unstable state means, and the command that follows its lowest mode."""
     classes = ("; classes: S or A = symmetric or antisymmetric about x = 0 (first letter), then y = 0 (second)"
                if r["negative_directions_by_class"] else "")
-    lines = ["hint          this state is a saddle of the energy, not a minimum: along each negative direction the "
-             "energy falls,",
-             f"              so the plate will not stay here{classes}."]
-    if r["inputs"]["imperfection"] and not r.get("branch"):
-        lines.append(f"              Seeding with --imperfection={r['inputs']['imperfection']:g} found no stable "
-                     "state; try a larger amplitude, e.g. --imperfection=1e-2.")
+    text = ("this state is a saddle of the energy, not a minimum: along each negative direction the energy "
+            f"falls, so the plate will not stay here{classes}. ")
+    eps = r["inputs"]["imperfection"]
+    if eps:
+        text += f"Seeding with --imperfection={eps:g} did not reach a stable state; rerun with a larger amplitude:"
     else:
-        lines.append(f"              Rerun with --imperfection={REMEDY_IMPERFECTION} to follow the lowest mode "
-                     f"to a stable state: {r['rerun']}")
+        text += f"Rerun with --imperfection={REMEDY_IMPERFECTION} to follow the lowest mode to a stable state:"
+    lines = textwrap.wrap(text, 110, initial_indent="hint          ", subsequent_indent=" " * 14)
+    if r.get("rerun"):
+        lines.append(" " * 14 + r["rerun"])
     return lines
 
 
@@ -501,18 +502,19 @@ def solve_text(r):
     return "\n".join(lines)
 
 
-def _rerun_command(args):
-    """The command line of this run, seeded with :data:`REMEDY_IMPERFECTION`."""
+def _rerun_command(args, eps):
+    """The command line of this run, seeded with :data:`REMEDY_IMPERFECTION` (ten times ``eps`` if it was seeded)."""
     import shlex
 
-    words = ["gelsheets", "solve", args.scene]
+    amplitude = f"{min(1.0, max(10 * eps, 1e-2)):g}" if eps else REMEDY_IMPERFECTION
+    words = ["gelsheets", "solve", args.scene] + [flag for flag in ("--json", "--quiet") if getattr(args, flag[2:])]
     for option, value in (("--tol", args.tol), ("--symmetry", args.symmetry), ("--vtu", args.vtu),
                           ("--modes", args.modes)):
         if value is not None:
             words += [option, value]
     if args.vtu_reference != "deformed":
         words += ["--vtu-reference", args.vtu_reference]
-    return " ".join(shlex.quote(w) for w in words + [f"--imperfection={REMEDY_IMPERFECTION}"])
+    return " ".join(shlex.quote(w) for w in words + [f"--imperfection={amplitude}"])
 
 
 def run_solve(args):
@@ -597,4 +599,4 @@ def run_solve(args):
     return {"scene": args.scene, "scene_sha256": scene_hash(scene), "inputs": inputs, "vtu": args.vtu,
             "modes": args.modes, "branch": branch, "warnings": messages, **out, "shape_class": shape,
             "shape": shape_description(out, shape), "reduced": reduced_predictions(scene, fem).to_dict(),
-            "rerun": None if result.stable is not False else _rerun_command(args)}
+            "rerun": None if result.stable is not False else _rerun_command(args, eps)}
