@@ -84,8 +84,9 @@ def add_solve(subparsers):
         "solve", help="3D finite-element steady state of a scene file, with error bars",
         description="Solve the steady swollen state of a layered gel plate with the 3D finite-element "
                     "model and report the centre curvature tensor (1/m) with estimated discretisation "
-                    "errors, the Gaussian curvature (1/m^2), the stability over every mode of the full "
-                    "plate, self-contact and volume ratios.")
+                    "errors, the Gaussian curvature (1/m^2), the shape class, the stability over every mode "
+                    "of the full plate, self-contact and volume ratios, followed by the reduced models' "
+                    "predictions for the same plate and their differences from the FEM.")
     p.add_argument("scene", metavar="SCENE",
                    help=f"scene TOML file, or a built-in scene name ({', '.join(BUILTIN_SCENES)})")
     p.add_argument("--json", action="store_true", help="print the full result as JSON")
