@@ -8,6 +8,7 @@ range (docs/theory.md §2).
 
 import numpy as np
 
+from ._validate import check_array
 from .errors import NoSolutionError, ParameterError
 from .models import Bath
 
@@ -47,15 +48,7 @@ def chemical_potential(volume_ratio, chi=0.4, bath=Bath()):
     J = np.asarray(volume_ratio, dtype=float)
     if not np.all(J > 1.0):
         raise ParameterError("volume_ratio", volume_ratio, "J > 1 (a gel holds solvent)")
-    return bath.gas_constant * bath.temperature * (np.log1p(-1.0 / J) + 1.0 / J + chi / J**2)
-
-
-def _check_array(name, value, lo, hi, unit=""):
-    a = np.asarray(value, dtype=float) if not isinstance(value, (str, bytes)) else None
-    valid = f"finite reals in [{lo:g}, {hi:g}]" + (f" {unit}" if unit else "")
-    if a is None or a.dtype.kind not in "fiu" or not np.all(np.isfinite(a)) or np.any(a < lo) or np.any(a > hi):
-        raise ParameterError(name, value, valid)
-    return a
+    return bath.molar_thermal_energy * (np.log1p(-1.0 / J) + 1.0 / J + chi / J**2)
 
 
 def reduced_chemical_potential(s, chi):
@@ -107,12 +100,10 @@ def bracketed_newton(fun, lo, hi, x0, args, xtol=1e-14, maxiter=200):
 
 
 def _bath_terms(shear_modulus, chi, bath):
-    G = _check_array("shear_modulus", shear_modulus, *MODULUS_RANGE, unit="Pa")
-    chi = _check_array("chi", chi, *CHI_RANGE)
-    rt = bath.gas_constant * bath.temperature
-    g = G * bath.molar_volume / rt
-    m = bath.chemical_potential / rt
-    return np.broadcast_arrays(g, chi, np.asarray(m, dtype=float))
+    G = check_array("shear_modulus", shear_modulus, *MODULUS_RANGE, unit="Pa")
+    chi = check_array("chi", chi, *CHI_RANGE)
+    g = np.asarray(bath.reduced_modulus(G))
+    return np.broadcast_arrays(g, np.asarray(chi), np.asarray(bath.reduced_potential))
 
 
 def _no_root(f_max, bath):
@@ -262,7 +253,7 @@ def fibre_free_swelling(shear_modulus, fibre_stiffness, chi=0.4, bath=Bath()):
     >>> [round(float(x), 4) for x in fibre_free_swelling(1e5, 1.0)]
     [1.5875, 3.191]
     """
-    gamma = _check_array("fibre_stiffness", fibre_stiffness, 0.0, 1e4)
+    gamma = check_array("fibre_stiffness", fibre_stiffness, 0.0, 1e4)
     g, chi_b, m, gamma = np.broadcast_arrays(*_bath_terms(shear_modulus, chi, bath), gamma)
     shape = g.shape
     g, chi_b, m, gamma = (a.ravel() for a in (g, chi_b, m, gamma))

@@ -5,6 +5,7 @@ import pytest
 
 from platetheory import Bath, fibre_free_swelling, free_swelling_stretch
 from platetheory import swelling
+from platetheory.errors import ParameterError
 
 EPS = np.finfo(float).eps
 MODULI = 10.0 ** np.random.default_rng(1).uniform(0.0, 10.0, 2 * swelling.TABLE_FROM)
@@ -45,3 +46,23 @@ def test_public_results_do_not_depend_on_the_path():
     l_par, l_perp = fibre_free_swelling(MODULI, 10.0)
     assert np.allclose(l_par[:50], [fibre_free_swelling(G, 10.0)[0] for G in MODULI[:50]], rtol=1e-10, atol=0.0)
     assert np.all(l_perp >= l_par)  # equal (both 1.0) for the stiffest gels
+
+
+def test_non_default_bath_solves_eq_2_7():
+    # Independent oracle: eq. (2.7) written out with R T and Omega of the bath, not the solver's reduced variables.
+    bath = Bath(temperature=310.0, chemical_potential=-2e3, molar_volume=2.5e-5)
+    G = np.array([1e3, 1e5, 1e7])
+    l = free_swelling_stretch(G, 0.3, bath)
+    J = l**3
+    rt = 8.314 * 310.0
+    residual = rt * (np.log((J - 1.0) / J) + 1.0 / J + 0.3 / J**2) + G * 2.5e-5 / l - (-2e3)
+    assert np.all(np.abs(residual) < 1e-9 * (rt + G * 2.5e-5))
+
+
+def test_array_validation_names_the_first_bad_entry():
+    with pytest.raises(ParameterError, match=r"shear_modulus = 1000000000000\.0 .*\[1, 1e\+10\] Pa"):
+        free_swelling_stretch([1e5, 1e12])
+    with pytest.raises(ParameterError, match=r"chi = 2\.0"):
+        free_swelling_stretch(1e5, [0.4, 2.0])
+    with pytest.raises(ParameterError, match="fibre_stiffness"):
+        fibre_free_swelling([1e5], [-1.0])
