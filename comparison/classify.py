@@ -10,6 +10,7 @@ Examples
 'anticlastic'
 """
 
+from platetheory.curvature import FLAT_TOLERANCE, is_flat
 from platetheory.models import GelLayer, LayeredPlate
 
 from .results import FemSummary
@@ -23,8 +24,7 @@ SPHERE_TOLERANCE = 0.1
 DEVELOPABLE_TOLERANCE = 0.1
 """Developable: ``min(|kappa_1|, |kappa_2|) <= DEVELOPABLE_TOLERANCE max(|kappa_1|, |kappa_2|)``."""
 
-FLAT_TOLERANCE = 1e-3
-"""Flat: ``max(|kappa_1|, |kappa_2|) L2 <= FLAT_TOLERANCE`` (radius above 1000 dry widths)."""
+# FLAT_TOLERANCE (flat: max|kappa| L2 <= 1e-3) is platetheory's, re-exported here with the other classes' limits.
 
 
 def _fibre_axis(layer: GelLayer) -> int | str | None:
@@ -75,8 +75,8 @@ def classify_state(kappa_1: float, kappa_2: float, gaussian_curvature: float | N
     """Shape class of a FEM centre state from its principal curvatures (1/m).
 
     In order: ``"flat"`` if ``width`` (dry ``L2``, m) is given and
-    ``max|kappa| L2 <= FLAT_TOLERANCE``; ``"sphere-like"`` if ``K > 0`` and
-    ``|kappa_1 - kappa_2| <= SPHERE_TOLERANCE max|kappa|``; ``"developable"`` if
+    ``max|kappa| L2 <= FLAT_TOLERANCE`` (:func:`platetheory.curvature.is_flat`);
+    ``"sphere-like"`` if ``K > 0`` and ``|kappa_1 - kappa_2| <= SPHERE_TOLERANCE max|kappa|``; ``"developable"`` if
     ``min|kappa| <= DEVELOPABLE_TOLERANCE max|kappa|`` (one principal curvature
     nearly zero, ``K`` nearly 0); ``"anticlastic"`` if ``K < 0``; otherwise
     ``"dome"`` (``K > 0``, unequal curvatures). ``K`` defaults to
@@ -85,7 +85,7 @@ def classify_state(kappa_1: float, kappa_2: float, gaussian_curvature: float | N
     k1, k2 = float(kappa_1), float(kappa_2)
     big, small = max(abs(k1), abs(k2)), min(abs(k1), abs(k2))
     gauss = k1 * k2 if gaussian_curvature is None else float(gaussian_curvature)
-    if (width is not None and big * width <= FLAT_TOLERANCE) or big == 0.0:
+    if (width is not None and is_flat(big, width)) or big == 0.0:
         return "flat"
     if gauss > 0 and abs(k1 - k2) <= SPHERE_TOLERANCE * big:
         return "sphere-like"

@@ -11,6 +11,7 @@ import html
 import io
 import json
 
+from platetheory.curvature import FLAT_TOLERANCE
 from platetheory.files import atomic_write_text
 
 __all__ = ["write_csv", "read_csv", "write_json", "to_markdown", "to_html"]
@@ -101,7 +102,8 @@ def _caption(rows):
     if not tolerances:
         return ""
     return ("flag: |rel_diff| > tolerance " + ", ".join(f"{100 * t:g} %" for t in tolerances)
-            + "; rel_diff = (reduced - fem)/|fem|")
+            + f"; rel_diff = (reduced - fem)/|fem|; a FEM curvature with |kappa| L2 <= {FLAT_TOLERANCE:g} is flat "
+              "and compared absolutely (no rel_diff)")
 
 
 def to_markdown(rows, columns=None, flagged=_flag_row):
@@ -118,7 +120,7 @@ def to_markdown(rows, columns=None, flagged=_flag_row):
     Examples
     --------
     >>> print(to_markdown([{"model": "a|b", "rel_diff": 0.25, "flag": True, "tolerance": 0.1}]))
-    flag: |rel_diff| > tolerance 10 %; rel_diff = (reduced - fem)/|fem|
+    flag: |rel_diff| > tolerance 10 %; rel_diff = (reduced - fem)/|fem|; a FEM curvature with |kappa| L2 <= 0.001 is flat and compared absolutely (no rel_diff)
     <BLANKLINE>
     | model | rel_diff | flag | tolerance |
     | --- | --- | --- | --- |

@@ -9,10 +9,25 @@ dicts, which it reads). Output: long-format rows, one per (point, quantity, mode
 ``rel_diff = (reduced - fem) / |fem|``: the FEM is the reference, so a
 reduced value 10 % above the FEM has ``rel_diff = 0.1``. ``flag`` is
 ``|rel_diff| > tolerance`` for numbers; for categorical rows (regime verdicts,
-signs) ``rel_diff`` is ``None`` and ``flag`` means "the two disagree". Rows that
-do not apply to a point (multi-layer or fibre plates, aspect ratios outside a
-model's range, a failed FEM solve) carry ``reduced = fem = None``, the model's
-name, and the reason in ``note``; they are never flagged.
+signs) ``rel_diff`` is ``None`` and ``flag`` means "the two disagree".
+
+Flat references: a relative difference against a reference near 0 measures
+rounding, not physics (an ``alpha = 1`` plate has FEM curvatures of 1e-13 1/m
+against the models' exact 0). Curvatures are therefore first compared on an
+absolute scale, the criterion of :func:`platetheory.curvature.is_flat`:
+a curvature is flat when ``|kappa| L2 <= FLAT_TOLERANCE = 1e-3`` (``L2`` the
+plate's dry width; ``sqrt|K|`` likewise, ``K`` when ``|K| L2^2 <= 1e-6``).
+A flat FEM value against a flat reduced one agrees (``rel_diff`` None, not
+flagged, note "both flat"); a flat FEM value against a non-flat reduced one
+is a disagreement (``rel_diff`` None, flagged, the absolute values in
+``note``). A non-flat FEM value is compared relatively as above (a flat
+reduced value against it has ``rel_diff`` near -1).
+
+Rows that do not apply to a point (multi-layer or fibre plates, aspect ratios
+outside a model's range, a failed FEM solve) carry ``reduced = fem = None``,
+the model's name, and the reason in ``note``, which starts with "n/a: ";
+they are never flagged and are no comparison: :func:`comparison_counts`
+leaves them out of the count.
 
 Quantities, for a two-layer isotropic plate:
 
@@ -33,9 +48,9 @@ Quantities, for a two-layer isotropic plate:
     compared with the larger and smaller FEM magnitude.
 ``regime``
     :func:`platetheory.regime` in each reading of :data:`platetheory.READINGS`
-    (``"spherical"`` / ``"nearly developable"``) against the FEM state
-    (:func:`comparison.classify.fem_state`). They agree when "spherical" meets a sphere-like or
-    flat stable FEM state, or "nearly developable" any other state. An
+    (``"spherical"``, ``"nearly developable"`` or ``"flat"``) against the FEM state
+    (:func:`comparison.classify.fem_state`). They agree when "spherical" or "flat"
+    meets a sphere-like or flat stable FEM state, or "nearly developable" any other state. An
     unstable FEM state is not the shape a plate takes: an unstable sphere-like
     state counts as having left the spherical branch.
 ``delta``
@@ -52,11 +67,13 @@ more (``delta > 1``) the plate is a dome there, FEM curvature negative.
 """
 
 from collections.abc import Iterable
+from dataclasses import dataclass
 import math
 
 from platetheory import (CURVATURE_MODELS, READINGS, asymptotic_mismatch, directional_mismatch, natural_curvature,
                          regime, ritz_curvatures)
 from platetheory.curvature import DEFAULT_MODEL as REGIME_MODEL
+from platetheory.curvature import FLAT_TOLERANCE, is_flat
 from platetheory.errors import GelsheetsError, ParameterError
 from platetheory.mismatch import swollen_bilayer
 from platetheory.ritz import stretching_coefficient_rectangle
@@ -66,7 +83,8 @@ from .results import as_point_result
 from .scene import scene_from_dict
 
 __all__ = ["DEFAULT_TOLERANCE", "COLUMNS", "RITZ_CURVATURE_MODEL", "RITZ_LENGTHS", "ritz_state",
-           "relative_difference", "disagreement_rows", "largest_disagreements"]
+           "relative_difference", "disagreement_rows", "largest_disagreements", "NOT_APPLICABLE",
+           "ComparisonCounts", "comparison_counts", "is_comparison"]
 
 DEFAULT_TOLERANCE = 0.1
 """Relative difference above which a row is flagged."""
@@ -78,6 +96,9 @@ RITZ_CURVATURE_MODEL = "nonlinear-drained-plate"
 """Natural-curvature model feeding the Ritz plate model."""
 
 _POISSON = 0.5
+
+NOT_APPLICABLE = "n/a: "
+"""Start of the ``note`` of a row that does not apply to its point (no comparison)."""
 
 
 def relative_difference(reduced: float | None, reference: float | None) -> float | None:
@@ -96,7 +117,6 @@ def relative_difference(reduced: float | None, reference: float | None) -> float
     return (r - f) / abs(f)
 
 
-
 # ---------------------------------------------------------------- rows
 class _Point:
     """Row factory for one sweep point."""
@@ -104,23 +124,38 @@ class _Point:
     def __init__(self, result, tolerance):
         self.base = {"study": result.study, "params": result.params}
         self.tolerance = tolerance
+        self.width = None  # dry L2 (m) of the plate, the scale of flat curvatures; set once the scene is read
         self.rows = []
 
-    def number(self, quantity, model, reduced, fem, note=""):
+    def number(self, quantity, model, reduced, fem, note="", power=None):
+        """A numeric row; ``power`` 1 (curvature) or 2 (Gaussian curvature) compares flat values absolutely."""
+        if power is not None and reduced is not None and fem is not None and is_flat(fem, self.width, power):
+            scale = "|value| L2" + ("" if power == 1 else f"^{power}")
+            limit = f"{scale} <= {FLAT_TOLERANCE ** power:g}"
+            if is_flat(reduced, self.width, power):
+                self._add(quantity, model, reduced, fem, None, False, _join(f"both flat ({limit})", note))
+            else:
+                self._add(quantity, model, reduced, fem, None, True, _join(
+                    f"FEM flat ({limit}), reduced not: {scale} = {abs(reduced) * self.width ** power:.3g}", note))
+            return
         rel = relative_difference(reduced, fem)
         if rel is None and reduced is not None and fem is not None:
-            note = (note + "; " if note else "") + "relative difference undefined (FEM value 0 or non-finite)"
+            note = _join(note, "relative difference undefined (FEM value 0 or non-finite)")
         self._add(quantity, model, reduced, fem, rel, rel is not None and abs(rel) > self.tolerance, note)
 
     def category(self, quantity, model, reduced, fem, agree, note=""):
         self._add(quantity, model, reduced, fem, None, not agree, note)
 
     def missing(self, quantity, model, reason):
-        self._add(quantity, model, None, None, None, False, f"n/a: {reason}")
+        self._add(quantity, model, None, None, None, False, NOT_APPLICABLE + reason)
 
     def _add(self, quantity, model, reduced, fem, rel, flag, note):
         self.rows.append({**self.base, "quantity": quantity, "model": model, "reduced": reduced, "fem": fem,
                           "rel_diff": rel, "flag": bool(flag), "tolerance": self.tolerance, "note": note})
+
+
+def _join(*notes):
+    return "; ".join(n for n in notes if n)
 
 
 def _sign(x):
@@ -140,6 +175,7 @@ def _natural_rows(point, plate, bath, fem, spherical_fem):
                  "(a dome with the top convex has negative FEM curvatures)")
     if spherical_fem:
         compared = (("|kappa_1|", abs(k1)), ("|kappa_2|", abs(k2)), ("sqrt|K|", math.sqrt(abs(gauss))))
+        # every one is a curvature (1/m): flat below FLAT_TOLERANCE / L2
     else:
         compared = (("max|kappa|", max(abs(k1), abs(k2))),)
         sign_note += "; not a stable sphere-like state: only the larger curvature is compared"
@@ -152,7 +188,7 @@ def _natural_rows(point, plate, bath, fem, spherical_fem):
             continue
         curvatures[model] = kappa
         for quantity, value in compared:
-            point.number(quantity, f"natural/{model}", abs(kappa), value, sign_note)
+            point.number(quantity, f"natural/{model}", abs(kappa), value, sign_note, power=1)
     return curvatures
 
 
@@ -207,10 +243,10 @@ def _ritz_rows(point, plate, bath, fem, kappa_o, spherical_fem):
             continue
         note = (f"kappa_o = {abs(kappa_o):.5g} 1/m ({RITZ_CURVATURE_MODEL}), {lengths} lengths, nu = 1/2; "
                 "Ritz kappa_1 >= kappa_2 vs the larger/smaller FEM magnitude")
-        point.number("kappa_1", model, state.kappa_1, big, note)
-        point.number("kappa_2", model, state.kappa_2, small, note)
+        point.number("kappa_1", model, state.kappa_1, big, note, power=1)
+        point.number("kappa_2", model, state.kappa_2, small, note, power=1)
         point.number("K", model, state.kappa_1 * state.kappa_2, abs(fem.gaussian_curvature),
-                     note + "; FEM |K|")
+                     note + "; FEM |K|", power=2)
         point.category("branch", model, f"{state.branch} ({'stable' if state.stable else 'unstable'})",
                        "sphere-like" if spherical_fem else "not sphere-like",
                        (state.branch == "sphere") == spherical_fem, note)
@@ -224,7 +260,7 @@ def _regime_rows(point, plate, bath, fem_label, spherical_fem, kappa_o):
         except GelsheetsError as exc:
             point.missing("regime", model, str(exc))
             continue
-        point.category("regime", model, r.verdict, fem_label, (r.verdict == "spherical") == spherical_fem,
+        point.category("regime", model, r.verdict, fem_label, (r.verdict != "nearly developable") == spherical_fem,
                        f"kappa_o = {abs(r.natural_curvature):.5g} 1/m ({r.model}) vs "
                        f"kappa_ob = {r.bifurcation_curvature:.5g} 1/m")
 
@@ -271,8 +307,8 @@ def _fibre_rows(point, plate, bath, fem, params):
 
 
 def _point_rows(result, tolerance):
-    point = _Point(result, tolerance)
     fem = result.fem
+    point = _Point(result, tolerance)
     if fem is None:
         point.missing("fem", "fem3d", f"no FEM result ({result.error.message if result.error else 'not solved'})")
         return point.rows
@@ -282,6 +318,7 @@ def _point_rows(result, tolerance):
         return point.rows
     scene = scene_from_dict(result.scene)
     plate, bath = scene.plate, scene.bath
+    point.width = plate.width
     params = plate_parameters(plate)
     shape, stability = fem_state(fem, plate.width)
     # an unstable symmetric state is not the shape the plate takes (module docstring)
@@ -333,7 +370,59 @@ def disagreement_rows(results: Iterable, tolerance: float = DEFAULT_TOLERANCE) -
     return rows
 
 
+def _flat_disagreement(row):
+    return row.get("rel_diff") is None and bool(row.get("flag")) and isinstance(row.get("reduced"), (int, float)) \
+        and not isinstance(row.get("reduced"), bool)
+
+
 def largest_disagreements(rows: list[dict], n: int = 10) -> list[dict]:
-    """The ``n`` numeric rows with the largest ``|rel_diff|``, largest first (categorical rows excluded)."""
-    numeric = [row for row in rows if row.get("rel_diff") is not None]
-    return sorted(numeric, key=lambda row: abs(row["rel_diff"]), reverse=True)[:n]
+    """The ``n`` numeric rows that disagree most, largest first (categorical and n/a rows excluded).
+
+    A flat FEM value against a non-flat reduced one (flagged, no relative
+    difference: unbounded) ranks first, then the rows by ``|rel_diff|``.
+    """
+    unbounded = [row for row in rows if _flat_disagreement(row)]
+    numeric = sorted((row for row in rows if row.get("rel_diff") is not None), key=lambda row: abs(row["rel_diff"]),
+                     reverse=True)
+    return (unbounded + numeric)[:n]
+
+
+@dataclass(frozen=True)
+class ComparisonCounts:
+    """How many rows compare something, and how many of those disagree.
+
+    Attributes
+    ----------
+    comparisons : int
+        Rows that compare a reduced model with the FEM (every row but the n/a ones).
+    flagged : int
+        Comparisons that disagree (``flag`` true).
+    not_applicable : int
+        Rows that do not apply to their point (note starting with :data:`NOT_APPLICABLE`).
+    """
+
+    comparisons: int
+    flagged: int
+    not_applicable: int
+
+    @property
+    def agreeing(self) -> int:
+        """Comparisons that agree."""
+        return self.comparisons - self.flagged
+
+
+def is_comparison(row: dict) -> bool:
+    """False for a row that does not apply to its point (its ``note`` starts with :data:`NOT_APPLICABLE`)."""
+    return not str(row.get("note") or "").startswith(NOT_APPLICABLE)
+
+
+def comparison_counts(rows: Iterable[dict]) -> ComparisonCounts:
+    """Counts of the disagreement rows for a headline: n/a rows are no comparison.
+
+    >>> comparison_counts([{"flag": True, "note": ""}, {"flag": False, "note": "both flat"},
+    ...                    {"flag": False, "note": "n/a: 3-layer plate"}])
+    ComparisonCounts(comparisons=2, flagged=1, not_applicable=1)
+    """
+    rows = list(rows)
+    compared = [row for row in rows if is_comparison(row)]
+    return ComparisonCounts(len(compared), sum(bool(row.get("flag")) for row in compared), len(rows) - len(compared))

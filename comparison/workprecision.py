@@ -14,9 +14,14 @@ error of the centre Gaussian curvature ``K`` (:func:`fem_error_estimates`):
   ``|K_n - K*|/|K*|``. Used when the two differences ``K1 - K2`` and
   ``K2 - K3`` have one sign (monotone convergence) and a root ``p`` in
   :data:`ORDER_RANGE` exists.
-* ``"finest-level"``: otherwise each level is compared with the finest,
-  ``|K_n - K_finest|/|K_finest|``, and the finest level itself gets its
-  difference with the next coarser one (an upper estimate).
+* ``"finest-level"``: otherwise each coarser level is compared with the
+  finest, ``|K_n - K_finest|/|K_finest|``. The finest level's own error is
+  bounded from its difference with the next coarser level ``n'``: if
+  ``K_n = K* + C n^-p``, the finer level's error is ``r^p/(1 - r^p)`` times
+  the difference, ``r = n'/n < 1``, which for any order ``p >=``
+  :data:`ASSUMED_ORDER` (= 1) is at most ``r/(1 - r)`` times it (3 for
+  ``6 -> 8``; the same bound as :mod:`fem3d.accuracy`). An upper estimate,
+  computed for that level; with a single level there is none.
 
 Each reduced model is one point (:func:`reduced_model_points`): its run time
 (minimum over repeats of :func:`time.perf_counter`, the least noisy estimate
@@ -52,11 +57,14 @@ from .results import as_point_result
 from .scene import Scene, scene_from_dict
 from .tables import RITZ_CURVATURE_MODEL, RITZ_LENGTHS, relative_difference, ritz_state
 
-__all__ = ["ORDER_RANGE", "mesh_of", "family_of", "richardson", "fem_error_estimates",
+__all__ = ["ORDER_RANGE", "ASSUMED_ORDER", "mesh_of", "family_of", "richardson", "fem_error_estimates",
            "reduced_model_points", "work_precision_table", "WORK_PRECISION_COLUMNS"]
 
 ORDER_RANGE = (0.25, 12.0)
 """Observed orders accepted by the Richardson estimate."""
+
+ASSUMED_ORDER = 1.0
+"""Smallest convergence order the finest level's bound holds for when Richardson does not apply."""
 
 WORK_PRECISION_COLUMNS = ("kind", "family", "element", "elements_per_side", "elements_per_layer", "dofs",
                           "wall_time_s", "K", "K_reference", "rel_error", "rel_error_estimate", "method", "note")
@@ -137,8 +145,9 @@ def fem_error_estimates(ladder_results):
         ``elements_per_side``, ``elements_per_layer``, ``dofs``,
         ``wall_time_s``, ``K``, ``K_extrapolated`` (the reference used),
         ``rel_error`` (None for a single level), ``method``
-        (``"richardson"``, ``"finest-level"`` or ``"single level"``) and
-        ``observed_order`` (None unless Richardson).
+        (``"richardson"``, ``"finest-level"`` or ``"single level"``),
+        ``observed_order`` (None unless Richardson) and ``estimate`` (how
+        this level's ``rel_error`` was obtained, module docstring).
 
     Raises
     ------
@@ -164,16 +173,22 @@ def fem_error_estimates(ladder_results):
     rows = []
     for i, (result, value) in enumerate(zip(solved, values)):
         if method == "finest-level" and i == len(solved) - 1:
-            error = relative_difference(values[-2], value)
+            ratio = levels[-2] / levels[-1]
+            bound = ratio**ASSUMED_ORDER / (1.0 - ratio**ASSUMED_ORDER)
+            difference = relative_difference(values[-2], value)
+            error = None if difference is None else bound * difference
+            how = (f"bound {bound:.3g} x the change from {levels[-2]} per side, valid for convergence "
+                   f"order >= {ASSUMED_ORDER:g}")
         elif method == "single level":
-            error = None
+            error, how = None, "one level: no estimate"
         else:
             error = relative_difference(value, reference)
+            how = "against the Richardson limit" if method == "richardson" else "against the finest level"
         element, per_side, per_layer = mesh_of(result)
         rows.append({"element": element, "elements_per_side": per_side, "elements_per_layer": per_layer,
                      "dofs": result.fem.dofs, "wall_time_s": result.fem.wall_time_s, "K": value,
                      "K_extrapolated": reference, "rel_error": None if error is None else abs(error),
-                     "method": method, "observed_order": order})
+                     "method": method, "observed_order": order, "estimate": how})
     return rows
 
 
@@ -302,7 +317,7 @@ def work_precision_table(results, reference_K=None, reduced=True, repeats=3):
                           "wall_time_s": row["wall_time_s"], "K": row["K"], "K_reference": reference_K,
                           "rel_error": None if error is None else abs(error),
                           "rel_error_estimate": row["rel_error"], "method": row["method"] + order,
-                          "note": f"reference K: {source}"})
+                          "note": f"reference K: {source}; estimate: {row['estimate']}"})
     if reduced:
         for point in reduced_model_points(solved[0].scene, reference_K, repeats):
             table.append({"kind": "reduced", "family": point["model"], "element": None,

@@ -63,9 +63,30 @@ from .swelling import reduced_chemical_potential, bracketed_newton, free_swellin
 
 __all__ = ["natural_curvature", "natural_curvature_result", "CurvatureResult", "CURVATURE_MODELS", "DEFAULT_MODEL",
            "strip_curvature", "timoshenko_curvature",
-           "non_euclidean_curvature", "drained_moduli", "DrainedModuli"]
+           "non_euclidean_curvature", "drained_moduli", "DrainedModuli", "FLAT_TOLERANCE", "is_flat"]
 
 DEFAULT_MODEL = "nonlinear-drained-beam"
+
+FLAT_TOLERANCE = 1e-3
+"""A curvature ``kappa`` of a plate of side ``L`` is flat when ``|kappa| L <= FLAT_TOLERANCE``.
+
+A radius of curvature above 1000 sides: the edge rises by less than
+``L/8000`` over the plate. The Gaussian curvature ``K`` scales as a curvature
+squared: flat when ``|K| L^2 <= FLAT_TOLERANCE^2``. One criterion for the
+regime verdict (:func:`platetheory.regime`), the FEM shape classes and the
+disagreement tables.
+"""
+
+
+def is_flat(value: float, length: float, power: int = 1) -> bool:
+    """True when ``|value| length^power <= FLAT_TOLERANCE^power`` (:data:`FLAT_TOLERANCE`).
+
+    ``power`` is 1 for a curvature (1/m) and 2 for a Gaussian curvature (1/m^2).
+
+    >>> is_flat(0.05, 1e-2), is_flat(0.5, 1e-2), is_flat(0.02, 1e-2, power=2)
+    (True, False, False)
+    """
+    return bool(abs(value) * length**power <= FLAT_TOLERANCE**power)
 
 
 @dataclass(frozen=True)

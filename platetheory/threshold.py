@@ -43,13 +43,13 @@ import math
 import numpy as np
 
 from ._validate import check_array
-from .curvature import DEFAULT_MODEL, natural_curvature
+from .curvature import DEFAULT_MODEL, is_flat, natural_curvature
 from .errors import NoSolutionError, ParameterError
 from .mismatch import swollen_bilayer
 from .models import Bath, GelLayer, LayeredPlate, bilayer_layers, check_real
 from .shape import shape_factor_rectangle
 
-__all__ = ["BIFURCATION_CONSTANT", "READINGS", "DEFAULT_READING", "revision_factor",
+__all__ = ["BIFURCATION_CONSTANT", "READINGS", "DEFAULT_READING", "VERDICTS", "revision_factor",
            "dimensionless_threshold", "bifurcation_curvature", "Regime", "regime",
            "critical_alpha", "critical_aspect_ratio"]
 
@@ -123,9 +123,24 @@ def bifurcation_curvature(plate: LayeredPlate, reading: str = DEFAULT_READING, b
     return float(BIFURCATION_CONSTANT * revised * swollen.thickness / (l_ob * s) ** 2)
 
 
+VERDICTS = ("spherical", "nearly developable", "flat")
+"""Verdicts of :func:`regime`."""
+
+
 @dataclass(frozen=True)
 class Regime:
-    """Verdict of :func:`regime`: natural vs bifurcation curvature (1/m), and how they were read."""
+    """Verdict of :func:`regime`: natural vs bifurcation curvature (1/m), and how they were read.
+
+    Attributes
+    ----------
+    natural_curvature : float
+        ``kappa_o`` (1/m) of model ``model``, signed as :func:`platetheory.natural_curvature`.
+    bifurcation_curvature : float
+        ``kappa_ob`` (1/m) in reading ``reading``.
+    verdict : str
+        One of :data:`VERDICTS`.
+    model, reading : str
+    """
 
     natural_curvature: float
     bifurcation_curvature: float
@@ -133,24 +148,44 @@ class Regime:
     model: str
     reading: str
 
+    @property
+    def margin(self) -> float:
+        """``1 - |kappa_o| / kappa_ob``: the fraction by which the curvature is below the threshold.
+
+        Positive on the spherical side (0.45: the curvature may grow by a factor
+        ``1/(1 - 0.45)`` before the plate rolls), negative beyond it, 1 for a flat plate.
+
+        >>> Regime(70.0, 140.0, "spherical", "m", "r").margin
+        0.5
+        """
+        return 1.0 - abs(self.natural_curvature) / self.bifurcation_curvature
+
 
 def regime(plate: LayeredPlate, reading: str = DEFAULT_READING, model: str = DEFAULT_MODEL, bath: Bath = Bath(),
            natural_curvature_value: float | None = None) -> Regime:
-    """Spherical or nearly developable: compare ``|kappa_o|`` with ``kappa_ob`` (section 3.3).
+    """Spherical, nearly developable or flat: compare ``|kappa_o|`` with ``kappa_ob`` (section 3.3).
 
-    ``"spherical"`` when the natural curvature (model ``model``) is below the
-    threshold (reading ``reading``), else ``"nearly developable"``.
-    ``natural_curvature_value`` (1/m), when given, is that model's ``kappa_o``
-    already computed for ``plate`` (it is the costly part: a caller comparing
-    every reading need not solve the strip four times).
+    ``"flat"`` when the natural curvature (model ``model``) is flat on the
+    plate's scale (:func:`platetheory.curvature.is_flat` with the width ``L2``:
+    ``|kappa_o| L2 <= FLAT_TOLERANCE``, e.g. ``alpha = 1`` with one ``chi``:
+    the layers swell alike and the plate does not bend); otherwise
+    ``"spherical"`` when it is below the threshold (reading ``reading``), else
+    ``"nearly developable"``. ``natural_curvature_value`` (1/m), when given, is
+    that model's ``kappa_o`` already computed for ``plate`` (it is the costly
+    part: a caller comparing every reading need not solve the strip four times).
 
     >>> from platetheory.models import bilayer
     >>> regime(bilayer(1e7, 0.3, 0.6, 7e-4)).verdict
     'nearly developable'
+    >>> regime(bilayer(1e7, 1.0, 0.6, 7e-4)).verdict
+    'flat'
     """
     kappa_o = natural_curvature(plate, bath, model) if natural_curvature_value is None else natural_curvature_value
     kappa_ob = bifurcation_curvature(plate, reading, bath)
-    verdict = "spherical" if abs(kappa_o) < kappa_ob else "nearly developable"
+    if is_flat(kappa_o, plate.width):
+        verdict = "flat"
+    else:
+        verdict = "spherical" if abs(kappa_o) < kappa_ob else "nearly developable"
     return Regime(kappa_o, kappa_ob, verdict, model, reading)
 
 

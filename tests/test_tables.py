@@ -167,3 +167,48 @@ def test_a_state_that_passes_through_itself_is_excluded_with_the_reason(referenc
     (row,) = rows
     assert row["quantity"] == "fem" and "passes through itself" in row["note"] and not row["flag"]
     assert len(disagreement_rows([_result(plate, fem)])) > 1   # the same state without contact is compared
+
+
+def test_flat_plate_is_no_disagreement():
+    # alpha = 1, one chi: the layers swell alike, every model gives kappa_o = 0 (or 1e-20 from a root
+    # solve) and the FEM rounding-level curvatures. None of it is a disagreement (issue: 84 such rows flagged).
+    plate = bilayer(1e5, 1.0, 0.6, 7e-4)
+    j = free_swelling_stretch(1e5) ** 3
+    fem = {**_fem(-3.0e-13, -9.96e-13, j_top=j, j_bottom=j), "gaussian_curvature": 3.0e-25}
+    rows = disagreement_rows([_result(plate, fem, params={"alpha": 1.0})])
+    assert rows and not any(r["flag"] for r in rows)
+    flat = [r for r in rows if r["quantity"] in ("|kappa_1|", "|kappa_2|", "sqrt|K|", "kappa_1", "kappa_2", "K")]
+    assert len(flat) == 3 * 5 + 3 * 2 and all(r["rel_diff"] is None and r["note"].startswith("both flat") for r in flat)
+    assert {r["reduced"] for r in rows if r["quantity"] == "regime"} == {"flat"}
+    assert tables.comparison_counts(rows) == tables.ComparisonCounts(len(rows), 0, 0)
+    assert tables.largest_disagreements(rows) == [r for r in rows if r["quantity"] == "delta"][:10]
+
+
+def test_flat_fem_against_a_curved_model_is_flagged(reference):
+    plate, kappa, fem = reference
+    # |kappa| L2 = 1e-12 * 1e-2: flat; the models predict ~70 1/m (kappa L2 = 0.7).
+    rows = disagreement_rows([_result(plate, {**fem, "kappa_1": -1e-12, "kappa_2": -1e-12,
+                                              "gaussian_curvature": 1e-24})])
+    row = _row(rows, "|kappa_1|", "natural/drained-timoshenko")
+    assert row["flag"] is True and row["rel_diff"] is None
+    assert row["note"].startswith("FEM flat (|value| L2 <= 0.001), reduced not: |value| L2 = ")
+    assert f"{kappa * plate.width:.3g}" in row["note"]
+    k_row = _row(rows, "K", "ritz-rectangle/dry")
+    assert k_row["flag"] is True and "L2^2 <= 1e-06" in k_row["note"]
+    # the flat-reference disagreements rank first among the largest, ahead of any finite |rel_diff|
+    top = largest_disagreements(rows, n=len(rows))
+    unbounded = [r for r in rows if r["flag"] and r["rel_diff"] is None and isinstance(r["reduced"], float)]
+    assert top[:len(unbounded)] == unbounded and top[len(unbounded)]["rel_diff"] is not None
+
+
+def test_comparison_counts_leave_out_not_applicable_rows(reference):
+    plate, _, fem = reference
+    three = LayeredPlate((GelLayer(1e7, thickness_fraction=0.3), GelLayer(5e6, thickness_fraction=0.3),
+                          GelLayer(2e6, thickness_fraction=0.4)))
+    rows = disagreement_rows([_result(plate, fem), _result(three, _fem(-5.0, -5.0))], tolerance=0.05)
+    counts = tables.comparison_counts(rows)
+    n_a = [r for r in rows if r["reduced"] is None and r["fem"] is None]
+    assert counts.not_applicable == len(n_a) == 4
+    assert counts.comparisons == len(rows) - 4 and counts.flagged == sum(r["flag"] for r in rows)
+    assert counts.agreeing == counts.comparisons - counts.flagged
+    assert not any(tables.is_comparison(r) for r in n_a)

@@ -43,11 +43,28 @@ def test_fem_error_estimates_richardson():
 def test_fem_error_estimates_fallback_and_errors():
     rows = fem_error_estimates([_level(4, 1000.0), _level(6, 1100.0), _level(8, 1050.0)])
     assert all(r["method"] == "finest-level" for r in rows)
-    assert rows[0]["rel_error"] == pytest.approx(50 / 1050)
-    assert rows[-1]["rel_error"] == pytest.approx(50 / 1050)
+    assert rows[0]["rel_error"] == pytest.approx(50 / 1050) and rows[1]["rel_error"] == pytest.approx(50 / 1050)
+    # the finest level's own estimate is computed, not copied from the level below: for K_n = K* + C n^-p,
+    # p >= 1, its error is at most r/(1 - r) = 3 times its change from 6 per side (r = 6/8)
+    assert rows[-1]["rel_error"] == pytest.approx(3 * 50 / 1050)
+    assert "bound 3" in rows[-1]["estimate"] and rows[0]["estimate"] == "against the finest level"
     assert fem_error_estimates([_level(4, 1000.0)])[0]["rel_error"] is None
     with pytest.raises(ParameterError):
         fem_error_estimates([_level(4, 1.0), _level(6, 1.0, element="hexs2")])
+
+
+def test_finest_level_bound_covers_first_order_convergence():
+    # K_n = K* + C/n (first order, the slowest the bound allows) on a two-level ladder, and on a
+    # three-level one made non-monotone below: the bound equals the true error of the finest level.
+    k_star, c = 1456.35, 2000.0
+    rows = fem_error_estimates([_level(n, k_star + c / n) for n in (6, 8)])
+    assert rows[-1]["method"] == "finest-level"
+    assert rows[-1]["rel_error"] * rows[-1]["K"] == pytest.approx(c / 8)
+    rows = fem_error_estimates([_level(4, k_star + 100.0), _level(6, k_star + c / 6), _level(8, k_star + c / 8)])
+    assert rows[-1]["method"] == "finest-level" and rows[-1]["rel_error"] * rows[-1]["K"] == pytest.approx(c / 8)
+    # faster convergence (p = 2) stays below the bound
+    rows = fem_error_estimates([_level(n, k_star + c / n**2) for n in (6, 8)])
+    assert c / 64 < rows[-1]["rel_error"] * rows[-1]["K"]
 
 
 def test_reduced_model_points_have_positive_run_time():

@@ -31,7 +31,7 @@ from platetheory import (CURVATURE_MODELS, READINGS, Bath, GelLayer, GelsheetsEr
                          free_swelling_stretch, natural_curvature, regime, ritz_curvatures,
                          shape_factor_disk, shape_factor_ellipse, shape_factor_polygon, shape_factor_rectangle,
                          swelling_mismatch)
-from platetheory.curvature import drained_moduli, natural_curvature_result, timoshenko_curvature
+from platetheory.curvature import drained_moduli, is_flat, natural_curvature_result, timoshenko_curvature
 from platetheory.ritz import pitchfork_curvature, ritz_energy, stretching_coefficient_rectangle
 from platetheory.threshold import BIFURCATION_CONSTANT, revision_factor
 
@@ -359,7 +359,11 @@ def test_bifurcation_curvature_readings_and_regime(G, alpha, beta, slenderness, 
         # (3.14)/(3.15): kappa h = C (h/S)^2 times the reading's factor.
         assert k * h == pytest.approx(BIFURCATION_CONSTANT * (h / s) ** 2 * expected[reading], rel=1e-12)
     r = regime(plate, "dry-revised", "drained-timoshenko", bath)
-    assert r.verdict == ("spherical" if abs(r.natural_curvature) < r.bifurcation_curvature else "nearly developable")
+    if is_flat(r.natural_curvature, plate.width):
+        assert r.verdict == "flat"
+    else:
+        assert r.verdict == ("spherical" if abs(r.natural_curvature) < r.bifurcation_curvature
+                             else "nearly developable")
 
 
 def _check_critical_aspect_ratio(plate, model, bath):
