@@ -12,7 +12,8 @@ from .shape import (shape_factor, shape_factor_disk, shape_factor_ellipse, shape
                     shape_factor_rectangle)
 from .threshold import (BIFURCATION_CONSTANT, READINGS, bifurcation_curvature, critical_alpha,
                         critical_aspect_ratio, regime)
-from .ritz import RitzState, pitchfork_curvature, ritz_curvatures
+from .ritz import (RitzState, pitchfork_curvature, ritz_curvatures, stretching_coefficient_disk,
+                   stretching_coefficient_rectangle)
 
 __all__ = ["GelsheetsError", "NoSolutionError", "ParameterError",
            "Bath", "GelLayer", "LayeredPlate", "bilayer",
@@ -23,4 +24,5 @@ __all__ = ["GelsheetsError", "NoSolutionError", "ParameterError",
            "shape_factor_polygon",
            "BIFURCATION_CONSTANT", "READINGS", "bifurcation_curvature", "regime", "critical_alpha",
            "critical_aspect_ratio",
-           "RitzState", "ritz_curvatures", "pitchfork_curvature"]
+           "RitzState", "ritz_curvatures", "pitchfork_curvature", "stretching_coefficient_rectangle",
+           "stretching_coefficient_disk"]

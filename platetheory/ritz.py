@@ -50,6 +50,7 @@ import numpy as np
 from numpy.polynomial import Polynomial, legendre
 
 from ._validate import check_array
+from .errors import ParameterError
 from .models import check_real
 
 __all__ = ["RitzState", "stretching_coefficient_disk", "stretching_coefficient_rectangle",
@@ -61,7 +62,11 @@ _AR_RANGE = (0.05, 20.0)
 
 @dataclass(frozen=True)
 class RitzState:
-    """An equilibrium of the uniform-curvature model: curvatures (1/m), branch and stability."""
+    """An equilibrium of the uniform-curvature model: curvatures (1/m), branch and stability.
+
+    Floats, ``"sphere"``/``"asymmetric"`` and a bool for one plate; arrays of
+    the broadcast shape from :func:`ritz_curvatures` given arrays.
+    """
 
     kappa_1: float
     kappa_2: float
@@ -99,35 +104,55 @@ def _ritz_matrices():
     return m00, m20, m22, np.array([_integral(p) for p in basis])
 
 
-def stretching_coefficient_rectangle(length, width):
-    """``Q`` (m^4) with ``U_s = Q E h K^2 A`` for an ``L1 x L2`` rectangle of uniform Gaussian curvature.
-
-    Ritz solution of the traction-free Airy problem (module docstring), a
-    converged lower bound. Valid for ``0.05 <= L1/L2 <= 20``.
-
-    >>> from platetheory.shape import shape_factor_rectangle
-    >>> round(stretching_coefficient_rectangle(1.0, 1.0) / (9 / 256 * shape_factor_rectangle(1.0, 1.0)**4), 4)
-    0.6404
-    """
-    l1 = check_real("length", length, 0, math.inf, lo_open=True, unit="m")
-    l2 = check_real("width", width, 0, math.inf, lo_open=True, unit="m")
-    check_real("aspect_ratio", l1 / l2, *_AR_RANGE)
-    a, b = l1 / 2.0, l2 / 2.0
+def _rectangle_coefficient(aspect_ratio):
+    """``Q`` of an ``AR x 1`` rectangle: ``Q(L1, L2) = L2^4 Q(L1/L2, 1)`` (the Airy problem has no length scale)."""
+    a, b = aspect_ratio / 2.0, 0.5
     # lap(P(x/a) Q(y/b)) = P'' Q / a^2 + P Q'' / b^2; the complementary energy is stationary at
     # Phi = -E h K  K^-1 f, where U_s = (E h K^2 / 2) f^T K^-1 f.
     m00, m20, m22, f = _ritz_matrices()
     stiffness = (np.kron(m22, m00) / a**4 + (np.kron(m20, m20.T) + np.kron(m20.T, m20)) / (a * b) ** 2
                  + np.kron(m00, m22) / b**4) * a * b
     load = np.kron(f, f) * a * b
-    return float(0.5 * load @ np.linalg.solve(stiffness, load) / (l1 * l2))
+    return float(0.5 * load @ np.linalg.solve(stiffness, load) / aspect_ratio)
+
+
+def stretching_coefficient_rectangle(length, width):
+    """``Q`` (m^4) with ``U_s = Q E h K^2 A`` for an ``L1 x L2`` rectangle of uniform Gaussian curvature.
+
+    Ritz solution of the traction-free Airy problem (module docstring), a
+    converged lower bound. Valid for ``0.05 <= L1/L2 <= 20``. Accepts arrays
+    (broadcast; one Ritz solve per distinct aspect ratio).
+
+    >>> from platetheory.shape import shape_factor_rectangle
+    >>> round(stretching_coefficient_rectangle(1.0, 1.0) / (9 / 256 * shape_factor_rectangle(1.0, 1.0)**4), 4)
+    0.6404
+    >>> q = stretching_coefficient_rectangle([1e-2, 2e-2], 1e-2)
+    >>> round(float(q[1] / q[0]), 4)
+    2.2525
+    """
+    l1 = check_array("length", length, 0, math.inf, lo_open=True, unit="m")
+    l2 = check_array("width", width, 0, math.inf, lo_open=True, unit="m")
+    ar = check_array("aspect_ratio", np.divide(l1, l2), *_AR_RANGE)
+    if np.ndim(ar) == 0:
+        return _rectangle_coefficient(ar) * l2**4
+    unique, index = np.unique(ar, return_inverse=True)
+    return np.array([_rectangle_coefficient(x) for x in unique])[index.reshape(ar.shape)] * l2**4
 
 
 def _inputs(natural_curvature, thickness, stretching_coefficient, poisson_ratio):
-    ko = check_real("natural_curvature", natural_curvature, 0, math.inf, unit="1/m")
-    h = check_real("thickness", thickness, 0, math.inf, lo_open=True, unit="m")
-    q = check_real("stretching_coefficient", stretching_coefficient, 0, math.inf, lo_open=True, unit="m^4")
+    ko = check_array("natural_curvature", natural_curvature, 0, math.inf, unit="1/m")
+    h = check_array("thickness", thickness, 0, math.inf, lo_open=True, unit="m")
+    q = check_array("stretching_coefficient", stretching_coefficient, 0, math.inf, lo_open=True, unit="m^4")
     nu = check_real("poisson_ratio", poisson_ratio, -1, 0.5, lo_open=True)
     return ko, h, q, nu
+
+
+def _scalar_inputs(natural_curvature, thickness, stretching_coefficient, poisson_ratio):
+    inputs = _inputs(natural_curvature, thickness, stretching_coefficient, poisson_ratio)
+    for name, value in zip(("natural_curvature", "thickness", "stretching_coefficient"), inputs):
+        if np.ndim(value):
+            raise ParameterError(name, value, "a scalar (one plate; ritz_curvatures takes arrays)")
+    return inputs
 
 
 def ritz_energy(kappa_1, kappa_2, natural_curvature, thickness, stretching_coefficient, poisson_ratio=0.5):
@@ -156,38 +181,44 @@ def pitchfork_curvature(thickness, stretching_coefficient, poisson_ratio=0.5):
     >>> round(pitchfork_curvature(h, stretching_coefficient_disk(r)) * h / (h / s)**2 * 27, 6)
     32.0
     """
-    _, h, q, nu = _inputs(0.0, thickness, stretching_coefficient, poisson_ratio)
+    _, h, q, nu = _scalar_inputs(0.0, thickness, stretching_coefficient, poisson_ratio)
     return 2.0 * math.sqrt(h**2 / (24.0 * q * (1.0 + nu))) / (1.0 + nu)
 
 
 def _sphere_curvature(ko, h, q, nu):
-    """Root of ``q' k^3 + k = ko`` (``q' = 24 Q (1-nu)/h^2``): Newton from ``k = ko``, monotone."""
+    """Root of ``c k^3 + k = ko`` (``c = 24 Q (1-nu)/h^2``), vectorised.
+
+    Newton from ``min(ko, cbrt(ko/c))``, an upper bound of the root: the
+    function is convex and increasing for ``k >= 0``, so the iterates decrease
+    monotonically to it.
+    """
     c = 24.0 * q * (1.0 - nu) / h**2
-    k = ko
+    k = np.minimum(ko, np.cbrt(ko / c))
     for _ in range(200):
         step = (c * k**3 + k - ko) / (3.0 * c * k**2 + 1.0)
-        k -= step
-        if abs(step) <= 1e-15 * max(k, 1e-300):
+        k = k - step
+        if np.all(np.abs(step) <= 1e-15 * np.maximum(k, 1e-300)):
             break
     return k
 
 
 def ritz_equilibria(natural_curvature, thickness, stretching_coefficient, poisson_ratio=0.5):
-    """All equilibria of the uniform-curvature model with ``kappa_1 >= kappa_2``.
+    """All equilibria of the uniform-curvature model with ``kappa_1 >= kappa_2``, for one plate (scalars).
 
-    Returns the sphere branch (stable below the pitchfork) and, beyond the
+    Returns the sphere branch (stable up to the pitchfork) and, beyond the
     pitchfork, the asymmetric branch (stable).
 
     >>> states = ritz_equilibria(100.0, 1e-3, stretching_coefficient_disk(1e-2))
     >>> [(s.branch, s.stable) for s in states]
     [('sphere', False), ('asymmetric', True)]
     """
-    ko, h, q, nu = _inputs(natural_curvature, thickness, stretching_coefficient, poisson_ratio)
-    k = _sphere_curvature(ko, h, q, nu)
+    ko, h, q, nu = _scalar_inputs(natural_curvature, thickness, stretching_coefficient, poisson_ratio)
+    k = float(_sphere_curvature(ko, h, q, nu))
     k_c2 = h**2 / (24.0 * q * (1.0 + nu))
-    # antisymmetric mode of the Hessian at the sphere: D(1-nu) - 2 Q E h k^2 > 0
-    sphere = RitzState(k, k, "sphere", bool(k**2 < k_c2))
-    if ko <= pitchfork_curvature(h, q, nu):
+    # the antisymmetric mode of the Hessian at the sphere, D(1-nu) - 2 Q E h k^2, changes sign at the pitchfork
+    beyond = ko > pitchfork_curvature(h, q, nu)
+    sphere = RitzState(k, k, "sphere", not beyond)
+    if not beyond:
         return (sphere,)
     mean = 0.5 * (1.0 + nu) * ko
     half_gap = math.sqrt(max(mean**2 - k_c2, 0.0))
@@ -196,28 +227,57 @@ def ritz_equilibria(natural_curvature, thickness, stretching_coefficient, poisso
 
 
 def ritz_curvatures(natural_curvature, thickness, stretching_coefficient, poisson_ratio=0.5):
-    """Minimum-energy state of the uniform-curvature model (the stable equilibrium).
+    """Minimum-energy state of the uniform-curvature model (the stable equilibrium), vectorised.
+
+    The sphere ``kappa_1 = kappa_2`` up to the pitchfork
+    (:func:`pitchfork_curvature`), the asymmetric branch beyond it.
 
     Parameters
     ----------
-    natural_curvature : float
-        ``kappa_o`` (1/m), >= 0.
-    thickness : float
+    natural_curvature : float or array_like
+        ``kappa_o`` (1/m), >= 0 (e.g. :func:`platetheory.natural_curvature`, its magnitude).
+    thickness : float or array_like
         ``h`` (m).
-    stretching_coefficient : float
-        ``Q`` (m^4): :func:`stretching_coefficient_disk` or :func:`stretching_coefficient_rectangle`.
+    stretching_coefficient : float or array_like
+        ``Q`` (m^4) of the planform, the in-plane stretching energy per unit
+        area ``Q E h K^2`` of a uniform Gaussian curvature ``K``:
+        :func:`stretching_coefficient_rectangle` ``(L1, L2)`` or
+        :func:`stretching_coefficient_disk` ``(R)``, with its lengths read
+        like ``thickness`` (all dry, or all swollen).
     poisson_ratio : float
         ``nu`` in (-1, 1/2]; 1/2 for the incompressible dry network.
+
+    The first three broadcast against each other.
 
     Returns
     -------
     RitzState
+        Floats, a ``str`` branch and a ``bool`` for scalar input; otherwise
+        arrays of the broadcast shape (``branch`` an array of str, ``stable``
+        all true).
 
     Examples
     --------
     >>> s = ritz_curvatures(1e4, 1e-3, stretching_coefficient_disk(1e-2))
     >>> s.branch, round(s.kappa_1 / 1e4, 3), round(s.kappa_2, 4)
     ('asymmetric', 1.5, 0.0711)
+
+    A 1 cm square plate, 0.7 mm thick, at three natural curvatures (1/m):
+
+    >>> q = stretching_coefficient_rectangle(1e-2, 1e-2)
+    >>> s = ritz_curvatures([30.0, 70.0, 300.0], 7e-4, q)
+    >>> [str(b) for b in s.branch], [round(float(k), 1) for k in s.kappa_1]
+    (['sphere', 'sphere', 'asymmetric'], [28.9, 59.8, 433.9])
     """
-    return next(s for s in ritz_equilibria(natural_curvature, thickness, stretching_coefficient, poisson_ratio)
-                if s.stable)
+    ko, h, q, nu = _inputs(natural_curvature, thickness, stretching_coefficient, poisson_ratio)
+    scalar = not any(np.ndim(x) for x in (ko, h, q))
+    ko, h, q = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (ko, h, q)))
+    k = _sphere_curvature(ko, h, q, nu)
+    k_c2 = h**2 / (24.0 * q * (1.0 + nu))
+    beyond = ko > 2.0 * np.sqrt(k_c2) / (1.0 + nu)
+    mean = 0.5 * (1.0 + nu) * ko
+    k1 = np.where(beyond, mean + np.sqrt(np.maximum(mean**2 - k_c2, 0.0)), k)
+    k2 = np.where(beyond, k_c2 / np.where(beyond, k1, 1.0), k)
+    if scalar:
+        return RitzState(float(k1), float(k2), "asymmetric" if beyond else "sphere", True)
+    return RitzState(k1, k2, np.where(beyond, "asymmetric", "sphere"), np.ones(ko.shape, dtype=bool))

@@ -149,3 +149,28 @@ def test_errors_name_parameter(call, name):
     with pytest.raises(ParameterError) as err:
         call()
     assert err.value.name == name
+
+
+def test_ritz_curvatures_vectorised_equals_one_plate_at_a_time():
+    q = stretching_coefficient_rectangle(np.array([5e-3, 1e-2, 2e-2]), 1e-2)
+    assert q == pytest.approx([stretching_coefficient_rectangle(l1, 1e-2) for l1 in (5e-3, 1e-2, 2e-2)],
+                              rel=1e-14)
+    ko = np.array([[0.0], [50.0], [500.0]])          # broadcast (3, 1) against q (3,): nine plates
+    states = ritz_curvatures(ko, H, q)
+    assert states.kappa_1.shape == states.branch.shape == (3, 3) and states.stable.all()
+    for i in range(3):
+        for j in range(3):
+            one = ritz_curvatures(float(ko[i, 0]), H, float(q[j]))
+            assert (states.kappa_1[i, j], states.kappa_2[i, j]) == pytest.approx((one.kappa_1, one.kappa_2),
+                                                                                   rel=1e-13, abs=0.0)
+            assert states.branch[i, j] == one.branch
+    assert set(states.branch.ravel()) == {"sphere", "asymmetric"}
+
+
+def test_array_errors_name_parameter():
+    with pytest.raises(ParameterError, match="natural_curvature = -1.0"):
+        ritz_curvatures([1.0, -1.0], H, 1e-10)
+    with pytest.raises(ParameterError, match="aspect_ratio"):
+        stretching_coefficient_rectangle([1e-2, 1e-4], 1e-2)
+    with pytest.raises(ParameterError, match="ritz_curvatures takes arrays"):
+        ritz_equilibria([1.0, 2.0], H, 1e-10)
