@@ -207,6 +207,15 @@ class LayeredPlate:
         return self.thickness / self.width
 
     @property
+    def side_to_thickness(self):
+        """``min(L1, L2) / h``: how plate-like the plate is (:data:`platetheory.threshold.PLATE_LIKE_RATIO`).
+
+        >>> bilayer(1e7, 0.7, 0.6, 7e-4, 7e-4, 7e-4).side_to_thickness
+        1.0
+        """
+        return min(self.length, self.width) / self.thickness
+
+    @property
     def interfaces(self):
         """Heights (m) of the layer boundaries, bottom face first: ``len(layers) + 1`` values."""
         z, out = 0.0, [0.0]
@@ -249,7 +258,7 @@ class LayeredPlate:
 
 
 def bilayer(bottom_modulus: float, alpha: float, beta: float, thickness: float, length: float = 1e-2,
-            width: float = 1e-2, *, chi: float = 0.4,
+            width: float = 1e-2, *, chi: float = 0.4, chi_top: float | None = None,
             top_fibres=None, bottom_fibres=None, fibre_stiffness=0.0):
     """The paper's bilayer: bottom ``G_b``, top ``G_t = alpha G_b`` of thickness ``beta h``.
 
@@ -264,7 +273,9 @@ def bilayer(bottom_modulus: float, alpha: float, beta: float, thickness: float, 
     thickness, length, width : float
         ``h``, ``L1``, ``L2`` (m).
     chi : float
-        Flory parameter of both layers.
+        Flory parameter of both layers, or of the bottom layer when ``chi_top`` is given.
+    chi_top : float, optional
+        Flory parameter of the top layer (default ``chi``).
     top_fibres, bottom_fibres : tuple of 3 floats or None
         Fibre directions of each layer (architectures T, B, TB of section 4).
     fibre_stiffness : float
@@ -274,11 +285,12 @@ def bilayer(bottom_modulus: float, alpha: float, beta: float, thickness: float, 
     beta = check_real("beta", beta, 0, 1, lo_open=True, hi_open=True)
     g_b = check_real("bottom_modulus", bottom_modulus, 1.0, 1e10, unit="Pa")
 
-    def layer(modulus, fraction, fibres):
+    def layer(modulus, layer_chi, fraction, fibres):
         gamma = fibre_stiffness if fibres is not None else 0.0
-        return GelLayer(modulus, chi, fraction, fibres, gamma)
+        return GelLayer(modulus, layer_chi, fraction, fibres, gamma)
 
-    return LayeredPlate((layer(g_b, 1.0 - beta, bottom_fibres), layer(alpha * g_b, beta, top_fibres)),
+    top_chi = chi if chi_top is None else chi_top
+    return LayeredPlate((layer(g_b, chi, 1.0 - beta, bottom_fibres), layer(alpha * g_b, top_chi, beta, top_fibres)),
                         length, width, thickness)
 
 

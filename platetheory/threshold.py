@@ -49,7 +49,8 @@ from .mismatch import swollen_bilayer
 from .models import Bath, GelLayer, LayeredPlate, bilayer_layers, check_real
 from .shape import shape_factor_rectangle
 
-__all__ = ["BIFURCATION_CONSTANT", "READINGS", "DEFAULT_READING", "VERDICTS", "revision_factor",
+__all__ = ["BIFURCATION_CONSTANT", "READINGS", "DEFAULT_READING", "VERDICTS", "PLATE_LIKE_RATIO",
+           "revision_factor",
            "dimensionless_threshold", "bifurcation_curvature", "Regime", "regime",
            "critical_alpha", "critical_aspect_ratio"]
 
@@ -60,6 +61,15 @@ READINGS = ("dry", "dry-revised", "swollen", "swollen-revised")
 """Readings of (3.14)/(3.15): which lengths, and whether the (3.15) revision is applied."""
 
 DEFAULT_READING = "dry-revised"
+
+PLATE_LIKE_RATIO = 5.0
+"""Smallest ``min(L1, L2)/h`` (:attr:`LayeredPlate.side_to_thickness`) at which a plate counts as plate-like.
+
+The reduced models are thin-plate (or strip) theories: below about five sides
+per thickness the through-thickness shear and the edges dominate, and their
+curvatures and verdicts do not apply (the paper's AR = 0.1 plate, 1 mm x 0.7 mm
+in cross-section, is 1.43).
+"""
 
 
 def revision_factor(alpha, beta):

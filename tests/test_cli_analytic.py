@@ -7,7 +7,9 @@ import sys
 import pytest
 
 from comparison.cli import main
+from comparison.cli.threshold import UNITS
 from conftest import run_cli, run_cli_subprocess
+from platetheory import bilayer, critical_alpha, critical_aspect_ratio, natural_curvature, regime
 from platetheory.curvature import CURVATURE_MODELS
 from platetheory.threshold import READINGS
 
@@ -30,6 +32,96 @@ def test_threshold_json_reference_case():
     assert r["asymptotic_mismatch"] == pytest.approx(0.7**-0.2, rel=1e-12)
     assert r["shape_factor"] == pytest.approx(0.30490e-2, rel=2e-5)
     assert r["regime"] == "spherical"
+
+
+def _threshold(*args):
+    out = run(*args, "--json")
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def _plate_args(G="1e7", alpha="0.7", length="1e-2", width="1e-2", thickness="7e-4"):
+    return ["threshold", "--bottom-modulus", G, "--alpha", alpha, "--beta", "0.6", "--thickness", thickness,
+            "--length", length, "--width", width]
+
+
+def test_verdict_states_numbers_and_margin():
+    r = _threshold(*REF)
+    plate = bilayer(1e7, 0.7, 0.6, 7e-4, 1e-2, 1e-2)
+    ref = regime(plate)                              # independent of the CLI: platetheory's own verdict
+    assert r["margin"] == pytest.approx(1 - ref.natural_curvature / ref.bifurcation_curvature, rel=1e-12)
+    assert r["margin"] == pytest.approx(1 - 69.712 / 127.153, rel=1e-4)
+    assert r["verdict"] == "kappa_o 69.71 1/m < kappa_ob 127.2 1/m (margin 45.2 %): spherical"
+    assert r["regime_by_reading"] == dict.fromkeys(READINGS, "spherical") and r["warnings"][1:] == []
+    # the stiff gel swells little: (2.8) is 2.6 % off, and says so
+    assert r["asymptotic_mismatch_error"] == pytest.approx(0.7**-0.2 / r["mismatch"] - 1, rel=1e-12)
+    assert len(r["warnings"]) == 1 and "2.63 % off the exact 1.0465" in r["warnings"][0]
+    beyond = _threshold(*REF, "--reading", "swollen", "--model", "drained-timoshenko")
+    assert beyond["margin"] < 0 and beyond["verdict"].startswith("kappa_o 71.65 1/m >= kappa_ob 70.56 1/m (margin -")
+
+
+def test_soft_square_warns_that_readings_disagree():
+    r = _threshold(*_plate_args(G="1e5"))
+    assert r["regime_by_reading"]["swollen"] == "nearly developable" and r["regime"] == "spherical"
+    (warning,) = [w for w in r["warnings"] if "readings" in w]
+    assert "nearly developable in swollen (34.58 1/m)" in warning and "uses reading dry-revised" in warning
+    text = run(*_plate_args(G="1e5")).stdout
+    assert "warning: the readings of the threshold disagree" in text
+
+
+def test_bar_is_not_plate_like_and_alpha_one_is_flat():
+    bar = _threshold(*_plate_args(length="7e-4", width="7e-4"))
+    assert bar["side_to_thickness"] == pytest.approx(1.0)
+    assert any(w.startswith("not plate-like: min(L1, L2)/h = 1 < 5") for w in bar["warnings"])
+    assert not any("plate-like" in w for w in _threshold(*_plate_args(width="3.5e-3"))["warnings"])  # ratio 5
+    flat = _threshold(*_plate_args(alpha="1"))
+    assert flat["regime"] == "flat" and set(flat["regime_by_reading"].values()) == {"flat"}
+    assert flat["margin"] == pytest.approx(1.0) and "flat" in flat["verdict"] and flat["warnings"] == []
+
+
+def test_critical_alpha_and_aspect_ratio_are_platetheory_s():
+    plate = bilayer(1e7, 0.7, 0.6, 7e-4, 1e-2, 1e-2)
+    # the closed-form model keeps the root search cheap; the CLI passes --model and --reading through
+    r = _threshold(*REF, "--critical", "alpha", "--model", "drained-timoshenko")
+    assert r["critical"]["value"] == critical_alpha(plate, model="drained-timoshenko")
+    assert r["critical"]["parameter"] == "alpha" and 0.01 < r["critical"]["value"] < 0.7
+    assert "spherical side" in r["critical"]["meaning"]
+    r = _threshold(*REF, "--critical", "aspect-ratio", "--reading", "swollen")
+    value = critical_aspect_ratio(plate, "swollen")
+    assert r["critical"]["value"] == value and r["critical"]["critical_length"] == pytest.approx(value * 1e-2)
+    assert "critical" not in _threshold(*REF)
+    out = run(*_plate_args(alpha="1"), "--critical", "aspect-ratio")
+    assert out.returncode == 2 and "does not bend" in out.stderr and out.stdout == ""
+
+
+def test_per_layer_chi():
+    r = _threshold(*REF, "--chi-top", "0.5")
+    plate = bilayer(1e7, 0.7, 0.6, 7e-4, 1e-2, 1e-2, chi_top=0.5)
+    assert (plate.layers[0].chi, plate.layers[1].chi) == (0.4, 0.5)
+    assert r["natural_curvature"]["drained-timoshenko"] == natural_curvature(plate, model="drained-timoshenko")
+    assert (r["inputs"]["chi_bottom"], r["inputs"]["chi_top"]) == (0.4, 0.5)
+    assert any("different chi (0.4, 0.5)" in w for w in r["warnings"])
+    both = _threshold(*REF, "--chi", "0.5", "--chi-bottom", "0.4")    # --chi-bottom wins over --chi
+    assert both["natural_curvature"] == r["natural_curvature"]
+    # a more hydrophobic top (larger chi) swells less than the bottom: the mismatch falls below 1
+    assert r["mismatch"] < 1
+
+
+def test_json_echoes_inputs_and_has_units():
+    r = _threshold(*REF, "--temperature", "300", "--chemical-potential", "-100")
+    assert r["inputs"] == {"bottom_modulus": 1e7, "alpha": 0.7, "beta": 0.6, "thickness": 7e-4, "length": 1e-2,
+                           "width": 1e-2, "chi_bottom": 0.4, "chi_top": 0.4, "model": "nonlinear-drained-beam",
+                           "reading": "dry-revised", "critical": None, "chemical_potential": -100.0,
+                           "temperature": 300.0, "molar_volume": 1.8e-5}
+
+    numbers = {"bottom_modulus", "alpha", "beta", "thickness", "length", "width", "chi_bottom", "chi_top",
+               "chemical_potential", "temperature", "molar_volume", "stretch_bottom", "stretch_top", "mismatch",
+               "asymptotic_mismatch", "asymptotic_mismatch_error", "side_to_thickness", "natural_curvature",
+               "shape_factor", "bifurcation_curvature", "margin"}
+    assert set(r["units"]) == numbers and set(r["units"]) <= set(UNITS)
+    assert (r["units"]["natural_curvature"], r["units"]["bottom_modulus"], r["units"]["margin"]) == ("1/m", "Pa", "1")
+    critical = _threshold(*REF, "--critical", "aspect-ratio")["units"]
+    assert set(critical) - numbers == {"value", "critical_length"} and critical["critical_length"] == "m"
 
 
 def test_threshold_text_and_choice_of_basis():
@@ -69,6 +161,10 @@ def test_help_for_every_command_lists_models_and_readings():
     (REF + ["--model", "beam"], "model"),
     (REF + ["--reading", "wet"], "reading"),
     (REF + ["--chi", "2"], "chi"),
+    (REF + ["--chi-top", "-1"], "chi"),
+    (REF + ["--critical", "beta"], "--critical"),
+    (["threshold", "--bottom-modulus", "1e5", "--alpha", "0.7", "--beta", "0.6", "--thickness", "7e-4",
+      "--length", "1e-2", "--width", "1e-2", "--critical", "alpha"], "no critical alpha"),
 ])
 def test_bad_input_exit_2_one_line(args, words):
     out = run(*args, "--json")
