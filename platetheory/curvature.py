@@ -299,9 +299,50 @@ def _layer_resultants(l0, k, y0, layer, bath, plate_strip, s_start):
     return t, float(np.sum(s1_dy)), float(np.sum(s1_dy * y))
 
 
-def _nonlinear_drained(plate, bath, plate_strip):
-    from scipy.optimize import root  # here, not at import: `gelsheets swell` never loads scipy.optimize
+def _solve_balance(residual, x0):
+    """Damped Newton on the strip's two scaled balances, with a forward-difference Jacobian.
 
+    Returns ``(x, f, message)``. A trial step that folds the strip over
+    (:class:`NoSolutionError` from the residual) or does not reduce ``max|f|``
+    is halved. It stops once a Newton step is below 1e-11 of the unknowns
+    (``l0`` of order 1, ``k h``: the accuracy the balance's noise floor of
+    ~1e-12 allows), when no step reduces ``max|f|`` any more, or after 60
+    steps; the caller judges the result by ``max|f|``. Hand-written (two
+    unknowns) so that ``gelsheets threshold`` does not import :mod:`scipy.optimize`.
+    """
+    x = np.asarray(x0, dtype=float)
+    f = np.asarray(residual(x), dtype=float)
+    scale = np.maximum(np.abs(x), 1e-2)
+    for _ in range(60):
+        if not np.any(f):
+            return x, f, "balance solved exactly"
+        jac = np.empty((2, 2))
+        for i in range(2):
+            dx = np.zeros(2)
+            dx[i] = 1e-7 * scale[i]
+            jac[:, i] = (np.asarray(residual(x + dx)) - f) / dx[i]
+        try:
+            step = np.linalg.solve(jac, -f)
+        except np.linalg.LinAlgError:
+            return x, f, "singular Jacobian"
+        t = 1.0
+        while t >= 1.0 / 1024:
+            try:
+                f_new = np.asarray(residual(x + t * step), dtype=float)
+            except NoSolutionError:
+                f_new = None
+            if f_new is not None and np.max(np.abs(f_new)) <= np.max(np.abs(f)):
+                break
+            t *= 0.5
+        else:
+            return x, f, "no step reduces the residual"
+        x, f = x + t * step, f_new
+        if np.all(np.abs(t * step) <= 1e-11 * scale):
+            return x, f, "converged"
+    return x, f, "60 Newton steps"
+
+
+def _nonlinear_drained(plate, bath, plate_strip):
     name = "nonlinear-drained-plate" if plate_strip else "nonlinear-drained-beam"
     layers = _two_layers(plate, name)
     h = plate.thickness
@@ -309,7 +350,7 @@ def _nonlinear_drained(plate, bath, plate_strip):
     l_free = [float(free_swelling_stretch(x.modulus, x.chi, bath)) for x in layers]
     # A bottom layer that swells more is the mirror image of a top that does: solve that one, so
     # that k >= 0 and the stretch l0 (1 + k y) of every fibre stays positive on the way to the
-    # root (with k < 0 the solver's trial steps can fold the strip over).
+    # root (trial steps with k < 0 can fold the strip over).
     sign = 1.0
     if l_free[0] > l_free[1]:
         layers, l_free, sign = layers[::-1], l_free[::-1], -1.0
@@ -328,17 +369,13 @@ def _nonlinear_drained(plate, bath, plate_strip):
         return [force / (g_ref * h), moment / (g_ref * h**2)]
 
     x0 = [l_free[0], abs(_drained_timoshenko(plate, bath)) * h]
-    # The residuals carry a noise floor of ~1e-12 (inner iterations): ask for 1e-11 in x, and
-    # judge success by the residual itself rather than by the solver's progress test.
-    sol = root(residual, x0, method="hybr", options={"xtol": 1e-11})
-    if np.max(np.abs(sol.fun)) > _BALANCE_TOLERANCE:
-        sol = root(residual, sol.x if np.all(np.isfinite(sol.x)) else x0, method="lm", options={"xtol": 1e-12})
-    balance = float(np.max(np.abs(sol.fun)))
+    x, f, message = _solve_balance(residual, x0)
+    balance = float(np.max(np.abs(f)))
     if not balance <= _BALANCE_TOLERANCE:
-        return CurvatureResult(math.nan, balance, False, f"{name}: force/moment balance not solved ({sol.message})",
+        return CurvatureResult(math.nan, balance, False, f"{name}: force/moment balance not solved ({message})",
                                name)
-    k = sol.x[1] / h
-    h_s = resultants(sol.x)[2]
+    k = x[1] / h
+    h_s = resultants(x)[2]
     return CurvatureResult(float(sign * k / (1.0 + 0.5 * k * h_s)), balance, True, "force/moment balance solved", name)
 
 
