@@ -120,7 +120,9 @@ def to_markdown(rows, columns=None, flagged=_flag_row):
     Examples
     --------
     >>> print(to_markdown([{"model": "a|b", "rel_diff": 0.25, "flag": True, "tolerance": 0.1}]))
-    flag: |rel_diff| > tolerance 10 %; rel_diff = (reduced - fem)/|fem|; a FEM curvature with |kappa| L2 <= 0.001 is flat and compared absolutely (no rel_diff)
+    ... # doctest: +NORMALIZE_WHITESPACE
+    flag: |rel_diff| > tolerance 10 %; rel_diff = (reduced - fem)/|fem|;
+    a FEM curvature with |kappa| L2 <= 0.001 is flat and compared absolutely (no rel_diff)
     <BLANKLINE>
     | model | rel_diff | flag | tolerance |
     | --- | --- | --- | --- |

@@ -229,7 +229,8 @@ def threshold_text(r: dict) -> str:
              f"swelling mismatch      exact (2.7) {r['mismatch']:.5g}   asymptotic alpha^(-1/5) (2.8) "
              f"{r['asymptotic_mismatch']:.5g} ({100 * r['asymptotic_mismatch_error']:+.2g} %)",
              "natural curvature (1/m):"]
-    lines += [f"  {name:<26} {value:10.4f}" for name, value in r["natural_curvature"].items()]
+    # + 0.0 after rounding: a root solve's -1e-20 of a flat plate prints as 0.0000, not -0.0000
+    lines += [f"  {name:<26} {round(value, 4) + 0.0:10.4f}" for name, value in r["natural_curvature"].items()]
     lines.append(f"shape factor S         {r['shape_factor']:.6g} m")
     lines.append("bifurcation curvature (1/m), eqs. (3.14)/(3.15):")
     lines += [f"  {name:<26} {value:10.4f}  {r['regime_by_reading'][name]}"
