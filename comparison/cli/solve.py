@@ -267,12 +267,12 @@ def reduced_predictions(scene, fem):
     """
     from ..results import PointResult
     from ..scene import scene_to_dict
-    from ..tables import disagreement_rows
+    from ..tables import NOT_APPLICABLE, disagreement_rows, is_comparison
 
     rows, missing = [], []
     for row in disagreement_rows([PointResult(None, {}, scene_to_dict(scene), {}, fem)]):
-        if row["note"].startswith("n/a: "):
-            missing.append(f"{row['model']}: {row['note'][5:]}")
+        if not is_comparison(row):
+            missing.append(f"{row['model']}: {row['note'][len(NOT_APPLICABLE):]}")
             continue
         numeric = row["rel_diff"] is not None or not isinstance(row["reduced"], str)
         rows.append(ReducedRow(row["model"], row["quantity"], row["reduced"], row["fem"], row["rel_diff"],
@@ -363,12 +363,21 @@ def _input_lines(inputs):
 
 
 def _difference(row):
-    return "n/a" if row.relative_difference is None else f"{100 * row.relative_difference:+.1f} %"
+    if row.relative_difference is not None:
+        return f"{100 * row.relative_difference:+.1f} %"
+    # Flat values are compared absolutely (comparison.tables): the row's note says which case.
+    if row.note.startswith("both flat"):
+        return "flat: agrees"
+    if row.note.startswith("FEM flat"):
+        return "flat: DIFFERS"
+    return "n/a"
 
 
 def _cell(row):
     if row.agrees is not None:
         return f"{row.reduced}: {'agrees' if row.agrees else 'DIFFERS'}"
+    if row.relative_difference is None:
+        return _difference(row)
     return f"{row.reduced:.4g} ({_difference(row)})"
 
 
@@ -403,7 +412,7 @@ def _reduced_lines(reduced, fem_label):
                          + "".join(f"{_fem_cell(r):<16}" for r in first).rstrip())
             for name, rows in models.items():
                 lines.append(f"    {name:<{w}}{rows[0].reduced:<16.4g}"
-                             + "".join(f"{_difference(r):<16}" for r in rows).rstrip())
+                             + "".join(f"{_difference(r) + ' ':<16}" for r in rows).rstrip())
         elif family in ("threshold", "mismatch"):
             lines.append(f"  {_TITLES.get(family, family)}")
             if family == "threshold":
@@ -424,7 +433,7 @@ def _reduced_lines(reduced, fem_label):
             lines.append(f"    {'FEM':<{w}}" + "".join(f"{_fem_cell(r):<20}" for r in first).rstrip())
             for name, rows in models.items():
                 label = f"{name} lengths" if family == "ritz-rectangle" else name
-                lines.append(f"    {label:<{w}}" + "".join(f"{_cell(r):<20}" for r in rows).rstrip())
+                lines.append(f"    {label:<{w}}" + "".join(f"{_cell(r) + ' ':<20}" for r in rows).rstrip())
     for reason in reduced.not_applicable:
         lines.append(f"  not applicable: {reason}")
     return lines
