@@ -546,9 +546,9 @@ def audit_flagged(row):
     return row["verdict"] not in ("reproduced", "not computed")
 
 
-def write_csv(rows, path):
-    """Audit rows as CSV, atomically (:func:`comparison.rows.write_csv`)."""
-    row_io.write_csv(rows, path, AUDIT_COLUMNS)
+def write_csv(rows, path, columns=AUDIT_COLUMNS):
+    """Audit rows as CSV, atomically (:func:`comparison.rows.write_csv`); ``columns`` may add e.g. a caveat."""
+    row_io.write_csv(rows, path, columns)
 
 
 def write_json(rows, path):
@@ -561,6 +561,6 @@ def to_markdown(rows):
     return row_io.to_markdown(rows, AUDIT_COLUMNS, audit_flagged)
 
 
-def to_html(rows):
+def to_html(rows, columns=AUDIT_COLUMNS):
     """Audit rows as an HTML table fragment, claims not reproduced with ``class="flagged"``."""
-    return row_io.to_html(rows, AUDIT_COLUMNS, audit_flagged, css_class="gelsheets-audit")
+    return row_io.to_html(rows, columns, audit_flagged, css_class="gelsheets-audit")

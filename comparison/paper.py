@@ -61,8 +61,11 @@ K_REFERENCE_UNCERTAINTY = 0.05
 class Figure:
     """One figure of the report: file name in ``figures/``, caption, and the x range of its model curves.
 
-    ``model_range`` is ``(start, stop, count)`` of the parameter grid on which the
-    reduced models are drawn (None when the figure has no model curves).
+    ``caption`` says, in full sentences, what the figure shows and how to read
+    it (markers, branches, sign convention); the report adds the meshes and
+    any note of the drawing (e.g. a curve off scale). ``model_range`` is
+    ``(start, stop, count)`` of the parameter grid on which the reduced models
+    are drawn (None when the figure has no model curves).
     """
 
     file: str
@@ -100,27 +103,72 @@ class StudyData:
         return self.quick if quick else self.full
 
 
+_MARKERS = ("Markers are 3D FEM states: circles the symmetric solve, triangles the seeded solve (started from a "
+            "small cylindrical imperfection, see the method section); filled markers are stable states, open "
+            "markers unstable ones (saddles of the energy, which no experiment shows).")
+_SIGNS = ("Curvatures are positive where the middle surface is concave towards +z, so the dome whose top swells "
+          "more has negative principal curvatures and a positive Gaussian curvature K.")
+_K_MODELS = ("Lines are the reduced models' sphere prediction K = kappa_o^2, one line style and marker per model, "
+             "drawn where the model applies; they are not expected to follow the FEM past the sphere-to-cylinder "
+             "bifurcation, where the plate stops being sphere-like.")
+_GALLERY = ("Colour is the volume ratio J (swollen over dry volume) on the deformed top face; every panel has its own "
+            "colour range, so compare colours within a panel only. Lengths in mm.")
+
 STUDY_DATA = {study.name: study for study in (
     StudyData("fig1", "Fig. 1: K at the centre vs alpha; square, G_b = 1e5 and 1e7 Pa", "alpha",
               (0.3, 0.6, 0.8, 1.0), (0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0),
-              (Figure("fig1_K_vs_alpha.png", "Fig. 1: K vs alpha", (0.3, 0.95, 10)),
-               Figure("fig1_shapes.png", "Fig. 1 shapes"))),
+              (Figure("fig1_K_vs_alpha.png", "Fig. 1: Gaussian curvature K at the centre against the modulus ratio "
+                      "alpha = G_t/G_b of the square plate (h/L = 0.07), soft bottom layer (G_b = 1e5 Pa, left) and "
+                      f"stiff one (G_b = 1e7 Pa, right). {_MARKERS} {_K_MODELS} {_SIGNS}", (0.3, 0.95, 10)),
+               Figure("fig1_shapes.png", "Fig. 1, shapes: the stiff plate (G_b = 1e7 Pa) at the largest, a middle and "
+                      "the smallest computed alpha, each point's stable state (the symmetric one when it is stable, "
+                      f"else the seeded one; a panel says so when neither is stable). {_GALLERY}"))),
     StudyData("fig2", "Fig. 2: K at the centre vs h/L; square, G_b = 1e5 Pa, alpha = 0.7", "slenderness",
               (0.05, 0.07, 0.1, 0.2), (0.05, 0.06, 0.07, 0.08, 0.1, 0.12, 0.15, 0.2),
-              (Figure("fig2_K_vs_slenderness.png", "Fig. 2: K vs h/L", (0.05, 0.2, 10)),
-               Figure("fig2_shapes.png", "Fig. 2 shapes"))),
+              (Figure("fig2_K_vs_slenderness.png", "Fig. 2: Gaussian curvature K at the centre against the "
+                      "slenderness h/L of the square plate with G_b = 1e5 Pa and alpha = 0.7 (side L = 1 cm, h "
+                      f"varies). {_MARKERS} {_K_MODELS} {_SIGNS}", (0.05, 0.2, 10)),
+               Figure("fig2_shapes.png", "Fig. 2, shapes: the thinnest, a middle and the thickest computed plate, "
+                      f"each point's stable state (symmetric when stable, else seeded). {_GALLERY}"))),
     StudyData("fig3", "Fig. 3: kappa_1, kappa_2 vs AR; G_b = 1e7 Pa, alpha = 0.7", "aspect_ratio",
               (0.1, 0.3, 0.5, 1.0), (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0),
-              (Figure("fig3_kappa_vs_AR.png", "Fig. 3: curvatures vs AR", (0.1, 1.0, 10)),
-               Figure("fig3_shapes.png", "Fig. 3 shapes"))),
+              (Figure("fig3_kappa_vs_AR.png", "Fig. 3: principal curvatures at the centre, kappa_1 along the short "
+                      "side x (blue) and kappa_2 along the long side y (red), against the aspect ratio AR = L1/L2 of "
+                      "the stiff plate (G_b = 1e7 Pa, alpha = 0.7, h/L = 0.07, L2 = 1 cm). "
+                      f"{_MARKERS} Lines are the Ritz plate model's kappa_1 (solid, crosses) and kappa_2 (dashed, "
+                      "plus signs) in the same sign convention; the grey dash-dotted line is -kappa_o, the natural "
+                      "curvature the Ritz model is given (its model named in the legend), which a long narrow strip "
+                      "approaches. "
+                      f"{_SIGNS}", (0.1, 1.0, 10)),
+               Figure("fig3_shapes.png", "Fig. 3, shapes: every computed aspect ratio, each point's stable state "
+                      f"(the branch is named in the panel title). {_GALLERY}"))),
     StudyData("fig45", "Figs. 4-5: architectures T, B, TB vs AR; G_b = 1e5 Pa, alpha = 0.7", "aspect_ratio",
               (0.1, 0.6, 1.0), (0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0),
-              (Figure("fig4_shapes.png", "Fig. 4: architectures"),
-               Figure("fig5_kappa_vs_AR_architectures.png", "Fig. 5: curvatures of the architectures"))),
+              (Figure("fig4_shapes.png", "Fig. 4: the fibre-reinforced plates (G_b = 1e5 Pa, alpha = 0.7, fibre "
+                      "stiffness gamma = 10, fibres along y): architectures T (fibres in the top layer), B (bottom) "
+                      "and TB (both) in rows, aspect ratio decreasing from left to right. A panel marked 'passes "
+                      "through itself' shows a FEM state whose sheet intersects itself (the model has no contact), "
+                      f"which is not a physical shape. {_GALLERY}"),
+               Figure("fig5_kappa_vs_AR_architectures.png", "Fig. 5: principal curvatures at the centre, kappa_1 "
+                      "along x (across the fibres, blue) and kappa_2 along y (along the fibres, red), against the "
+                      "aspect ratio for the three architectures, one panel each; the FEM states are single solves "
+                      "(no seeded branch). No reduced model of this toolkit predicts their magnitudes; the directional "
+                      "mismatch (2.11) predicts their signs, written under each panel's title with the FEM's "
+                      f"agreement (yes/no) at every computed aspect ratio. {_SIGNS}"))),
     StudyData("figB6", "Fig. B.6: mesh convergence of K on the appendix B plate", "elements_per_side",
               (2, 4, 6, 8), (2, 4, 6, 8, 12, 16, 24, 32),
-              (Figure("figB6_mesh_convergence.png", "Fig. B.6: mesh convergence"),
-               Figure("work_precision.png", "Error against run time"))),
+              (Figure("figB6_mesh_convergence.png", "Fig. B.6: mesh convergence on the appendix B plate (square, "
+                      "G_b = 1e7 Pa, alpha = 0.7, h/L = 0.07): relative error |K - K_ref|/K_ref of the centre Gaussian "
+                      "curvature against the number of degrees of freedom (left) and against the solve's wall time "
+                      "(right), both on log scales, for three discretisations: Hex2 (27-node) and HexS2 (20-node "
+                      "serendipity) hexahedra with one element per layer, and Hex2 with two. K_ref = 1456.35 1/m^2 "
+                      "is an independent high-order value; where an error comes within a decade of its stated "
+                      "uncertainty (0.05 1/m^2), a dotted line marks it: no error below it is meaningful. The error need not fall monotonically on coarse meshes: read the error of "
+                      "each mesh, not a convergence rate."),
+               Figure("work_precision.png", "Error against run time on the appendix B plate: the FEM discretisations "
+                      "(lines, one per family) and each reduced model (one marker each: its run time against its "
+                      "relative disagreement with K_ref = 1456.35 1/m^2). A natural-curvature model predicts "
+                      "K = kappa_o^2; the Ritz plate model predicts kappa_1 kappa_2."))),
 )}
 """The paper's studies by name (the fig. B.6 ladder counts elements per side of the full plate)."""
 

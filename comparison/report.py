@@ -1,33 +1,43 @@
 """The report: every study solved (or read from the cache), compared with the reduced models.
 
 ``build_report(out)`` writes ``out/index.html`` (self-contained but for its
-PNG figures in ``out/figures/``), ``out/tables/*.csv``, ``out/results.json``;
-every file appears atomically, ``index.html`` last, so an interrupted run
-leaves the previous report's files or complete new ones, never a partial file.
+PNG figures in ``out/figures/``), ``out/tables/*.csv`` and ``*.json``, and
+``out/results.json``; every file appears atomically, ``index.html`` last, so
+an interrupted run leaves the previous report's files or complete new ones,
+never a partial file. Every option is checked before anything is created.
+
+The report knows no study by name: it runs the phases solve, tables, audit
+and figures over the :data:`comparison.studies.STUDIES` records (each with
+its points, its figures and its claims), then renders the page from
+:data:`SECTIONS`. A section is a function ``section(context) -> Section or
+None`` of the :class:`ReportContext`; to add one (the atlas, say), write it
+and call :func:`register_section`. A section may write files of its own
+(:meth:`ReportContext.write_rows`): they are linked from the "Files" section,
+which comes last.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import html
 import json
 import os
 import platform
+import sys
 import time
 
 import numpy as np
 
-from platetheory import CURVATURE_MODELS, Bath, natural_curvature
-from platetheory.errors import GelsheetsError, ParameterError
+from platetheory.errors import ParameterError
 from platetheory.files import atomic_write_text, writable_directory
-from fem3d.options import DEFAULT_ELEMENTS_PER_LAYER, DEFAULT_ELEMENTS_PER_SIDE
 
 from . import audit, rows as row_io, tables
+from .paper import IMPERFECTION, K_REFERENCE, K_REFERENCE_UNCERTAINTY
 from .results import as_point_result
-from .paper import K_REFERENCE, REFERENCE_ALPHA, SOFT_MODULUS, STIFF_MODULUS, STUDY_DATA, paper_plate
-from .studies import NARROW_ELEMENTS, QUICK_ELEMENTS, STUDIES, study_points
-from .sweep import executor_for, run_sweep
-from .workprecision import work_precision_table
+from .studies import NARROW_ASPECT_RATIO, NARROW_ELEMENTS, QUICK_ELEMENTS, STUDIES, study_points
+from .sweep import check_jobs, executor_for, run_sweep
+from .workprecision import mesh_of, work_precision_table
 
-__all__ = ["ReportResult", "build_report"]
+__all__ = ["ReportResult", "ReportContext", "Section", "SECTIONS", "register_section", "build_report",
+           "default_cache_dir"]
 
 
 @dataclass(frozen=True)
@@ -53,314 +63,101 @@ class ReportResult:
     wall_time_s: float
 
 
-def _figure_path(figdir, study, index):
-    """Where figure ``index`` of ``study`` (:attr:`comparison.paper.StudyData.figures`) is written."""
-    return os.path.join(figdir, STUDY_DATA[study].figures[index].file)
+@dataclass(frozen=True)
+class Section:
+    """One section of the page: its heading, its HTML body, and the anchor it can be linked by."""
+
+    title: str
+    html: str
+    anchor: str = ""
 
 
-def _model_grid(study):
-    """The parameter grid of the reduced-model curves of ``study``'s first figure."""
-    start, stop, count = STUDY_DATA[study].figures[0].model_range
-    return np.linspace(start, stop, count)
+@dataclass
+class ReportContext:
+    """Everything a section or a figure can read: the results, the analysis tables, where files go.
+
+    Attributes
+    ----------
+    out, figdir, tabdir : str
+        The report's directory, its ``figures/`` and its ``tables/``.
+    quick : bool
+        The quick studies (coarse meshes).
+    studies : list of str
+        Names of the studies in this report (keys of :data:`comparison.studies.STUDIES`).
+    results : dict
+        Study name -> list of :class:`~comparison.results.PointResult`.
+    disagreement, audit, work_precision, fem_rows, summary : list of dict
+        The tables (:mod:`comparison.tables`, :mod:`comparison.audit`,
+        :mod:`comparison.workprecision`), fractions as computed.
+    timing_note : str
+        How the FEM run times were measured (one sentence, for captions).
+    figures : list of tuple
+        ``(study, spec, notes)`` of every figure drawn (:class:`comparison.paper.Figure`).
+    files : list of tuple
+        ``(path relative to out, description)`` of every data file written.
+    """
+
+    out: str
+    figdir: str
+    tabdir: str
+    quick: bool
+    studies: list
+    results: dict
+    disagreement: list = field(default_factory=list)
+    audit: list = field(default_factory=list)
+    work_precision: list = field(default_factory=list)
+    fem_rows: list = field(default_factory=list)
+    summary: list = field(default_factory=list)
+    timing_note: str = ""
+    figures: list = field(default_factory=list)
+    files: list = field(default_factory=list)
+
+    @property
+    def all_results(self) -> list:
+        """Every study's results, in report order."""
+        return [r for name in self.studies for r in self.results[name]]
+
+    def write_rows(self, name, rows, description, columns=None, as_json=False):
+        """Write ``rows`` to ``tables/name`` (CSV, or JSON with ``as_json``) and list it in the Files section."""
+        path = os.path.join(self.tabdir, name)
+        if as_json:
+            row_io.write_json(rows, path)
+        else:
+            row_io.write_csv(rows, path, columns)
+        self.add_file(path, description)
+
+    def add_file(self, path, description):
+        """List ``path`` (inside :attr:`out`) with a one-sentence ``description`` in the Files section."""
+        self.files.append((os.path.relpath(path, self.out), description))
 
 
-def _solved(results, **params):
-    return [r for r in results if r.fem is not None and all(r.params.get(k) == v for k, v in params.items())]
+def default_cache_dir(out: str) -> str:
+    """The cache of a report written to ``out`` when no ``cache_dir`` is given: ``out/cache``."""
+    return os.path.join(out, "cache")
 
 
-def _series_fem(results, x_key, y):
-    pts = sorted(((r.params[x_key], y(r.fem), r.fem.stable) for r in results), key=lambda t: t[0])
-    return [p[0] for p in pts], [p[1] for p in pts], [p[2] for p in pts]
+class _Phases:
+    """One line on stderr per phase of the report (and per figure), with the elapsed time."""
+
+    def __init__(self, enabled):
+        self.enabled = enabled
+        self.start = time.perf_counter()
+
+    def __call__(self, text):
+        if self.enabled:
+            print(f"report [{time.perf_counter() - self.start:6.1f} s]: {text}", file=sys.stderr, flush=True)
 
 
-def _model_curve(plates, model):
-    """``kappa_o`` of ``model`` for each ``(x, plate)``; points where the model does not apply are dropped."""
-    xs, ks = [], []
-    for x, plate in plates:
-        try:
-            ks.append(natural_curvature(plate, model=model))
-        except GelsheetsError:
-            continue
-        xs.append(x)
-    return xs, ks
-
-
-def _branch_series(results, x_key, y, label, **style):
-    """FEM series of each branch present in ``results`` (symmetric: circles, seeded: triangles)."""
-    out = []
-    for branch, marker, line in (("symmetric", "o", "-"), ("seeded", "^", ":")):
-        sub = [r for r in results if r.params.get("branch", "symmetric") == branch]
-        if sub:
-            xs, ys, st = _series_fem(sub, x_key, y)
-            out.append({"label": f"{label} ({branch})", "x": xs, "y": ys, "stable": st, "kind": "fem",
-                        "marker": marker, "line": line, **style})
-    return out
-
-
-def _preferred(results):
-    """One state per point: the first stable one (symmetric before seeded), else the first."""
-    by_point = {}
-    for r in results:
-        key = json.dumps({k: v for k, v in r.params.items() if k != "branch"}, sort_keys=True)
-        by_point.setdefault(key, []).append(r)
-    return [next((r for r in group if r.fem.observable), group[0]) for group in by_point.values()]
-
-
-def _k_panel(results, x_key, xlabel, plates, title):
-    """Panel of K at the centre vs a parameter: FEM markers and ``kappa_o^2`` of every reduced model."""
-    series = _branch_series(results, x_key, lambda f: f.gaussian_curvature, "3D FEM", color="k")
-    for k, model in enumerate(CURVATURE_MODELS):
-        mx, mk = _model_curve(plates, model)
-        series.append({"label": f"{model} $\\kappa_o^2$", "x": mx, "y": np.square(mk), "kind": "model",
-                       "color": f"C{k}"})
-    ys = [y for s in series if s["kind"] == "fem" for y in s["y"]]
-    # Reduced models can overshoot the FEM by orders of magnitude: keep the FEM readable.
-    return {"xlabel": xlabel, "ylabel": "Gaussian curvature K at the centre (1/m$^2$)", "series": series,
-            "title": title, "ylim": (min(0.0, min(ys)), 3.0 * max(abs(y) for y in ys)) if ys else None}
-
-
-def _fig1(results, figdir, figures):
-    panels = []
-    for g_b in (SOFT_MODULUS, STIFF_MODULUS):
-        sub = _solved(results, bottom_modulus=g_b)
-        if not sub:
-            continue
-        plates = [(a, paper_plate(g_b, a)) for a in _model_grid("fig1")]
-        panels.append(_k_panel(sub, "alpha", r"modulus ratio $\alpha = G_t/G_b$", plates,
-                               f"$G_b$ = {g_b:.0e} Pa, square, h/L = 0.07"))
-    if panels:
-        figures.curve_figure(_figure_path(figdir, "fig1", 0), panels,
-                             "Fig. 1: K at the centre vs alpha (reduced models: K = kappa_o^2)")
-    gallery = [{"title": f"alpha = {r.params['alpha']}, G_b = {r.params['bottom_modulus']:.0e} Pa",
-                "surface": r.fem.surface}
-               for r in sorted(_preferred(_solved(results, bottom_modulus=STIFF_MODULUS)),
-                               key=lambda r: -r.params["alpha"])]
-    if gallery:
-        figures.shape_gallery(_figure_path(figdir, "fig1", 1), gallery[:3] if len(gallery) <= 3 else
-                              [gallery[0], gallery[len(gallery) // 2], gallery[-1]],
-                              title="Fig. 1: deformed top faces coloured by J")
-
-
-def _fig2(results, figdir, figures):
-    sub = _solved(results)
-    if not sub:
-        return
-    plates = [(s, paper_plate(SOFT_MODULUS, REFERENCE_ALPHA, slenderness=s)) for s in _model_grid("fig2")]
-    panel = _k_panel(sub, "slenderness", "slenderness h/L", plates, r"$G_b$ = 1e5 Pa, $\alpha$ = 0.7, square")
-    figures.curve_figure(_figure_path(figdir, "fig2", 0), [panel],
-                         "Fig. 2: K at the centre vs h/L")
-    ordered = sorted(_preferred(sub), key=lambda r: r.params["slenderness"])
-    figures.shape_gallery(_figure_path(figdir, "fig2", 1),
-                          [{"title": f"h/L = {r.params['slenderness']}", "surface": r.fem.surface}
-                           for r in [ordered[0], ordered[len(ordered) // 2], ordered[-1]]],
-                          title="Fig. 2: deformed top faces coloured by J")
-
-
-def _fig3(results, figdir, figures):
-    sub = _solved(results)
-    series = [s for key, color in (("kappa_1", "C0"), ("kappa_2", "C3"))
-              for s in _branch_series(sub, "aspect_ratio", lambda f, key=key: getattr(f, key), f"FEM {key}",
-                                      color=color)]
-    if not series:
-        return
-    ars = _model_grid("fig3")
-    ritz = {"kappa_1": [], "kappa_2": [], "x": []}
-    for ar in ars:
-        plate = paper_plate(STIFF_MODULUS, REFERENCE_ALPHA, aspect_ratio=ar)
-        try:
-            state = tables.ritz_state(plate, Bath(), natural_curvature(plate, model=tables.RITZ_CURVATURE_MODEL))
-        except GelsheetsError:
-            continue
-        ritz["x"].append(ar)
-        # The Ritz model reports magnitudes with kappa_1 the larger; the bilayer rolls about
-        # the long side, so the larger curvature is along the short side x; dome sign < 0.
-        ritz["kappa_1"].append(-state.kappa_1)
-        ritz["kappa_2"].append(-state.kappa_2)
-    series.append({"label": "Ritz plate kappa_1", "x": ritz["x"], "y": ritz["kappa_1"], "kind": "model", "color": "C0"})
-    series.append({"label": "Ritz plate kappa_2", "x": ritz["x"], "y": ritz["kappa_2"], "kind": "model", "color": "C3"})
-    figures.curve_figure(_figure_path(figdir, "fig3", 0),
-                         [{"xlabel": "aspect ratio AR = L1/L2", "ylabel": r"principal curvature (1/m); dome < 0",
-                           "series": series, "title": r"$G_b$ = 1e7 Pa, $\alpha$ = 0.7, h/L = 0.07"}],
-                         "Fig. 3: centre curvatures vs AR (open markers: unstable states)")
-    chosen = sorted(_preferred(sub), key=lambda r: -r.params["aspect_ratio"])
-    figures.shape_gallery(_figure_path(figdir, "fig3", 1),
-                          [{"title": f"AR = {r.params['aspect_ratio']} ({r.params['branch']})",
-                            "surface": r.fem.surface} for r in chosen],
-                          ncols=min(4, len(chosen)), title="Fig. 3: deformed top faces coloured by J")
-
-
-def _fig45(results, figdir, figures):
-    panels, gallery = [], []
-    for arch in ("T", "B", "TB"):
-        sub = _solved(results, architecture=arch)
-        if not sub:
-            continue
-        series = []
-        for key, color in (("kappa_1", "C0"), ("kappa_2", "C3")):
-            xs, ys, st = _series_fem(sub, "aspect_ratio", lambda f, key=key: getattr(f, key))
-            series.append({"label": f"FEM {key}", "x": xs, "y": ys, "stable": st, "kind": "fem", "color": color})
-        panels.append({"xlabel": "aspect ratio AR = L1/L2", "ylabel": "principal curvature (1/m)",
-                       "series": series, "title": f"architecture {arch}"})
-        gallery += [{"title": f"{arch}, AR = {r.params['aspect_ratio']}", "surface": r.fem.surface}
-                    for r in sorted(sub, key=lambda r: -r.params["aspect_ratio"])]
-    if panels:
-        figures.curve_figure(_figure_path(figdir, "fig45", 1), panels,
-                             "Fig. 5: centre curvatures of the fibre architectures (fibres along y)")
-        figures.shape_gallery(_figure_path(figdir, "fig45", 0), gallery, ncols=3,
-                              title="Fig. 4: architectures T, B, TB (rows) coloured by J")
-
-
-def _figB6(results, figdir, figures, wp_rows):
-    series = []
-    families = sorted({(r.params["element"], r.params["elements_per_layer"]) for r in _solved(results)})
-    for k, (element, per_layer) in enumerate(families):
-        sub = _solved(results, element=element, elements_per_layer=per_layer)
-        xs, ys, st = _series_fem(sub, "elements_per_side", lambda f: f.gaussian_curvature)
-        series.append({"label": f"{element}, {per_layer} el./layer", "x": xs, "y": ys, "stable": st,
-                       "kind": "fem", "color": f"C{k}"})
-    if not series:
-        return
-    xmax = max(max(s["x"]) for s in series)
-    series.append({"label": f"independent high-order value {K_REFERENCE}", "x": [2, xmax],
-                   "y": [K_REFERENCE, K_REFERENCE], "kind": "reference", "color": "k"})
-    figures.curve_figure(_figure_path(figdir, "figB6", 0),
-                         [{"xlabel": "elements per side n (full plate)",
-                           "ylabel": "K at the centre (1/m$^2$)", "series": series}],
-                         "Fig. B.6: mesh convergence, appendix B case")
-    fem_curves = {}
-    for row in wp_rows:
-        if row["kind"] == "fem" and row["rel_error"] is not None and row["wall_time_s"]:
-            c = fem_curves.setdefault(row["family"], {"label": row["family"], "time_s": [], "error": []})
-            c["time_s"].append(row["wall_time_s"])
-            c["error"].append(row["rel_error"])
-    points = [{"label": row["family"], "time_s": row["wall_time_s"], "error": row["rel_error"]}
-              for row in wp_rows if row["kind"] == "reduced" and row["rel_error"] is not None]
-    figures.work_precision_figure(_figure_path(figdir, "figB6", 1), list(fem_curves.values()), points,
-                                  "Error in K vs run time (appendix B case)")
-
-
-FIGURES = {"fig1": _fig1, "fig2": _fig2, "fig3": _fig3, "fig45": _fig45}
-
-
+# ---------------------------------------------------------------- analysis
 def _fem_rows(results):
     rows = []
-    keys = ("kappa_1", "kappa_2", "gaussian_curvature", "stable", "negative_directions", "deformed_aspect_ratio",
-            "dofs", "newton_iterations", "wall_time_s")
+    keys = ("kappa_1", "kappa_2", "gaussian_curvature", "stable", "negative_directions", "self_contact",
+            "deformed_aspect_ratio", "dofs", "newton_iterations", "wall_time_s")
     for r in results:
         rows.append({"study": r.study, "params": r.params,
                      **{key: None if r.fem is None else getattr(r.fem, key) for key in keys},
                      "error": None if r.error is None else r.error.message})
     return rows
-
-
-def _html(sections, meta):
-    css = ("body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
-           "table{border-collapse:collapse;font-size:12px;margin:1em 0}td,th{border:1px solid #ccc;"
-           "padding:2px 6px;text-align:left;vertical-align:top}th{background:#f3f3f3}"
-           ".flag,.flagged{background:#fde2e2}img{max-width:100%;border:1px solid #eee;margin:0.5em 0}"
-           "h2{border-bottom:1px solid #ddd;padding-bottom:0.2em;margin-top:2em}code{background:#f5f5f5}"
-           ".meta{color:#666;font-size:13px}")
-    body = [f"<h1>gelsheets report</h1><p class='meta'>{html.escape(meta)}</p>"]
-    body += [f"<h2>{html.escape(title)}</h2>{content}" for title, content in sections]
-    return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>gelsheets report</title>"
-            f"<style>{css}</style></head><body>{''.join(body)}</body></html>\n")
-
-
-def _details(content, label="show"):
-    return f"<details><summary>{label}</summary>{content}</details>"
-
-
-def _img(name, caption):
-    return (f"<figure><img src='figures/{html.escape(name)}' alt='{html.escape(caption)}'>"
-            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
-
-
-def build_report(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, studies=None, progress=None):
-    """Solve the studies, compare with the reduced models, write the report to ``out``.
-
-    Parameters
-    ----------
-    out : str
-        Output directory (created if needed).
-    quick : bool
-        Coarse meshes and fewer points (the studies' ``quick`` variants).
-    jobs : int, optional
-        Parallel local FEM solves.
-    scheduler : str, optional
-        Dask scheduler address (``tcp://HOST:PORT``).
-    cache_dir : str, optional
-        Cache of solved scenes; default ``out/cache``.
-    studies : sequence of str, optional
-        Subset of :data:`comparison.studies.STUDIES` (default: all).
-    progress : bool, optional
-        Progress line on stderr (default: when stderr is a terminal).
-
-    Returns
-    -------
-    ReportResult
-    """
-    t0 = time.perf_counter()
-    names = list(STUDIES) if studies is None else list(studies)
-    for name in names:
-        if name not in STUDIES:
-            raise ParameterError("study", name, f"one of {', '.join(STUDIES)}")
-    out = writable_directory(out, "--out")
-    figdir = writable_directory(os.path.join(out, "figures"), "--out")
-    tabdir = writable_directory(os.path.join(out, "tables"), "--out")
-    cache_dir = cache_dir or os.path.join(out, "cache")
-    points = {name: study_points(name, quick) for name in names}
-    executor = executor_for(scheduler, jobs) if scheduler else None
-    flat = [p for name in names for p in points[name]]
-    before = time.perf_counter()
-    solved = [as_point_result(r) for r in run_sweep(flat, cache_dir, executor=executor, jobs=jobs, progress=progress)]
-    sweep_time = time.perf_counter() - before
-    results, k = {}, 0
-    for name in names:
-        results[name] = solved[k:k + len(points[name])]
-        k += len(points[name])
-    all_results = [r for name in names for r in results[name]]
-
-    from . import figures
-
-    files = []
-    rows = tables.disagreement_rows([r for r in all_results if r.study != "figB6"])
-    audit_rows = audit.seed_audit(all_results)
-    wp_rows = []
-    if "figB6" in results and any(r.fem is not None for r in results["figB6"]):
-        wp_rows = work_precision_table(results["figB6"], reference_K=K_REFERENCE)
-    for name, draw in FIGURES.items():
-        if name in results:
-            draw(results[name], figdir, figures)
-    if "figB6" in results:
-        _figB6(results["figB6"], figdir, figures, wp_rows)
-
-    row_io.write_csv(rows, os.path.join(tabdir, "disagreement.csv"))
-    row_io.write_json(rows, os.path.join(tabdir, "disagreement.json"))
-    audit.write_csv(audit_rows, os.path.join(tabdir, "seed_audit.csv"))
-    fem_rows = _fem_rows(all_results)
-    row_io.write_csv(fem_rows, os.path.join(tabdir, "fem_results.csv"))
-    if wp_rows:
-        row_io.write_csv(wp_rows, os.path.join(tabdir, "work_precision.csv"))
-    meta = {"quick": quick, "studies": names, "solves": len(all_results),
-            "sweep_wall_time_s": sweep_time, "python": platform.python_version(),
-            "machine": f"{platform.machine()}, {os.cpu_count()} CPUs"}
-    atomic_write_text(os.path.join(out, "results.json"),
-                      json.dumps({"meta": meta, "results": [r.to_dict() for r in all_results], "disagreement": rows,
-                                  "seed_audit": audit_rows, "work_precision": wp_rows}, indent=1))
-
-    summary = _model_summary(rows, all_results)
-    row_io.write_csv(summary, os.path.join(tabdir, "model_summary.csv"))
-    sections = _sections(rows, audit_rows, wp_rows, fem_rows, summary, figdir, quick)
-    total = time.perf_counter() - t0
-    meta_text = (f"{'quick' if quick else 'full'} report; {len(all_results)} FEM points (solved or cached) "
-                 f"in {sweep_time:.1f} s; total {total:.1f} s; "
-                 f"Python {meta['python']} on {meta['machine']}.")
-    index = os.path.join(out, "index.html")
-    atomic_write_text(index, _html(sections, meta_text))
-    for folder in (out, figdir, tabdir):
-        files += [os.path.join(folder, f) for f in sorted(os.listdir(folder))
-                  if os.path.isfile(os.path.join(folder, f))]
-    return ReportResult(index, files, len(all_results), sweep_time, time.perf_counter() - t0)
 
 
 def _model_summary(rows, results):
@@ -384,29 +181,399 @@ def _model_summary(rows, results):
     return out
 
 
-def _sections(rows, audit_rows, wp_rows, fem_rows, summary, figdir, quick):
-    accuracy = (f"Quick report: coarse meshes ({QUICK_ELEMENTS} elements per side; narrow plates "
-                f"{NARROW_ELEMENTS[True]}); the mesh-convergence study (Fig. B.6 below) shows their error in K, "
-                "a few percent." if quick else
+def _timing_note(jobs, scheduler):
+    where = ("on the Dask cluster" if scheduler else "one at a time (--jobs 1)" if jobs == 1 else
+             f"with up to {jobs or os.cpu_count() or 1} solves in parallel on {os.cpu_count()} CPUs")
+    return (f"Run times are each solve's own wall time, measured in this report's sweep {where} or read from the "
+            "cache of an earlier run; on a shared or parallel machine they are noisy and need not grow with the "
+            "mesh, so benchmarks/bench_appendix_b.py measures them serially on a quiet machine.")
+
+
+def _mesh_caveats(rows, quick):
+    """The audit rows with a ``caveat`` column: in a quick report, where a coarse mesh decides a FEM verdict."""
+    if not quick:
+        return [{**row, "caveat": None} for row in rows]
+    ladder = STUDIES["figB6"].data.values(True), STUDIES["figB6"].data.values(False)
+    meshes = (f"decided on the quick meshes ({QUICK_ELEMENTS} elements per side, {NARROW_ELEMENTS[True]} for "
+              f"AR <= {NARROW_ASPECT_RATIO:g}); rerun without --quick before citing it")
+    convergence = (f"mesh convergence judged on the quick ladder n = {', '.join(map(str, ladder[0]))} only (the "
+                   f"full report's ladder reaches n = {ladder[1][-1]}); rerun without --quick before citing it")
+    out = []
+    for row in rows:
+        caveat = None
+        if row["source"] == "fem" and row["verdict"] != "not computed":
+            caveat = convergence if "B.6" in row["where"] else meshes
+        out.append({**row, "caveat": caveat})
+    return out
+
+
+# ---------------------------------------------------------------- HTML helpers
+def _percent(value):
+    if value is None:
+        return None
+    pct = 100 * value
+    return f"{pct:.3g} %" if abs(pct) < 1000 else f"{pct:.0f} %"
+
+
+def _with_percent(rows, keys):
+    """Copies of ``rows`` with the fractions in ``keys`` written as percentages (the page's one unit style)."""
+    return [{k: _percent(v) if k in keys and isinstance(v, (int, float)) else v for k, v in row.items()}
+            for row in rows]
+
+
+def _details(content, label="show"):
+    return f"<details><summary>{label}</summary>{content}</details>"
+
+
+def _p(*sentences):
+    return "<p>" + " ".join(html.escape(s) for s in sentences) + "</p>"
+
+
+def _compared(rows):
+    """Disagreement rows that compare something (an "n/a" row, where a model does not apply, does not)."""
+    return [r for r in rows if not str(r.get("note") or "").startswith("n/a")]
+
+
+def _mesh_sentence(results):
+    """The FEM meshes of ``results``, as one sentence."""
+    meshes = {}
+    for r in results:
+        if r.fem is None:
+            continue
+        element, per_side, per_layer = mesh_of(r)
+        meshes.setdefault((element, per_side, per_layer, r.fem.symmetry or "full"), []).append(r)
+    if not meshes:
+        return ""
+    if len(meshes) > 3:
+        return f"FEM meshes: {len(meshes)} meshes, as labelled in the figure."
+    parts = [f"{element}, {per_side} elements per side of the full plate and {per_layer} per layer, "
+             f"{'quarter model' if symmetry == 'quarter' else 'full plate'} ({len(group)} states)"
+             for (element, per_side, per_layer, symmetry), group in sorted(meshes.items())]
+    return "FEM meshes: " + "; ".join(parts) + "."
+
+
+def _quick_accuracy(context):
+    """One sentence on the error of the quick mesh in K, measured by this report when it can be."""
+    level = [row for row in context.work_precision if row["kind"] == "fem" and row["element"] == "hex2"
+             and row["elements_per_layer"] == 1 and row["elements_per_side"] == QUICK_ELEMENTS and row["rel_error"]]
+    if level:
+        return (f"Quick report: coarse meshes ({QUICK_ELEMENTS} elements per side, {NARROW_ELEMENTS[True]} for "
+                f"AR <= {NARROW_ASPECT_RATIO:g}), whose error in K on the appendix B plate is "
+                f"{_percent(level[0]['rel_error'])} (measured in this report's mesh convergence study).")
+    return (f"Quick report: coarse meshes ({QUICK_ELEMENTS} elements per side, {NARROW_ELEMENTS[True]} for "
+            f"AR <= {NARROW_ASPECT_RATIO:g}), whose error in K on the appendix B plate is about 4 % (measured by "
+            "the figB6 study, not part of this report).")
+
+
+# ---------------------------------------------------------------- sections
+def summary_section(context):
+    """Accuracy of the meshes, the sign convention, the headline count, the per-model summary."""
+    from fem3d.options import DEFAULT_ELEMENTS_PER_LAYER, DEFAULT_ELEMENTS_PER_SIDE
+
+    accuracy = (_quick_accuracy(context) if context.quick else
                 f"Full report: the solver's default mesh ({DEFAULT_ELEMENTS_PER_SIDE} elements per side, "
-                f"{DEFAULT_ELEMENTS_PER_LAYER} quadratic element per layer; narrow plates {NARROW_ELEMENTS[False]}), "
-                "within 0.1 % of an independent high-order value of K on the appendix B case.")
-    flagged = [r for r in rows if r.get("flag")]
-    intro = (f"<p>{html.escape(accuracy)} Sign convention of the curvatures: positive where the middle surface is "
-             "concave towards +z, so a dome whose softer top swells more has negative curvatures; the reduced "
-             f"models' natural curvatures are magnitudes. {len(flagged)} of {len(rows)} comparisons differ by "
-             "more than the stated tolerance (highlighted).</p>")
-    largest = tables.largest_disagreements(rows, 15)
-    sections = [("Summary", intro + "<h3>Reduced models against stable FEM states</h3>"
-                 + row_io.to_html(summary, flagged=lambda r: False))]
-    figs = [(f.file, f.caption) for study in STUDIES.values() for f in study.figures]
-    present = [(f, c) for f, c in figs if os.path.exists(os.path.join(figdir, f))]
-    sections.append(("Figures", "".join(_img(f, c) for f, c in present)))
-    sections.append(("Largest reduced-vs-FEM disagreements (any state)", row_io.to_html(largest)))
-    sections.append(("Seed audit: the paper's quantitative claims", audit.to_html(audit_rows)))
-    if wp_rows:
-        sections.append(("Error against run time (appendix B case)", row_io.to_html(wp_rows)))
-    sections.append(("All disagreement rows", _details(row_io.to_html(rows))))
-    sections.append(("FEM results", _details(row_io.to_html(fem_rows))))
-    sections.append(("Files", "<p>Tables: <code>tables/*.csv</code>; everything: <code>results.json</code>.</p>"))
-    return sections
+                f"{DEFAULT_ELEMENTS_PER_LAYER} quadratic element per layer; {NARROW_ELEMENTS[False]} per side for "
+                f"AR <= {NARROW_ASPECT_RATIO:g}), within 0.1 % of an independent high-order value of K on the "
+                "appendix B plate.")
+    compared = _compared(context.disagreement)
+    flagged = [r for r in compared if r.get("flag")]
+    tolerances = sorted({r["tolerance"] for r in compared if r.get("tolerance") is not None})
+    tolerance = " or ".join(_percent(t) for t in tolerances) or "the stated tolerance"
+    intro = _p(accuracy, "Sign convention of the curvatures: positive where the middle surface is concave towards "
+               "+z, so a dome whose softer top swells more has negative curvatures; the reduced models' natural "
+               "curvatures are magnitudes and are compared with FEM magnitudes.",
+               f"{len(flagged)} of {len(compared)} comparisons differ by more than {tolerance} (rows where a model "
+               "does not apply are not counted).")
+    summary = _with_percent(context.summary, ("median |rel_diff|", "max |rel_diff|"))
+    return Section("Summary", intro + "<h3>Reduced models against stable FEM states</h3>"
+                   + _p("Relative differences (reduced - FEM)/|FEM| in percent, over the stable FEM states only.")
+                   + row_io.to_html(summary, flagged=lambda r: False), "summary")
+
+
+def method_section(context):
+    """How the numbers were obtained: model, meshes, stability and seeding, the audit's rule, the units."""
+    reproduced = audit.numeric_verdict("0.3", 0.2723)
+    differs = audit.numeric_verdict("3.5", 3.4495)
+    body = "".join((
+        "<h3>Model</h3>",
+        _p("Every FEM state is a steady state of the 3D model: each layer is a Flory-Rehner gel (a neo-Hookean "
+           "network with Flory-Huggins mixing, chi = 0.4) swollen to equilibrium with pure water at 293 K, so the "
+           "solvent content follows from the deformation; the energy is minimised by Newton's method. The plate "
+           "is discretised by quadratic hexahedra (Hex2, 27 nodes; HexS2, 20 nodes, where the mesh says so), "
+           "one element per layer through the thickness unless stated. When the plate and its state are "
+           "symmetric about the mid-planes x = 0 and y = 0 (no oblique fibre), a quarter of the plate is "
+           "solved with mirror conditions, which is exact; otherwise the full plate. Curvatures are read at the "
+           "centre of the middle surface from a quadratic fit."),
+        "<h3>Meshes</h3>",
+        _p(_quick_accuracy(context) if context.quick else
+           "Full report: 12 elements per side (16 for narrow plates), within 0.1 % in K on the appendix B plate.",
+           "Each figure's caption lists the meshes of its states; tables/fem_results.csv has the degrees of "
+           "freedom of every solve."),
+        "<h3>Stability and the two branches</h3>",
+        _p("Newton's method converges to saddles of the energy as readily as to minima, so every state is checked: "
+           "the number of negative directions of the full plate's Hessian is counted by inertia (the negative "
+           "pivots of an LDL^T factorisation, which misses none) in each of the four reflection classes of "
+           "the quarter model (symmetric or antisymmetric about x = 0 and about y = 0). A state with no negative "
+           "direction is stable; any other is unstable, drawn with open markers, and is a saddle no experiment "
+           "shows.",
+           "Where a study needs it, each point is solved twice. The symmetric solve starts from the flat plate "
+           "bent into the strip estimate. The seeded solve adds a small cylindrical imperfection, "
+           f"u_z += {IMPERFECTION:g} L2 (x/(L1/2))^2, and lets Newton leave a saddle along its most negative "
+           "direction: this switches to the branch born at the sphere-to-cylinder bifurcation. Where the "
+           "symmetric state is stable, both solves give the same state."),
+        "<h3>How claims and models are judged</h3>",
+        _p("Seed audit: a number of the paper counts as reproduced when the toolkit's value, rounded to the digits "
+           "the paper prints, equals the paper's number (the paper's 0.3 stands for any value in [0.25, 0.35)), "
+           f"or when it lies within {_percent(audit.DEFAULT_AUDIT_TOLERANCE)} of it; otherwise the verdict is "
+           "'differs by X %'. So a relative difference of "
+           f"{_percent(reproduced[1])} can be '{reproduced[0]}' (0.2723 against the paper's 0.3) while "
+           f"{_percent(differs[1])} '{differs[0]}' (3.4495 against the paper's 3.5, which rounds to 3.4). A "
+           "qualitative claim (an inequality, a trend, a shape) is reproduced when it holds for every FEM state "
+           "or plate it speaks of."),
+        _p("Reduced models against the FEM: relative differences (reduced - FEM)/|FEM|, with the FEM as the "
+           "reference; a row is flagged above the tolerance stated in the table. Flat plates and rows where a "
+           "model does not apply are not counted as disagreements."),
+        "<h3>Units</h3>",
+        _p("SI units throughout: lengths in m (mm in the shape galleries), curvatures in 1/m, Gaussian curvature "
+           "in 1/m^2, moduli in Pa. Every relative difference and error on this page is in percent; the CSV and "
+           "JSON files hold the same quantities as fractions (0.05 = 5 %)."),
+    ))
+    return Section("Method", body, "method")
+
+
+def figures_section(context):
+    """Every figure drawn, each with its full caption: what it shows, how to read it, meshes, notes."""
+    parts = []
+    for study, spec, notes in context.figures:
+        mesh = "" if study == "figB6" else _mesh_sentence(context.results[study])
+        quick = _quick_accuracy(context) if context.quick and study != "figB6" else ""
+        caption = " ".join(filter(None, [spec.caption, mesh, quick, *notes]))
+        parts.append(f"<figure><img src='figures/{html.escape(spec.file)}' alt='{html.escape(spec.caption)}'>"
+                     f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+    if not parts:
+        return None
+    return Section("Figures", "".join(parts), "figures")
+
+
+def disagreements_section(context):
+    """The largest reduced-vs-FEM disagreements (any state)."""
+    largest = tables.largest_disagreements(context.disagreement, 15)
+    columns = [c for c in tables.COLUMNS if c != "tolerance"]  # the table's caption states it
+    return Section("Largest reduced-vs-FEM disagreements (any state)",
+                   _p("Relative differences in percent; the full table is tables/disagreement.csv.")
+                   + row_io.to_html(largest, columns), "disagreements")
+
+
+def audit_section(context):
+    """The seed audit: the paper's quantitative claims, each with the toolkit's value and a verdict."""
+    text = _p("Each claim of the paper with the toolkit's value, the reading of the paper used, and the verdict by "
+              "the rule of the method section; rel_diff = (toolkit - paper)/|paper| in percent.",
+              "The caveat column marks the verdicts that quick meshes decide." if context.quick else "")
+    return Section("Seed audit: the paper's quantitative claims",
+                   text + audit.to_html(context.audit, audit.AUDIT_COLUMNS + ("caveat",)), "audit")
+
+
+def work_precision_section(context):
+    """Error against run time of every FEM level and reduced model, on the appendix B plate."""
+    if not context.work_precision:
+        return None
+    rows = _with_percent(context.work_precision, ("rel_error", "rel_error_estimate"))
+    return Section("Error against run time (appendix B plate)",
+                   _p(f"rel_error: against K_ref = {K_REFERENCE} 1/m^2 (an independent high-order value, "
+                      f"uncertainty {K_REFERENCE_UNCERTAINTY} 1/m^2); rel_error_estimate: the family's own estimate "
+                      "of its discretisation error; both in percent.", context.timing_note)
+                   + row_io.to_html(rows), "work-precision")
+
+
+def all_rows_section(context):
+    """Every disagreement row, folded."""
+    columns = [c for c in tables.COLUMNS if c != "tolerance"]
+    return Section("All disagreement rows", _details(row_io.to_html(context.disagreement, columns)), "all-rows")
+
+
+def fem_results_section(context):
+    """Every FEM state, folded."""
+    return Section("FEM results", _details(row_io.to_html(context.fem_rows)), "fem-results")
+
+
+def files_section(context):
+    """Links to every data file the report wrote, each with what it holds."""
+    items = "".join(f"<li><a href='{html.escape(path)}'><code>{html.escape(path)}</code></a>: "
+                    f"{html.escape(description)}</li>" for path, description in context.files)
+    return Section("Files", _p("Every file this report wrote (fractions, not percent, in all of them):")
+                   + f"<ul>{items}</ul>", "files")
+
+
+SECTIONS = [summary_section, method_section, figures_section, disagreements_section, audit_section,
+            work_precision_section, all_rows_section, fem_results_section, files_section]
+"""The page's sections in order: functions ``section(context) -> Section or None`` (None: left out)."""
+
+
+def register_section(section, before="files_section"):
+    """Add ``section(context) -> Section or None`` to :data:`SECTIONS`, before the one named ``before``.
+
+    Parameters
+    ----------
+    section : callable
+        Reads the :class:`ReportContext`; may write files with
+        :meth:`ReportContext.write_rows` (they are linked from the Files section).
+    before : str or None
+        ``__name__`` of the section to insert before (default: the Files
+        section, which lists every file and stays last); None appends.
+
+    Examples
+    --------
+    >>> def note(context):
+    ...     return Section("Note", "<p>hello</p>")
+    >>> register_section(note)
+    >>> SECTIONS[-2] is note and SECTIONS[-1] is files_section
+    True
+    >>> SECTIONS.remove(note)
+    """
+    if not callable(section):
+        raise ParameterError("section", section, "a function section(context) -> Section or None")
+    names = [s.__name__ for s in SECTIONS]
+    if before is None:
+        SECTIONS.append(section)
+    elif before in names:
+        SECTIONS.insert(names.index(before), section)
+    else:
+        raise ParameterError("before", before, f"the name of a section: {', '.join(names)}")
+
+
+def _html(sections, meta):
+    css = ("body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
+           "table{border-collapse:collapse;font-size:12px;margin:1em 0}td,th{border:1px solid #ccc;"
+           "padding:2px 6px;text-align:left;vertical-align:top}th{background:#f3f3f3}"
+           ".flag,.flagged{background:#fde2e2}img{max-width:100%;border:1px solid #eee;margin:0.5em 0}"
+           "figure{margin:1.5em 0}figcaption{font-size:14px;line-height:1.4;color:#333}"
+           "h2{border-bottom:1px solid #ddd;padding-bottom:0.2em;margin-top:2em}code{background:#f5f5f5}"
+           ".meta{color:#666;font-size:13px}")
+    toc = " · ".join(f"<a href='#{html.escape(s.anchor)}'>{html.escape(s.title)}</a>" for s in sections if s.anchor)
+    body = [f"<h1>gelsheets report</h1><p class='meta'>{html.escape(meta)}</p><p>{toc}</p>"]
+    body += [f"<h2 id='{html.escape(s.anchor)}'>{html.escape(s.title)}</h2>{s.html}" for s in sections]
+    return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>gelsheets report</title>"
+            f"<style>{css}</style></head><body>{''.join(body)}</body></html>\n")
+
+
+# ---------------------------------------------------------------- the report
+def _check_names(studies):
+    names = list(STUDIES) if studies is None else list(studies)
+    for name in names:
+        if name not in STUDIES:
+            raise ParameterError("study", name, f"one of {', '.join(STUDIES)}")
+    return names
+
+
+def _solve(names, quick, cache_dir, executor, jobs, progress):
+    points = {name: study_points(name, quick) for name in names}
+    flat = [p for name in names for p in points[name]]
+    solved = [as_point_result(r) for r in run_sweep(flat, cache_dir, executor=executor, jobs=jobs, progress=progress)]
+    results, k = {}, 0
+    for name in names:
+        results[name] = solved[k:k + len(points[name])]
+        k += len(points[name])
+    return results
+
+
+def _tables(context):
+    results = context.all_results
+    context.disagreement = tables.disagreement_rows([r for r in results if r.study != "figB6"])
+    context.fem_rows = _fem_rows(results)
+    context.summary = _model_summary(context.disagreement, results)
+    ladder = context.results.get("figB6", [])
+    if any(r.fem is not None for r in ladder):
+        context.work_precision = work_precision_table(ladder, reference_K=K_REFERENCE)
+    context.write_rows("disagreement.csv", context.disagreement, "every reduced-model prediction against the FEM "
+                       "state of the same plate, with the relative difference and the flag.")
+    context.write_rows("disagreement.json", context.disagreement, "the same rows as JSON.", as_json=True)
+    context.write_rows("model_summary.csv", context.summary, "median and largest |relative difference| per "
+                       "quantity and model, over the stable FEM states.")
+    context.write_rows("fem_results.csv", context.fem_rows, "every FEM state: centre curvatures, stability, "
+                       "self-contact, degrees of freedom, Newton iterations, run time, or the error of a failed solve.")
+    if context.work_precision:
+        context.write_rows("work_precision.csv", context.work_precision, "error in K against run time of every "
+                           "FEM level and reduced model on the appendix B plate.")
+
+
+def build_report(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, studies=None, progress=None):
+    """Solve the studies, compare with the reduced models, write the report to ``out``.
+
+    Parameters
+    ----------
+    out : str
+        Output directory (created if needed).
+    quick : bool
+        Coarse meshes and fewer points (the studies' ``quick`` variants).
+    jobs : int, optional
+        Parallel local FEM solves.
+    scheduler : str, optional
+        Dask scheduler address (``tcp://HOST:PORT``).
+    cache_dir : str, optional
+        Cache of solved scenes; default :func:`default_cache_dir`.
+    studies : sequence of str, optional
+        Subset of :data:`comparison.studies.STUDIES` (default: all).
+    progress : bool, optional
+        One line on stderr per phase (solve, tables, audit, each figure, page)
+        and the sweep's status line; default: when stderr is a terminal.
+
+    Returns
+    -------
+    ReportResult
+
+    Raises
+    ------
+    platetheory.errors.ParameterError
+        A bad study, ``jobs``, ``scheduler`` or directory: before any file or directory is created.
+    """
+    t0 = time.perf_counter()
+    names = _check_names(studies)
+    jobs = check_jobs(jobs)
+    executor = executor_for(scheduler, jobs) if scheduler else None
+    try:
+        out = writable_directory(out, "--out")
+        context = ReportContext(out, writable_directory(os.path.join(out, "figures"), "--out"),
+                                writable_directory(os.path.join(out, "tables"), "--out"), bool(quick), names, {},
+                                timing_note=_timing_note(jobs, scheduler))
+        phase = _Phases(sys.stderr.isatty() if progress is None else bool(progress))
+        phase(f"solve: {', '.join(names)} ({'quick' if quick else 'full'} studies)")
+        before = time.perf_counter()
+        context.results = _solve(names, quick, cache_dir or default_cache_dir(out), executor, jobs, progress)
+        sweep_time = time.perf_counter() - before
+    finally:
+        if executor is not None:
+            executor.shutdown()
+    phase("tables: reduced models against the FEM, work-precision")
+    _tables(context)
+    phase("audit: the paper's claims")
+    context.audit = _mesh_caveats(audit.seed_audit(context.all_results), context.quick)
+    audit.write_csv(context.audit, os.path.join(context.tabdir, "seed_audit.csv"), audit.AUDIT_COLUMNS + ("caveat",))
+    context.add_file(os.path.join(context.tabdir, "seed_audit.csv"), "every quantitative claim of the paper with the "
+                     "toolkit's value, the reading used, the verdict and, in a quick report, the mesh caveat.")
+    drawings = [(name, figure) for name in names for figure in STUDIES[name].figures]
+    for k, (name, figure) in enumerate(drawings, 1):
+        phase(f"figure {k}/{len(drawings)}: {figure.spec.file}")
+        notes = figure.draw(figure.spec, context.results[name], os.path.join(context.figdir, figure.spec.file),
+                            context)
+        if notes is not None:
+            context.figures.append((name, figure.spec, notes))
+    phase("page: results.json and index.html")
+    meta = {"quick": quick, "studies": names, "solves": len(context.all_results), "sweep_wall_time_s": sweep_time,
+            "python": platform.python_version(), "machine": f"{platform.machine()}, {os.cpu_count()} CPUs"}
+    atomic_write_text(os.path.join(out, "results.json"),
+                      json.dumps({"meta": meta, "results": [r.to_dict() for r in context.all_results],
+                                  "disagreement": context.disagreement, "seed_audit": context.audit,
+                                  "work_precision": context.work_precision}, indent=1))
+    context.add_file(os.path.join(out, "results.json"), "everything above in one file: the run's metadata, every "
+                     "sweep result (scene, options, FEM summary with the deformed surface, or the error), and the "
+                     "disagreement, audit and work-precision rows.")
+    sections = [s for s in (section(context) for section in SECTIONS) if s is not None]
+    meta_text = (f"{'quick' if quick else 'full'} report of {', '.join(names)}; {len(context.all_results)} FEM points "
+                 f"(solved or cached) in {sweep_time:.1f} s; total {time.perf_counter() - t0:.1f} s; "
+                 f"Python {meta['python']} on {meta['machine']}.")
+    index = os.path.join(out, "index.html")
+    atomic_write_text(index, _html(sections, meta_text))
+    files = [os.path.join(out, path) for path, _ in context.files]
+    files += [os.path.join(context.figdir, spec.file) for _, spec, _ in context.figures] + [index]
+    phase(f"done: {index}")
+    return ReportResult(index, files, len(context.all_results), sweep_time, time.perf_counter() - t0)

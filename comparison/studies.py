@@ -2,9 +2,12 @@
 
 Every study is one :class:`Study` record in :data:`STUDIES`: its sweep
 points (a list of :class:`~comparison.sweep.SweepPoint`, :func:`study_points`),
-its figures and its ranges (:class:`comparison.paper.StudyData`) and its
-claims (the audit function that checks the paper's statements about it).
-The paper's numbers are in :mod:`comparison.paper`.
+its ranges (:class:`comparison.paper.StudyData`), its figures
+(:class:`StudyFigure`: the paper's caption and file with the function that
+draws it, from :mod:`comparison.studyfigures`) and its claims (the audit
+function that checks the paper's statements about it). The report iterates
+over these records and knows no study by name; a new study is one more
+record. The paper's numbers are in :mod:`comparison.paper`.
 
 ``quick=True`` gives coarse meshes (:data:`QUICK_ELEMENTS` elements per
 side, narrow plates excepted) and 3–4 points per curve, for a report in well
@@ -33,13 +36,13 @@ from fem3d.options import MeshOptions
 from platetheory.errors import ParameterError
 from platetheory.models import LayeredPlate
 
-from . import audit
+from . import audit, studyfigures
 from .paper import (ARCHITECTURES, IMPERFECTION, REFERENCE_ALPHA, SOFT_MODULUS, STIFF_MODULUS, STUDY_DATA,
-                    StudyData, paper_plate)
+                    Figure, StudyData, paper_plate)
 from .scene import Scene
 from .sweep import SweepPoint
 
-__all__ = ["Study", "STUDIES", "study_points", "elements_per_side", "QUICK_ELEMENTS", "NARROW_ASPECT_RATIO",
+__all__ = ["Study", "StudyFigure", "STUDIES", "study_points", "elements_per_side", "QUICK_ELEMENTS", "NARROW_ASPECT_RATIO",
            "NARROW_ELEMENTS"]
 
 QUICK_ELEMENTS = 6
@@ -134,23 +137,50 @@ def _figB6(quick):
 
 
 @dataclass(frozen=True)
+class StudyFigure:
+    """One figure of a study: the paper's file name and caption, and the function that draws it.
+
+    Attributes
+    ----------
+    spec : comparison.paper.Figure
+        File name in ``figures/``, caption, range of the model curves.
+    draw : callable
+        ``draw(spec, results, path, context) -> list of str or None``
+        (:mod:`comparison.studyfigures`): writes the PNG at ``path`` and returns
+        the notes its caption must carry, or None when there is nothing to draw.
+    """
+
+    spec: Figure
+    draw: Callable
+
+
+@dataclass(frozen=True)
 class Study:
-    """One study: the paper's data (ranges, figures), how its sweep points are built, and its claims.
+    """One study: the paper's data (ranges, figures), its sweep points, its figures' drawing and its claims.
 
     Attributes
     ----------
     data : comparison.paper.StudyData
-        Name, title, swept values and figures.
+        Name, title, swept values and the figures' files and captions.
     build : callable
         ``build(quick: bool) -> list of SweepPoint``.
     claims : callable
         ``claims(audit, records)``: the audit rows of the paper's statements on this study
         (:mod:`comparison.audit`).
+    draw : tuple of callable
+        One drawing function per figure of ``data.figures``, in the same order
+        (see :class:`StudyFigure`).
     """
 
     data: StudyData
     build: Callable
     claims: Callable
+    draw: tuple = ()
+
+    def __post_init__(self):
+        if len(self.draw) != len(self.data.figures):
+            raise ParameterError("draw", len(self.draw), f"one drawing function per figure "
+                                 f"({len(self.data.figures)} for {self.data.name})")
 
     @property
     def name(self) -> str:
@@ -159,20 +189,21 @@ class Study:
 
     @property
     def figures(self) -> tuple:
-        """The report's figures of this study (:class:`comparison.paper.Figure`)."""
-        return self.data.figures
+        """The report's figures of this study, each with its drawing function."""
+        return tuple(StudyFigure(spec, draw) for spec, draw in zip(self.data.figures, self.draw))
 
     def points(self, quick: bool = False) -> list:
         """The sweep points of the quick or the full study."""
         return self.build(bool(quick))
 
 
+_F = studyfigures
 STUDIES = {study.name: study for study in (
-    Study(STUDY_DATA["fig1"], _fig1, audit.fig1_claims),
-    Study(STUDY_DATA["fig2"], _fig2, audit.fig2_claims),
-    Study(STUDY_DATA["fig3"], _fig3, audit.fig3_claims),
-    Study(STUDY_DATA["fig45"], _fig45, audit.fig45_claims),
-    Study(STUDY_DATA["figB6"], _figB6, audit.figb6_claims),
+    Study(STUDY_DATA["fig1"], _fig1, audit.fig1_claims, (_F.k_vs_alpha, _F.fig1_shapes)),
+    Study(STUDY_DATA["fig2"], _fig2, audit.fig2_claims, (_F.k_vs_slenderness, _F.fig2_shapes)),
+    Study(STUDY_DATA["fig3"], _fig3, audit.fig3_claims, (_F.kappa_vs_aspect_ratio, _F.fig3_shapes)),
+    Study(STUDY_DATA["fig45"], _fig45, audit.fig45_claims, (_F.architecture_shapes, _F.architecture_curvatures)),
+    Study(STUDY_DATA["figB6"], _figB6, audit.figb6_claims, (_F.mesh_convergence, _F.work_precision)),
 )}
 """The built-in studies by name, in report order."""
 

@@ -26,6 +26,7 @@ import numbers
 import os
 from pathlib import Path
 import re
+import signal
 import sys
 import time
 import types
@@ -41,7 +42,7 @@ from .results import PointError
 from .scene import Scene, scene_from_dict, scene_hash, scene_to_dict
 
 __all__ = ["CACHE_VERSION", "SOLVER_OPTIONS", "SYMMETRIES", "SweepPoint", "point_to_dict",
-           "solve_point", "point_key", "run_sweep", "executor_for", "add_sweep_arguments"]
+           "solve_point", "point_key", "run_sweep", "executor_for", "add_sweep_arguments", "check_jobs"]
 
 CACHE_VERSION = 1
 """Version of the meaning of a cached result; bump it when a solver change alters results."""
@@ -257,7 +258,12 @@ class _Progress:
 
 
 # ---------------------------------------------------------------- running
-def _check_jobs(jobs):
+def check_jobs(jobs):
+    """``jobs`` as an int (None stays None: one worker per CPU); ParameterError unless a positive integer.
+
+    >>> check_jobs(2), check_jobs(None)
+    (2, None)
+    """
     if jobs is None:
         return None
     if isinstance(jobs, bool) or not isinstance(jobs, numbers.Integral) or jobs < 1:
@@ -314,7 +320,7 @@ def run_sweep(points, cache_dir, *, executor=None, jobs=None, progress=None, sol
     for i, point in enumerate(points):
         if not isinstance(point, SweepPoint):
             raise ParameterError(f"points[{i}]", point, "a SweepPoint")
-    jobs = _check_jobs(jobs)
+    jobs = check_jobs(jobs)
     cache = _prepare_cache_dir(cache_dir)
     show = sys.stderr.isatty() if progress is None else bool(progress)
     bar = _Progress(len(points), show)
@@ -345,13 +351,34 @@ def run_sweep(points, cache_dir, *, executor=None, jobs=None, progress=None, sol
                 finish(key, solver(dicts[indices[0]]))
         elif missing and executor is None:
             workers = min(jobs or os.cpu_count() or 1, len(missing))
-            with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+            pool = concurrent.futures.ProcessPoolExecutor(max_workers=workers, initializer=_ignore_interrupt)
+            try:
                 _drain(pool, solver, missing, dicts, finish)
+            except BaseException:
+                _terminate(pool)
+                raise
+            pool.shutdown()
         elif missing:
             _drain(executor, solver, missing, dicts, finish)
     finally:
         bar.close()
     return results
+
+
+def _ignore_interrupt():
+    """Pool workers leave Ctrl-C to the parent, which stops them (:func:`_terminate`): no traceback per worker."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _terminate(pool):
+    """Stop ``pool`` now: pending tasks cancelled, running solves killed (they are not cached, so nothing is lost)."""
+    # ProcessPoolExecutor has no public way to kill its workers before Python 3.14's terminate_workers().
+    workers = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in workers:
+        process.terminate()
+    for process in workers:
+        process.join()
 
 
 def _drain(executor, solver, missing, dicts, finish):
@@ -391,7 +418,7 @@ def executor_for(scheduler=None, jobs=None):
         ``jobs`` invalid; ``scheduler`` not an address, ``distributed`` not
         installed, or no scheduler answering there.
     """
-    jobs = _check_jobs(jobs)
+    jobs = check_jobs(jobs)
     if scheduler is None:
         return concurrent.futures.ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1)
     if not isinstance(scheduler, str) or not _ADDRESS.fullmatch(scheduler):

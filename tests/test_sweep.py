@@ -48,6 +48,13 @@ def slow_first_solver(point_dict):
     return fake_solver(point_dict)
 
 
+def hanging_solver(point_dict):
+    """As fake_solver, but the point i = 1 takes a minute (a long FEM solve)."""
+    if point_dict["params"]["i"] == 1:
+        time.sleep(60)
+    return fake_solver(point_dict)
+
+
 @pytest.fixture(autouse=True)
 def _reset_calls():
     CALLS.clear()
@@ -118,6 +125,19 @@ def test_interrupted_pool_run_keeps_finished_points(tmp_path):
     names = entries(tmp_path)
     assert all(name.endswith(".json") for name in names)
     assert f"{point_key(points[2])}.json" not in names
+
+
+def test_ctrl_c_in_the_parent_stops_busy_workers_at_once(tmp_path, monkeypatch):
+    """Ctrl-C reaches the parent only (workers ignore it); the parent kills the busy workers, not waits for them."""
+    def interrupted(cache_dir, key, result):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sweep, "_write_entry", interrupted)
+    start = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep([tiny_point(0), tiny_point(1)], tmp_path, jobs=2, solver=hanging_solver, progress=False)
+    assert time.perf_counter() - start < 30
+    assert entries(tmp_path) == []
 
 
 def test_interrupt_while_writing_leaves_nothing(tmp_path, monkeypatch):

@@ -1,8 +1,13 @@
 """``gelsheets report``: every study, the disagreement tables, the audit, the figures."""
 
 import argparse
+import os
+import sys
 
-__all__ = ["add_report", "run_report", "report_text"]
+__all__ = ["add_report", "run_report", "report_text", "EXIT_INTERRUPTED"]
+
+EXIT_INTERRUPTED = 130
+"""Exit code after Ctrl-C (128 + SIGINT, the shell's convention)."""
 
 
 def add_report(subparsers) -> argparse.ArgumentParser:
@@ -14,7 +19,8 @@ def add_report(subparsers) -> argparse.ArgumentParser:
         "report", help="solve the paper's studies and write the HTML report of reduced-vs-FEM disagreement",
         description="Solve (or read from the cache) the paper's FEM studies, compare each point with every "
                     "reduced model, audit the paper's claims and write DIR/index.html, DIR/figures/*.png, "
-                    "DIR/tables/*.csv and DIR/results.json.")
+                    "DIR/tables/*.csv and DIR/results.json. Progress on stderr (one line per phase) when stderr "
+                    "is a terminal; Ctrl-C stops it and keeps every finished solve in the cache.")
     p.add_argument("--quick", action="store_true", help="coarse meshes and fewer points (~2 min on 2 cores)")
     p.add_argument("--out", default="gelsheets-report", metavar="DIR", help="output directory (default gelsheets-report)")
     p.add_argument("--study", action="append", default=None, metavar="NAME", dest="studies",
@@ -26,11 +32,20 @@ def add_report(subparsers) -> argparse.ArgumentParser:
 
 
 def run_report(args: argparse.Namespace) -> dict:
-    """Result of ``gelsheets report`` as a dict (the report itself is on disk)."""
-    from ..report import build_report
+    """Result of ``gelsheets report`` as a dict (the report itself is on disk).
 
-    r = build_report(args.out, quick=args.quick, jobs=args.jobs, scheduler=args.scheduler,
-                     cache_dir=args.cache_dir, studies=args.studies)
+    On Ctrl-C: one line ``gelsheets: interrupted; cache kept in DIR`` on
+    stderr and exit :data:`EXIT_INTERRUPTED`, no traceback.
+    """
+    from ..report import build_report, default_cache_dir
+
+    try:
+        r = build_report(args.out, quick=args.quick, jobs=args.jobs, scheduler=args.scheduler,
+                         cache_dir=args.cache_dir, studies=args.studies)
+    except KeyboardInterrupt:
+        cache = os.path.abspath(args.cache_dir or default_cache_dir(args.out))
+        print(f"gelsheets: interrupted; cache kept in {cache}", file=sys.stderr)
+        raise SystemExit(EXIT_INTERRUPTED) from None
     return {"index": r.index, "files": r.files, "solves": r.solves, "sweep_time_s": r.sweep_time_s,
             "wall_time_s": r.wall_time_s}
 
