@@ -78,12 +78,16 @@ def _draw_series(ax, s, k):
     x, y = np.asarray(s["x"], float), np.asarray(s["y"], float)
     if s["kind"] == "fem":
         stable = np.asarray(s.get("stable", [True] * len(x)), dtype=object)
-        filled = np.array([v is not False for v in stable], dtype=bool)
+        crossed = np.array(s.get("self_contact", [False] * len(x)), dtype=bool)
+        filled = np.array([v is not False for v in stable], dtype=bool) & ~crossed
+        opened = ~filled & ~crossed
         ax.plot(x, y, s.get("line", "-"), color=color, lw=1.0, alpha=0.6)
         ax.plot(x[filled], y[filled], s.get("marker", "o"), color=color, label=s["label"], zorder=3)
-        if (~filled).any():
-            ax.plot(x[~filled], y[~filled], s.get("marker", "o"), mfc="white", color=color, zorder=3,
+        if opened.any():
+            ax.plot(x[opened], y[opened], s.get("marker", "o"), mfc="white", color=color, zorder=3,
                     label=f"{s['label']}, unstable")
+        if crossed.any():
+            ax.plot(x[crossed], y[crossed], "X", color="0.5", ms=8, zorder=4, label="passes through itself")
     elif s["kind"] == "model":
         line, marker = s.get("style", ("-", None))
         ax.plot(x, y, linestyle=line, marker=marker, markevery=max(1, len(x) // 5), mfc="none", ms=5,
@@ -243,8 +247,9 @@ def work_precision_figure(path, fem_curves, model_points, title=None, floor=None
             keep = e > 0
             ax.loglog(t[keep], e[keep], "o-", color=f"C{k}", label=c["label"])
         for k, p in enumerate(model_points):
+            # open markers: reduced models of equal cost and error stay visible on top of each other
             ax.loglog([p["time_s"]], [max(p["error"], 1e-6)], model_style(k)[1], color=f"C{(k + len(fem_curves)) % 10}",
-                      ms=7, label=p["label"])
+                      ms=8, mfc="none", mew=1.6, label=p["label"])
         if floor:
             ax.axhline(floor, color="0.4", ls=":", lw=1.0, label="uncertainty of the reference")
         ax.set_xlabel("wall time (s)")

@@ -105,7 +105,9 @@ class StudyData:
 
 _MARKERS = ("Markers are 3D FEM states: circles the symmetric solve, triangles the seeded solve (started from a "
             "small cylindrical imperfection, see the method section); filled markers are stable states, open "
-            "markers unstable ones (saddles of the energy, which no experiment shows).")
+            "markers unstable ones (saddles of the energy, which no experiment shows); where both solves reach the "
+            "same state, the triangle lies under the circle. A grey cross marks a state whose sheet passes through "
+            "itself (the model has no contact), which is not physical.")
 _SIGNS = ("Curvatures are positive where the middle surface is concave towards +z, so the dome whose top swells "
           "more has negative principal curvatures and a positive Gaussian curvature K.")
 _K_MODELS = ("Lines are the reduced models' sphere prediction K = kappa_o^2, one line style and marker per model, "
@@ -152,7 +154,8 @@ STUDY_DATA = {study.name: study for study in (
                Figure("fig5_kappa_vs_AR_architectures.png", "Fig. 5: principal curvatures at the centre, kappa_1 "
                       "along x (across the fibres, blue) and kappa_2 along y (along the fibres, red), against the "
                       "aspect ratio for the three architectures, one panel each; the FEM states are single solves "
-                      "(no seeded branch). No reduced model of this toolkit predicts their magnitudes; the directional "
+                      "(no seeded branch), filled where stable, a grey cross where the sheet passes through itself "
+                      "(not physical: the model has no contact). No reduced model of this toolkit predicts their magnitudes; the directional "
                       "mismatch (2.11) predicts their signs, written under each panel's title with the FEM's "
                       f"agreement (yes/no) at every computed aspect ratio. {_SIGNS}"))),
     StudyData("figB6", "Fig. B.6: mesh convergence of K on the appendix B plate", "elements_per_side",

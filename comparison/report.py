@@ -303,7 +303,7 @@ def method_section(context):
            "one element per layer through the thickness unless stated. When the plate and its state are "
            "symmetric about the mid-planes x = 0 and y = 0 (no oblique fibre), a quarter of the plate is "
            "solved with mirror conditions, which is exact; otherwise the full plate. Curvatures are read at the "
-           "centre of the middle surface from a quadratic fit."),
+           "centre of the deformed middle surface from a local least-squares fit of its parametrisation."),
         "<h3>Meshes</h3>",
         _p(_quick_accuracy(context) if context.quick else
            "Full report: 12 elements per side (16 for narrow plates), within 0.1 % in K on the appendix B plate.",

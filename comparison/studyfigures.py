@@ -44,9 +44,11 @@ def _solved(results, **params):
     return [r for r in results if r.fem is not None and all(r.params.get(k) == v for k, v in params.items())]
 
 
-def _series_fem(results, x_key, y):
-    pts = sorted(((r.params[x_key], y(r.fem), r.fem.stable) for r in results), key=lambda t: t[0])
-    return [p[0] for p in pts], [p[1] for p in pts], [p[2] for p in pts]
+def _series_fem(results, x_key, y, label, **style):
+    """A FEM series of ``results`` sorted by ``x_key``: stability and self-contact per point for the markers."""
+    pts = sorted(((r.params[x_key], y(r.fem), r.fem.stable, r.fem.self_contact) for r in results), key=lambda t: t[0])
+    return {"label": label, "x": [p[0] for p in pts], "y": [p[1] for p in pts], "stable": [p[2] for p in pts],
+            "self_contact": [p[3] for p in pts], "kind": "fem", **style}
 
 
 def _model_curve(plates, model):
@@ -67,9 +69,7 @@ def _branch_series(results, x_key, y, label, **style):
     for branch, marker, line in _BRANCHES:
         sub = [r for r in results if r.params.get("branch", "symmetric") == branch]
         if sub:
-            xs, ys, st = _series_fem(sub, x_key, y)
-            out.append({"label": f"{label}, {branch}", "x": xs, "y": ys, "stable": st, "kind": "fem",
-                        "marker": marker, "line": line, **style})
+            out.append(_series_fem(sub, x_key, y, f"{label}, {branch}", marker=marker, line=line, **style))
     return out
 
 
@@ -231,9 +231,8 @@ def architecture_curvatures(spec, results, path, context):
             continue
         series = []
         for key, color, marker in (("kappa_1", "C0", "o"), ("kappa_2", "C3", "s")):
-            xs, ys, st = _series_fem(sub, "aspect_ratio", lambda f, key=key: getattr(f, key))
-            series.append({"label": f"FEM {key}", "x": xs, "y": ys, "stable": st, "kind": "fem", "color": color,
-                           "marker": marker})
+            series.append(_series_fem(sub, "aspect_ratio", lambda f, key=key: getattr(f, key), f"FEM {key}",
+                                      color=color, marker=marker))
         signs = [_sign_agreement(context.disagreement, arch, key) for key in ("kappa_1", "kappa_2")]
         panels.append({"xlabel": _AR_LABEL, "ylabel": "principal curvature (1/m)", "series": series,
                        "title": "\n".join([f"architecture {arch}", *filter(None, signs)])})

@@ -70,7 +70,7 @@ def test_quick_report_on_one_tiny_scene(tiny_report):
     assert "69.5" in page  # the audit's kappa_o claim is in the report
     leftovers = [f for _, _, files in os.walk(out) for f in files if f.endswith(".tmp")]
     assert leftovers == []
-    assert len(os.listdir(out / "cache")) == 2  # both solves cached for the next run
+    assert len(os.listdir(out / "cache")) == 1  # the two points are one scene: solved once, cached
 
 
 def test_every_figure_has_a_caption_of_full_sentences(tiny_report):
@@ -175,9 +175,16 @@ def test_unknown_study_is_rejected_before_anything_is_written(tmp_path):
     assert not (tmp_path / "rep").exists()
 
 
+def _unreachable(scheduler, jobs):
+    """What executor_for says when no scheduler answers (after its 10 s connection timeout, skipped here)."""
+    raise ParameterError("scheduler", scheduler, "the address of a running Dask scheduler (timed out)")
+
+
 @pytest.mark.parametrize("option", [("--jobs", "0"), ("--jobs", "-2"), ("--scheduler", "tcp://127.0.0.1:9"),
                                     ("--scheduler", "not an address")])
-def test_bad_options_create_nothing(tmp_path, option):
+def test_bad_options_create_nothing(tmp_path, monkeypatch, option):
+    if option[1].startswith("tcp:"):
+        monkeypatch.setattr(report, "executor_for", _unreachable)
     proc = run_cli("report", "--quick", "--out", tmp_path / "rep", *option)
     assert proc.returncode == 2 and proc.stdout == ""
     lines = proc.stderr.strip().splitlines()
