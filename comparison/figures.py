@@ -13,6 +13,8 @@ atomically; none of them solves anything. What the figures promise a reader:
 * one colour range per panel in the shape galleries.
 """
 
+import re
+
 import numpy as np
 
 from platetheory.files import atomic_path
@@ -72,6 +74,11 @@ def _fem_limits(panel):
     return lo - FEM_MARGIN * span, hi + FEM_MARGIN * span
 
 
+def _plain(text):
+    """Mathtext as plain text, for captions: ``$\\alpha$ = 0.7`` -> ``alpha = 0.7``."""
+    return re.sub(r"[$\\]", "", text)
+
+
 def _draw_series(ax, s, k):
     """One series on ``ax``: FEM markers (open where unstable), model lines with markers, references dashed."""
     color = s.get("color", f"C{k % 10}")
@@ -126,7 +133,7 @@ def curve_figure(path, panels, title=None, ncols=None):
     notes = []
     with plt.rc_context(FIGURE_STYLE):
         fig, axes = plt.subplots(nrows, ncols, figsize=(5.2 * ncols, 3.9 * nrows), squeeze=False)
-        handles = {}
+        handles, models, shown = {}, set(), set()  # legend entries; model curves; those visible somewhere
         for ax, panel in zip(axes.flat, panels):
             for k, s in enumerate(panel["series"]):
                 _draw_series(ax, s, k)
@@ -147,17 +154,20 @@ def curve_figure(path, panels, title=None, ncols=None):
                         off.append((s["label"], side, np.nanmin(y), np.nanmax(y)))
             ax.set_title("\n".join([panel.get("title", "")] + [f"off scale {side}: {label}"
                                                                 for label, side, _, _ in off]).strip(), fontsize=9)
-            notes += [f"In the panel '{panel.get('title', '')}' the curve {label} lies entirely {side} the plotted "
+            notes += [f"In the panel '{_plain(panel.get('title', ''))}' the curve {label} lies entirely {side} the plotted "
                       f"range (from {lo:.3g} to {hi:.3g})." for label, side, lo, hi in off]
             for handle, label in zip(*ax.get_legend_handles_labels()):
                 handles.setdefault(label, handle)
+            models |= {s["label"] for s in panel["series"] if s["kind"] == "model"}
+            shown |= {s["label"] for s in panel["series"]} - {label for label, *_ in off}
+        labels = [f"{label} (off scale)" if label in models - shown else label for label in handles]
         spare = list(axes.flat[len(panels):])
         for ax in spare:
             ax.set_axis_off()
         if handles and spare:
-            spare[0].legend(handles.values(), handles.keys(), loc="center", fontsize=8)
+            spare[0].legend(handles.values(), labels, loc="center", fontsize=8)
         elif handles:
-            fig.legend(handles.values(), handles.keys(), loc="upper center", bbox_to_anchor=(0.5, 0.0),
+            fig.legend(handles.values(), labels, loc="upper center", bbox_to_anchor=(0.5, 0.0),
                        ncol=min(3, len(handles)), fontsize=8, frameon=False)
         if title:
             fig.suptitle(title)
@@ -226,18 +236,18 @@ def shape_gallery(path, items, ncols=3, title=None):
 
 
 def work_precision_figure(path, fem_curves, model_points, title=None, floor=None):
-    """Relative error in K versus wall time: one curve per FEM family, one point per reduced model.
+    """Relative error in K (%) versus wall time: one curve per FEM family, one point per reduced model.
 
     Parameters
     ----------
     path : str
     fem_curves : list of dict
-        ``{"label", "time_s": [...], "error": [...]}``.
+        ``{"label", "time_s": [...], "error": [...]}``, errors in percent.
     model_points : list of dict
-        ``{"label", "time_s", "error"}``.
+        ``{"label", "time_s", "error"}``, the error in percent.
     title : str, optional
     floor : float, optional
-        Relative uncertainty of the reference, drawn as a dotted line: no error below it is meaningful.
+        Relative uncertainty of the reference (%), drawn as a dotted line: no error below it is meaningful.
     """
     plt = _mpl()[0]
     with plt.rc_context(FIGURE_STYLE):
@@ -248,12 +258,12 @@ def work_precision_figure(path, fem_curves, model_points, title=None, floor=None
             ax.loglog(t[keep], e[keep], "o-", color=f"C{k}", label=c["label"])
         for k, p in enumerate(model_points):
             # open markers: reduced models of equal cost and error stay visible on top of each other
-            ax.loglog([p["time_s"]], [max(p["error"], 1e-6)], model_style(k)[1], color=f"C{(k + len(fem_curves)) % 10}",
+            ax.loglog([p["time_s"]], [max(p["error"], 1e-4)], model_style(k)[1], color=f"C{(k + len(fem_curves)) % 10}",
                       ms=8, mfc="none", mew=1.6, label=p["label"])
         if floor:
             ax.axhline(floor, color="0.4", ls=":", lw=1.0, label="uncertainty of the reference")
         ax.set_xlabel("wall time (s)")
-        ax.set_ylabel("relative error in K at the centre")
+        ax.set_ylabel("relative error in K at the centre (%)")
         ax.legend(fontsize=7, ncol=1, loc="center left", bbox_to_anchor=(1.0, 0.5))
         if title:
             ax.set_title(title, fontsize=10)

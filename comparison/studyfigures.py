@@ -126,14 +126,21 @@ def k_vs_alpha(spec, results, path, context):
     return figures.curve_figure(path, panels, "Fig. 1: K at the centre vs alpha")
 
 
-def fig1_shapes(spec, results, path, context):
-    """Fig. 1's gallery: the stiff plate at the largest, a middle and the smallest alpha."""
-    chosen = sorted(_preferred(_solved(results, bottom_modulus=STIFF_MODULUS)), key=lambda r: -r.params["alpha"])
+def _swept_gallery(path, results, key, label, title, descending=False, every=False):
+    """The stable state of each point along ``key`` (the first, middle and last unless ``every``), drawn."""
+    chosen = sorted(_preferred(results), key=lambda r: r.params[key], reverse=descending)
     if not chosen:
         return None
-    figures.shape_gallery(path, _gallery_items(_spread(chosen), lambda r: f"alpha = {r.params['alpha']}"),
-                          title="Fig. 1: deformed top faces, G_b = 1e7 Pa")
+    chosen = chosen if every else _spread(chosen)
+    figures.shape_gallery(path, _gallery_items(chosen, lambda r: f"{label} = {r.params[key]}"),
+                          ncols=min(4, len(chosen)), title=title)
     return []
+
+
+def fig1_shapes(spec, results, path, context):
+    """Fig. 1's gallery: the stiff plate at the largest, a middle and the smallest alpha."""
+    return _swept_gallery(path, _solved(results, bottom_modulus=STIFF_MODULUS), "alpha", "alpha",
+                          "Fig. 1: deformed top faces, G_b = 1e7 Pa", descending=True)
 
 
 def k_vs_slenderness(spec, results, path, context):
@@ -148,12 +155,7 @@ def k_vs_slenderness(spec, results, path, context):
 
 def fig2_shapes(spec, results, path, context):
     """Fig. 2's gallery: the thinnest, a middle and the thickest plate."""
-    chosen = sorted(_preferred(_solved(results)), key=lambda r: r.params["slenderness"])
-    if not chosen:
-        return None
-    figures.shape_gallery(path, _gallery_items(_spread(chosen), lambda r: f"h/L = {r.params['slenderness']}"),
-                          title="Fig. 2: deformed top faces")
-    return []
+    return _swept_gallery(path, _solved(results), "slenderness", "h/L", "Fig. 2: deformed top faces")
 
 
 def kappa_vs_aspect_ratio(spec, results, path, context):
@@ -190,12 +192,8 @@ def kappa_vs_aspect_ratio(spec, results, path, context):
 
 def fig3_shapes(spec, results, path, context):
     """Fig. 3's gallery: every aspect ratio, largest first."""
-    chosen = sorted(_preferred(_solved(results)), key=lambda r: -r.params["aspect_ratio"])
-    if not chosen:
-        return None
-    figures.shape_gallery(path, _gallery_items(chosen, lambda r: f"AR = {r.params['aspect_ratio']}"),
-                          ncols=min(4, len(chosen)), title="Fig. 3: deformed top faces")
-    return []
+    return _swept_gallery(path, _solved(results), "aspect_ratio", "AR", "Fig. 3: deformed top faces",
+                          descending=True, every=True)
 
 
 def architecture_shapes(spec, results, path, context):
@@ -246,9 +244,9 @@ def _fem_rows(context):
     return [row for row in context.work_precision if row["kind"] == "fem" and row["rel_error"]]
 
 
-def _near_floor(rows, floor):
+def _near_floor(rows):
     """Whether an error comes within a decade of the reference's uncertainty (else its line would only waste scale)."""
-    return min(row["rel_error"] for row in rows) < 10 * floor
+    return min(row["rel_error"] for row in rows) < 10 * K_REFERENCE_UNCERTAINTY / K_REFERENCE
 
 
 def mesh_convergence(spec, results, path, context):
@@ -257,20 +255,20 @@ def mesh_convergence(spec, results, path, context):
     if not rows:
         return None
     families = sorted({row["family"] for row in rows})
-    floor = K_REFERENCE_UNCERTAINTY / K_REFERENCE
+    floor = 100 * K_REFERENCE_UNCERTAINTY / K_REFERENCE
     panels = []
     for x_key, xlabel in (("dofs", "degrees of freedom"), ("wall_time_s", "wall time of the solve (s)")):
         series = []
         for k, family in enumerate(families):
             # in mesh order: the line joins consecutive levels, whichever way the run times fall
-            mine = [(row[x_key], row["rel_error"]) for row in rows if row["family"] == family and row[x_key]]
+            mine = [(row[x_key], 100 * row["rel_error"]) for row in rows if row["family"] == family and row[x_key]]
             series.append({"label": family, "x": [m[0] for m in mine], "y": [m[1] for m in mine], "kind": "fem",
                            "color": f"C{k}", "marker": figures.model_style(k)[1]})
-        if _near_floor(rows, floor):
+        if _near_floor(rows):
             xs = [x for s in series for x in s["x"]]
             series.append({"label": "uncertainty of K_ref", "x": [min(xs), max(xs)], "y": [floor, floor],
                            "kind": "reference", "color": "0.4", "line": ":"})
-        panels.append({"xlabel": xlabel, "ylabel": "relative error |K - K_ref|/K_ref", "series": series,
+        panels.append({"xlabel": xlabel, "ylabel": "relative error |K - K_ref|/K_ref (%)", "series": series,
                        "logx": True, "logy": True})
     figures.curve_figure(path, panels, "Fig. B.6: mesh convergence, appendix B plate")
     return [context.timing_note]
@@ -286,10 +284,9 @@ def work_precision(spec, results, path, context):
         if row["wall_time_s"]:
             curve = curves.setdefault(row["family"], {"label": row["family"], "time_s": [], "error": []})
             curve["time_s"].append(row["wall_time_s"])
-            curve["error"].append(row["rel_error"])
-    points = [{"label": row["family"], "time_s": row["wall_time_s"], "error": row["rel_error"]}
+            curve["error"].append(100 * row["rel_error"])
+    points = [{"label": row["family"], "time_s": row["wall_time_s"], "error": 100 * row["rel_error"]}
               for row in context.work_precision if row["kind"] == "reduced" and row["rel_error"] is not None]
-    floor = K_REFERENCE_UNCERTAINTY / K_REFERENCE
     figures.work_precision_figure(path, list(curves.values()), points, "Error in K vs run time (appendix B plate)",
-                                  floor=floor if _near_floor(rows, floor) else None)
+                                  floor=100 * K_REFERENCE_UNCERTAINTY / K_REFERENCE if _near_floor(rows) else None)
     return [context.timing_note]
