@@ -531,6 +531,8 @@ def build_report(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None,
     jobs = check_jobs(jobs)
     executor = executor_for(scheduler, jobs) if scheduler else None
     try:
+        if cache_dir is not None:  # a cache of its own is checked before the report's directories are made
+            cache_dir = writable_directory(cache_dir, "--cache-dir")
         out = writable_directory(out, "--out")
         context = ReportContext(out, writable_directory(os.path.join(out, "figures"), "--out"),
                                 writable_directory(os.path.join(out, "tables"), "--out"), bool(quick), names, {},

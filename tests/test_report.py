@@ -192,6 +192,14 @@ def test_bad_options_create_nothing(tmp_path, monkeypatch, option):
     assert not (tmp_path / "rep").exists()
 
 
+def test_unusable_cache_dir_creates_nothing(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    proc = run_cli("report", "--quick", "--out", tmp_path / "rep", "--cache-dir", blocker / "cache")
+    assert proc.returncode == 2 and proc.stderr.startswith("gelsheets: error: --cache-dir")
+    assert not (tmp_path / "rep").exists()
+
+
 def test_ctrl_c_is_one_line_and_keeps_the_cache(tmp_path, monkeypatch):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
