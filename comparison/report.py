@@ -28,6 +28,7 @@ import numpy as np
 
 from platetheory.errors import ParameterError
 from platetheory.files import atomic_write_text, writable_directory
+from fem3d.options import DEFAULT_ELEMENTS_PER_LAYER, DEFAULT_ELEMENTS_PER_SIDE
 
 from . import audit, rows as row_io, tables
 from .paper import IMPERFECTION, K_REFERENCE, K_REFERENCE_UNCERTAINTY
@@ -266,15 +267,19 @@ def _quick_accuracy(context):
 
 
 # ---------------------------------------------------------------- sections
+def _accuracy(context):
+    """One sentence on the meshes of this report and their error in K."""
+    if context.quick:
+        return _quick_accuracy(context)
+    return (f"Full report: the solver's default mesh ({DEFAULT_ELEMENTS_PER_SIDE} elements per side, "
+            f"{DEFAULT_ELEMENTS_PER_LAYER} quadratic element per layer; {NARROW_ELEMENTS[False]} per side for "
+            f"AR <= {NARROW_ASPECT_RATIO:g}), within 0.1 % of an independent high-order value of K on the "
+            "appendix B plate.")
+
+
 def summary_section(context):
     """Accuracy of the meshes, the sign convention, the headline count, the per-model summary."""
-    from fem3d.options import DEFAULT_ELEMENTS_PER_LAYER, DEFAULT_ELEMENTS_PER_SIDE
-
-    accuracy = (_quick_accuracy(context) if context.quick else
-                f"Full report: the solver's default mesh ({DEFAULT_ELEMENTS_PER_SIDE} elements per side, "
-                f"{DEFAULT_ELEMENTS_PER_LAYER} quadratic element per layer; {NARROW_ELEMENTS[False]} per side for "
-                f"AR <= {NARROW_ASPECT_RATIO:g}), within 0.1 % of an independent high-order value of K on the "
-                "appendix B plate.")
+    accuracy = _accuracy(context)
     compared = _compared(context.disagreement)
     flagged = [r for r in compared if r.get("flag")]
     tolerances = sorted({r["tolerance"] for r in compared if r.get("tolerance") is not None})
@@ -305,9 +310,7 @@ def method_section(context):
            "solved with mirror conditions, which is exact; otherwise the full plate. Curvatures are read at the "
            "centre of the deformed middle surface from a local least-squares fit of its parametrisation."),
         "<h3>Meshes</h3>",
-        _p(_quick_accuracy(context) if context.quick else
-           "Full report: 12 elements per side (16 for narrow plates), within 0.1 % in K on the appendix B plate.",
-           "Each figure's caption lists the meshes of its states; tables/fem_results.csv has the degrees of "
+        _p(_accuracy(context), "Each figure's caption lists the meshes of its states; tables/fem_results.csv has the degrees of "
            "freedom of every solve."),
         "<h3>Stability and the two branches</h3>",
         _p("Newton's method converges to saddles of the energy as readily as to minima, so every state is checked: "

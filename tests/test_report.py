@@ -143,6 +143,18 @@ def test_accuracy_text_names_only_figures_in_the_report():
     assert "3.75 % (measured in this report" in report._quick_accuracy(SimpleNamespace(work_precision=measured))
 
 
+def test_full_report_text_names_the_default_mesh_and_no_caveat():
+    from fem3d.options import DEFAULT_ELEMENTS_PER_SIDE
+
+    context = SimpleNamespace(quick=False, work_precision=[], disagreement=[], summary=[])
+    for section in (report.summary_section, report.method_section):
+        text = section(context).html
+        assert f"Full report: the solver's default mesh ({DEFAULT_ELEMENTS_PER_SIDE} elements per side" in text
+        assert "Quick report" not in text
+    rows = [{"source": "fem", "verdict": "reproduced", "where": "appendix B, Fig. B.6"}]
+    assert report._mesh_caveats(rows, quick=False)[0]["caveat"] is None
+
+
 def test_off_scale_curve_is_named_and_fem_points_are_inside(tmp_path):
     panel = {"xlabel": "x", "ylabel": "K", "title": "panel A",
              "series": [{"label": "FEM", "x": [0, 1, 2], "y": [-1000.0, 200.0, 500.0], "kind": "fem",
