@@ -149,7 +149,7 @@ def test_full_report_text_names_the_default_mesh_and_no_caveat():
     context = SimpleNamespace(quick=False, work_precision=[], disagreement=[], summary=[])
     for section in (report.summary_section, report.method_section):
         text = section(context).html
-        assert f"Full report: the solver's default mesh ({DEFAULT_ELEMENTS_PER_SIDE} elements per side" in text
+        assert f"Full report: the solver&#x27;s default mesh ({DEFAULT_ELEMENTS_PER_SIDE} elements per side" in text
         assert "Quick report" not in text
     rows = [{"source": "fem", "verdict": "reproduced", "where": "appendix B, Fig. B.6"}]
     assert report._mesh_caveats(rows, quick=False)[0]["caveat"] is None
