@@ -45,7 +45,7 @@ def _mpl():
     return pyplot, cm, colors
 
 
-def model_style(k):
+def model_style(k: int) -> tuple:
     """Line style and marker of the ``k``-th model curve, so that curves lying on each other stay apart.
 
     >>> model_style(0), model_style(1)
@@ -103,7 +103,7 @@ def _draw_series(ax, s, k):
         ax.plot(x, y, linestyle=s.get("line", "--"), color=color, lw=1.2, label=s["label"])
 
 
-def curve_figure(path, panels, title=None, ncols=None):
+def curve_figure(path: str, panels: list[dict], title: str | None = None, ncols: int | None = None) -> list[str]:
     """Curves versus a parameter, one panel per entry of ``panels``, in a grid of ``ncols`` columns.
 
     Parameters
@@ -133,7 +133,9 @@ def curve_figure(path, panels, title=None, ncols=None):
     notes = []
     with plt.rc_context(FIGURE_STYLE):
         fig, axes = plt.subplots(nrows, ncols, figsize=(5.2 * ncols, 3.9 * nrows), squeeze=False)
-        handles, models, shown = {}, set(), set()  # legend entries; model curves; those visible somewhere
+        handles: dict = {}  # legend entry of each label
+        models: set = set()  # labels of model curves
+        shown: set = set()  # labels visible in at least one panel
         for ax, panel in zip(axes.flat, panels):
             for k, s in enumerate(panel["series"]):
                 _draw_series(ax, s, k)
@@ -154,8 +156,8 @@ def curve_figure(path, panels, title=None, ncols=None):
                         off.append((s["label"], side, np.nanmin(y), np.nanmax(y)))
             ax.set_title("\n".join([panel.get("title", "")] + [f"off scale {side}: {label}"
                                                                 for label, side, _, _ in off]).strip(), fontsize=9)
-            notes += [f"In the panel '{_plain(panel.get('title', ''))}' the curve {label} lies entirely {side} the plotted "
-                      f"range (from {lo:.3g} to {hi:.3g})." for label, side, lo, hi in off]
+            notes += [f"In the panel '{_plain(panel.get('title', ''))}' the curve {label} lies entirely {side} "
+                      f"the plotted range (from {lo:.3g} to {hi:.3g})." for label, side, lo, hi in off]
             for handle, label in zip(*ax.get_legend_handles_labels()):
                 handles.setdefault(label, handle)
             models |= {s["label"] for s in panel["series"] if s["kind"] == "model"}
@@ -185,7 +187,7 @@ def _colour_range(J):
     return colors.Normalize(lo, hi)
 
 
-def shape_gallery(path, items, ncols=3, title=None):
+def shape_gallery(path: str, items: list[dict], ncols: int = 3, title: str | None = None) -> None:
     """Deformed top faces coloured by the volume ratio ``J``, each panel with its own colour range.
 
     Parameters
@@ -235,7 +237,8 @@ def shape_gallery(path, items, ncols=3, title=None):
         _save(fig, path)
 
 
-def work_precision_figure(path, fem_curves, model_points, title=None, floor=None):
+def work_precision_figure(path: str, fem_curves: list[dict], model_points: list[dict], title: str | None = None,
+                          floor: float | None = None) -> None:
     """Relative error in K (%) versus wall time: one curve per FEM family, one point per reduced model.
 
     Parameters

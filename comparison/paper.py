@@ -155,22 +155,26 @@ STUDY_DATA = {study.name: study for study in (
                       "along x (across the fibres, blue) and kappa_2 along y (along the fibres, red), against the "
                       "aspect ratio for the three architectures, one panel each; the FEM states are single solves "
                       "(no seeded branch), filled where stable, a grey cross where the sheet passes through itself "
-                      "(not physical: the model has no contact). No reduced model of this toolkit predicts their magnitudes; the directional "
+                      "(not physical: the model has no contact). No reduced model of this toolkit predicts their "
+                      "magnitudes; the directional "
                       "mismatch (2.11) predicts their signs, written under each panel's title with the FEM's "
                       f"agreement (yes/no) at every computed aspect ratio. {_SIGNS}"))),
     StudyData("figB6", "Fig. B.6: mesh convergence of K on the appendix B plate", "elements_per_side",
               (2, 4, 6, 8), (2, 4, 6, 8, 12, 16, 24, 32),
               (Figure("figB6_mesh_convergence.png", "Fig. B.6: mesh convergence on the appendix B plate (square, "
-                      "G_b = 1e7 Pa, alpha = 0.7, h/L = 0.07): relative error |K - K_ref|/K_ref, in percent, of the centre "
-                      "Gaussian curvature against the number of degrees of freedom (left) and against the solve's wall time "
+                      "G_b = 1e7 Pa, alpha = 0.7, h/L = 0.07): relative error |K - K_ref|/K_ref, in percent, of the "
+                      "centre Gaussian curvature against the number of degrees of freedom (left) and against the "
+                      "solve's wall time "
                       "(right), both on log scales, for three discretisations: Hex2 (27-node) and HexS2 (20-node "
                       "serendipity) hexahedra with one element per layer, and Hex2 with two. K_ref = 1456.35 1/m^2 "
                       "is an independent high-order value; where an error comes within a decade of its stated "
-                      "uncertainty (0.05 1/m^2), a dotted line marks it: no error below it is meaningful. The error need not fall monotonically on coarse meshes: read the error of "
-                      "each mesh, not a convergence rate."),
+                      "uncertainty (0.05 1/m^2), a dotted line marks it: no error below it is meaningful. "
+                      "The error need not fall monotonically on coarse meshes: read the error of each mesh, not a "
+                      "convergence rate."),
                Figure("work_precision.png", "Error against run time on the appendix B plate: the FEM discretisations "
                       "(lines, one per family) and each reduced model (one marker each: its run time against its "
-                      "relative disagreement with K_ref = 1456.35 1/m^2, in percent). A natural-curvature model predicts "
+                      "relative disagreement with K_ref = 1456.35 1/m^2, in percent). A natural-curvature model "
+                      "predicts "
                       "K = kappa_o^2; the Ritz plate model predicts kappa_1 kappa_2."))),
 )}
 """The paper's studies by name (the fig. B.6 ladder counts elements per side of the full plate)."""

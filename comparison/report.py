@@ -16,6 +16,7 @@ and call :func:`register_section`. A section may write files of its own
 which comes last.
 """
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 import html
 import json
@@ -118,7 +119,8 @@ class ReportContext:
         """Every study's results, in report order."""
         return [r for name in self.studies for r in self.results[name]]
 
-    def write_rows(self, name, rows, description, columns=None, as_json=False):
+    def write_rows(self, name: str, rows: list[dict], description: str, columns: Sequence[str] | None = None,
+                   as_json: bool = False) -> None:
         """Write ``rows`` to ``tables/name`` (CSV, or JSON with ``as_json``) and list it in the Files section."""
         path = os.path.join(self.tabdir, name)
         if as_json:
@@ -127,7 +129,7 @@ class ReportContext:
             row_io.write_csv(rows, path, columns)
         self.add_file(path, description)
 
-    def add_file(self, path, description):
+    def add_file(self, path: str, description: str) -> None:
         """List ``path`` (inside :attr:`out`) with a one-sentence ``description`` in the Files section."""
         self.files.append((os.path.relpath(path, self.out), description))
 
@@ -310,7 +312,8 @@ def method_section(context):
            "solved with mirror conditions, which is exact; otherwise the full plate. Curvatures are read at the "
            "centre of the deformed middle surface from a local least-squares fit of its parametrisation."),
         "<h3>Meshes</h3>",
-        _p(_accuracy(context), "Each figure's caption lists the meshes of its states; tables/fem_results.csv has the degrees of "
+        _p(_accuracy(context), "Each figure's caption lists the meshes of its states; tables/fem_results.csv has "
+           "the degrees of "
            "freedom of every solve."),
         "<h3>Stability and the two branches</h3>",
         _p("Newton's method converges to saddles of the energy as readily as to minima, so every state is checked: "
@@ -412,7 +415,8 @@ SECTIONS = [summary_section, method_section, figures_section, disagreements_sect
 """The page's sections in order: functions ``section(context) -> Section or None`` (None: left out)."""
 
 
-def register_section(section, before="files_section"):
+def register_section(section: Callable[["ReportContext"], "Section | None"],
+                     before: str | None = "files_section") -> None:
     """Add ``section(context) -> Section or None`` to :data:`SECTIONS`, before the one named ``before``.
 
     Parameters
@@ -499,7 +503,9 @@ def _tables(context):
                            "FEM level and reduced model on the appendix B plate.")
 
 
-def build_report(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, studies=None, progress=None):
+def build_report(out: str, *, quick: bool = False, jobs: int | None = None, scheduler: str | None = None,
+                 cache_dir: str | None = None, studies: Sequence[str] | None = None,
+                 progress: bool | None = None) -> ReportResult:
     """Solve the studies, compare with the reduced models, write the report to ``out``.
 
     Parameters

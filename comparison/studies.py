@@ -42,8 +42,8 @@ from .paper import (ARCHITECTURES, IMPERFECTION, REFERENCE_ALPHA, SOFT_MODULUS, 
 from .scene import Scene
 from .sweep import SweepPoint
 
-__all__ = ["Study", "StudyFigure", "STUDIES", "study_points", "elements_per_side", "QUICK_ELEMENTS", "NARROW_ASPECT_RATIO",
-           "NARROW_ELEMENTS"]
+__all__ = ["Study", "StudyFigure", "STUDIES", "study_points", "elements_per_side", "QUICK_ELEMENTS",
+           "NARROW_ASPECT_RATIO", "NARROW_ELEMENTS"]
 
 QUICK_ELEMENTS = 6
 """Elements per side of the quick studies (Fig. B.6's ladder excepted); full studies: the solver default."""

@@ -15,6 +15,7 @@ reduced models are evaluated through :mod:`platetheory` and
 """
 
 import json
+from typing import Any
 
 import numpy as np
 
@@ -22,8 +23,9 @@ from platetheory import CURVATURE_MODELS, Bath, natural_curvature
 from platetheory.errors import GelsheetsError
 
 from . import figures, tables
-from .paper import (K_REFERENCE, K_REFERENCE_UNCERTAINTY, REFERENCE_ALPHA, SOFT_MODULUS, STIFF_MODULUS,
+from .paper import (K_REFERENCE, K_REFERENCE_UNCERTAINTY, REFERENCE_ALPHA, SOFT_MODULUS, STIFF_MODULUS, Figure,
                     paper_plate)
+from .results import PointResult
 
 __all__ = ["k_vs_alpha", "fig1_shapes", "k_vs_slenderness", "fig2_shapes", "kappa_vs_aspect_ratio",
            "fig3_shapes", "architecture_shapes", "architecture_curvatures", "mesh_convergence",
@@ -112,7 +114,7 @@ def _spread(items):
     return items if len(items) <= 3 else [items[0], items[len(items) // 2], items[-1]]
 
 
-def k_vs_alpha(spec, results, path, context):
+def k_vs_alpha(spec: Figure, results: list[PointResult], path: str, context: Any) -> list[str] | None:
     """Fig. 1: K against alpha, one panel per bottom modulus."""
     panels = []
     for g_b in (SOFT_MODULUS, STIFF_MODULUS):
@@ -137,13 +139,13 @@ def _swept_gallery(path, results, key, label, title, descending=False, every=Fal
     return []
 
 
-def fig1_shapes(spec, results, path, context):
+def fig1_shapes(spec: Figure, results: list[PointResult], path: str, context: Any) -> list[str] | None:
     """Fig. 1's gallery: the stiff plate at the largest, a middle and the smallest alpha."""
     return _swept_gallery(path, _solved(results, bottom_modulus=STIFF_MODULUS), "alpha", "alpha",
                           "Fig. 1: deformed top faces, G_b = 1e7 Pa", descending=True)
 
 
-def k_vs_slenderness(spec, results, path, context):
+def k_vs_slenderness(spec: Figure, results: list[PointResult], path: str, context: Any) -> list[str] | None:
     """Fig. 2: K against h/L."""
     sub = _solved(results)
     if not sub:
@@ -153,12 +155,12 @@ def k_vs_slenderness(spec, results, path, context):
     return figures.curve_figure(path, [panel], "Fig. 2: K at the centre vs h/L")
 
 
-def fig2_shapes(spec, results, path, context):
+def fig2_shapes(spec: Figure, results: list[PointResult], path: str, context: Any) -> list[str] | None:
     """Fig. 2's gallery: the thinnest, a middle and the thickest plate."""
     return _swept_gallery(path, _solved(results), "slenderness", "h/L", "Fig. 2: deformed top faces")
 
 
-def kappa_vs_aspect_ratio(spec, results, path, context):
+def kappa_vs_aspect_ratio(spec: Figure, results: list[PointResult], path: str, context: Any) -> list[str] | None:
     """Fig. 3: FEM and Ritz principal curvatures against AR, with the natural curvature for reference."""
     sub = _solved(results)
     if not sub:
@@ -166,7 +168,7 @@ def kappa_vs_aspect_ratio(spec, results, path, context):
     series = [s for key, color in (("kappa_1", "C0"), ("kappa_2", "C3"))
               for s in _branch_series(sub, "aspect_ratio", lambda f, key=key: getattr(f, key), f"FEM {key}",
                                       color=color)]
-    ritz = {"x": [], "kappa_1": [], "kappa_2": [], "kappa_o": []}
+    ritz: dict[str, list[float]] = {"x": [], "kappa_1": [], "kappa_2": [], "kappa_o": []}
     for ar in _model_grid(spec):
         plate = paper_plate(STIFF_MODULUS, REFERENCE_ALPHA, aspect_ratio=ar)
         try:
@@ -190,13 +192,13 @@ def kappa_vs_aspect_ratio(spec, results, path, context):
     return figures.curve_figure(path, [panel], "Fig. 3: centre curvatures vs AR")
 
 
-def fig3_shapes(spec, results, path, context):
+def fig3_shapes(spec: Figure, results: list[PointResult], path: str, context: Any) -> list[str] | None:
     """Fig. 3's gallery: every aspect ratio, largest first."""
     return _swept_gallery(path, _solved(results), "aspect_ratio", "AR", "Fig. 3: deformed top faces",
                           descending=True, every=True)
 
 
-def architecture_shapes(spec, results, path, context):
+def architecture_shapes(spec: Figure, results: list[PointResult], path: str, context: Any) -> list[str] | None:
     """Fig. 4: the three architectures (rows) at each aspect ratio (columns)."""
     items, ncols = [], 1
     for arch in ("T", "B", "TB"):
@@ -220,7 +222,7 @@ def _sign_agreement(rows, arch, key):
     return f"(2.11): {key} {'/'.join('> 0' if s == '+' else '< 0' for s in signs)}, FEM agrees {agree}/{len(mine)}"
 
 
-def architecture_curvatures(spec, results, path, context):
+def architecture_curvatures(spec: Figure, results: list[PointResult], path: str, context: Any) -> list[str] | None:
     """Fig. 5: FEM principal curvatures against AR per architecture, with the predicted signs (2.11)."""
     panels = []
     for arch in ("T", "B", "TB"):
@@ -249,7 +251,7 @@ def _near_floor(rows):
     return min(row["rel_error"] for row in rows) < 10 * K_REFERENCE_UNCERTAINTY / K_REFERENCE
 
 
-def mesh_convergence(spec, results, path, context):
+def mesh_convergence(spec: Figure, results: list[PointResult], path: str, context: Any) -> list[str] | None:
     """Fig. B.6: relative error in K against DOFs and against wall time, log-log, per discretisation."""
     rows = _fem_rows(context)
     if not rows:
@@ -274,12 +276,12 @@ def mesh_convergence(spec, results, path, context):
     return [context.timing_note]
 
 
-def work_precision(spec, results, path, context):
+def work_precision(spec: Figure, results: list[PointResult], path: str, context: Any) -> list[str] | None:
     """Error against run time: FEM families and one point per reduced model."""
     rows = _fem_rows(context)
     if not rows:
         return None
-    curves = {}
+    curves: dict[str, dict] = {}
     for row in rows:
         if row["wall_time_s"]:
             curve = curves.setdefault(row["family"], {"label": row["family"], "time_s": [], "error": []})

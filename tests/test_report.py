@@ -165,7 +165,8 @@ def test_off_scale_curve_is_named_and_fem_points_are_inside(tmp_path):
     assert len(notes) == 1 and "model far" in notes[0] and "above" in notes[0]
     lo, hi = figures._fem_limits(panel)
     span = 1500.0
-    assert lo == pytest.approx(-1000 - figures.FEM_MARGIN * span) and hi == pytest.approx(500 + figures.FEM_MARGIN * span)
+    assert lo == pytest.approx(-1000 - figures.FEM_MARGIN * span)
+    assert hi == pytest.approx(500 + figures.FEM_MARGIN * span)
     assert (tmp_path / "f.png").stat().st_size > 5_000
 
 
