@@ -27,6 +27,7 @@ import time
 
 import numpy as np
 
+from platetheory.curvature import FLAT_TOLERANCE
 from platetheory.errors import ParameterError
 from platetheory.files import atomic_write_text, writable_directory
 from fem3d.options import DEFAULT_ELEMENTS_PER_LAYER, DEFAULT_ELEMENTS_PER_SIDE
@@ -232,11 +233,6 @@ def _p(*sentences):
     return "<p>" + " ".join(html.escape(s) for s in sentences) + "</p>"
 
 
-def _compared(rows):
-    """Disagreement rows that compare something (an "n/a" row, where a model does not apply, does not)."""
-    return [r for r in rows if not str(r.get("note") or "").startswith("n/a")]
-
-
 def _mesh_sentence(results):
     """The FEM meshes of ``results``, as one sentence."""
     meshes = {}
@@ -282,15 +278,17 @@ def _accuracy(context):
 def summary_section(context):
     """Accuracy of the meshes, the sign convention, the headline count, the per-model summary."""
     accuracy = _accuracy(context)
-    compared = _compared(context.disagreement)
-    flagged = [r for r in compared if r.get("flag")]
-    tolerances = sorted({r["tolerance"] for r in compared if r.get("tolerance") is not None})
+    counts = tables.comparison_counts(context.disagreement)
+    tolerances = sorted({r["tolerance"] for r in context.disagreement
+                         if tables.is_comparison(r) and r.get("tolerance") is not None})
     tolerance = " or ".join(_percent(t) for t in tolerances) or "the stated tolerance"
     intro = _p(accuracy, "Sign convention of the curvatures: positive where the middle surface is concave towards "
                "+z, so a dome whose softer top swells more has negative curvatures; the reduced models' natural "
                "curvatures are magnitudes and are compared with FEM magnitudes.",
-               f"{len(flagged)} of {len(compared)} comparisons differ by more than {tolerance} (rows where a model "
-               "does not apply are not counted).")
+               f"{counts.flagged} of {counts.comparisons} comparisons differ by more than {tolerance} "
+               f"({counts.not_applicable} rows where a model does not apply are not counted; curvatures with "
+               f"|kappa| L2 <= {FLAT_TOLERANCE:g} count as flat and are compared absolutely: flat against flat "
+               "agrees).")
     summary = _with_percent(context.summary, ("median |rel_diff|", "max |rel_diff|"))
     return Section("Summary", intro + "<h3>Reduced models against stable FEM states</h3>"
                    + _p("Relative differences (reduced - FEM)/|FEM| in percent, over the stable FEM states only.")
