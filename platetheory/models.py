@@ -21,7 +21,10 @@ import numbers
 
 from .errors import ParameterError
 
-__all__ = ["Bath", "GelLayer", "LayeredPlate", "bilayer", "bilayer_layers", "check_real"]
+__all__ = ["Bath", "GelLayer", "LayeredPlate", "PLANFORMS", "bilayer", "bilayer_layers", "check_real"]
+
+PLANFORMS = ("rectangle", "disk", "ellipse")
+"""Accepted :attr:`LayeredPlate.planform` values: the plate's outline in the dry plane."""
 
 
 def check_real(name: str, value: object, lo: float = -math.inf, hi: float = math.inf, *, lo_open: bool = False,
@@ -156,27 +159,42 @@ class GelLayer:
 
 @dataclass(frozen=True)
 class LayeredPlate:
-    """A rectangular plate of bonded gel layers, in its dry reference state.
+    """A plate of bonded gel layers, in its dry reference state.
 
-    The plate occupies ``[0, L1] x [0, L2] x [0, h]``; layers are stacked
-    bottom first, each with its ``thickness_fraction`` of ``h``.
+    The plate's outline (``planform``) has the extent ``L1`` along x and
+    ``L2`` along y: the sides of a rectangle, the full axes of an ellipse, the
+    diameter of a disk (``L1 = L2``). Layers are stacked bottom first through
+    the thickness ``h``, each with its ``thickness_fraction`` of ``h``.
 
     Parameters
     ----------
     layers : sequence of GelLayer
         Bottom first; thickness fractions must sum to 1 (within 1e-9).
     length : float
-        Dry side ``L1`` along x (m).
+        Dry extent ``L1`` along x (m).
     width : float
-        Dry side ``L2`` along y (m).
+        Dry extent ``L2`` along y (m).
     thickness : float
         Dry thickness ``h`` (m), at most ``min(L1, L2)``.
+    planform : {"rectangle", "disk", "ellipse"}
+        The outline (:data:`PLANFORMS`); a disk needs ``length == width`` (its diameter).
+
+    Examples
+    --------
+    >>> disk = LayeredPlate((GelLayer(1e7),), 1e-2, 1e-2, 7e-4, "disk")
+    >>> round(disk.area / 1e-4, 6), round(disk.shape_factor / 5e-3, 5)
+    (0.785398, 0.52169)
+    >>> LayeredPlate((GelLayer(1e7),), 2e-2, 1e-2, 7e-4, "disk")
+    Traceback (most recent call last):
+    ...
+    platetheory.errors.ParameterError: width = 0.01 is invalid; valid: equal to length = 0.02 m (the diameter of a disk)
     """
 
     layers: tuple
     length: float = 1e-2
     width: float = 1e-2
     thickness: float = 7e-4
+    planform: str = "rectangle"
 
     def __post_init__(self):
         layers = self.layers
@@ -195,11 +213,45 @@ class LayeredPlate:
         if self.thickness > min(self.length, self.width):
             raise ParameterError("thickness", self.thickness,
                                  f"at most min(length, width) = {min(self.length, self.width):g} m")
+        if not isinstance(self.planform, str) or self.planform not in PLANFORMS:
+            raise ParameterError("planform", self.planform, ", ".join(PLANFORMS))
+        if self.planform == "disk" and self.width != self.length:
+            raise ParameterError("width", self.width, f"equal to length = {self.length:g} m (the diameter of a disk)")
 
     @property
     def aspect_ratio(self):
         """``AR = L1 / L2``."""
         return self.length / self.width
+
+    @property
+    def curved(self):
+        """True for a disk or an ellipse: the outline is curved and the mesh maps onto it."""
+        return self.planform != "rectangle"
+
+    @property
+    def area(self):
+        """Dry area of the planform (m^2): ``L1 L2``, or ``pi L1 L2 / 4`` for a disk or an ellipse."""
+        return self.length * self.width * (math.pi / 4.0 if self.curved else 1.0)
+
+    @property
+    def mean_r4(self):
+        """Polar fourth moment ``<r^4>`` (m^4) of the planform about its centre (docs/theory.md §5)."""
+        from .shape import mean_r4_ellipse, mean_r4_rectangle
+
+        if self.curved:
+            return float(mean_r4_ellipse(0.5 * self.length, 0.5 * self.width))
+        return float(mean_r4_rectangle(self.length, self.width))
+
+    @property
+    def shape_factor(self):
+        """Shape factor ``S = ((2/9) <r^4>)^(1/4)`` (m) of the planform, section 3.3: the length of ``eps = h/S``.
+
+        >>> round(bilayer(1e7, 0.7, 0.6, 7e-4).shape_factor / 1e-2, 5)
+        0.3049
+        """
+        from .shape import shape_factor
+
+        return float(shape_factor(self.mean_r4))
 
     @property
     def slenderness(self):
@@ -250,7 +302,7 @@ class LayeredPlate:
 
 def bilayer(bottom_modulus: float, alpha: float, beta: float, thickness: float, length: float = 1e-2,
             width: float = 1e-2, *, chi: float = 0.4,
-            top_fibres=None, bottom_fibres=None, fibre_stiffness=0.0):
+            top_fibres=None, bottom_fibres=None, fibre_stiffness=0.0, planform: str = "rectangle"):
     """The paper's bilayer: bottom ``G_b``, top ``G_t = alpha G_b`` of thickness ``beta h``.
 
     Parameters
@@ -269,6 +321,8 @@ def bilayer(bottom_modulus: float, alpha: float, beta: float, thickness: float, 
         Fibre directions of each layer (architectures T, B, TB of section 4).
     fibre_stiffness : float
         ``gamma`` of every reinforced layer.
+    planform : {"rectangle", "disk", "ellipse"}
+        The outline (:class:`LayeredPlate`); ``length``, ``width`` are its extents along x, y.
     """
     alpha = check_real("alpha", alpha, 0, 1e3, lo_open=True)
     beta = check_real("beta", beta, 0, 1, lo_open=True, hi_open=True)
@@ -279,7 +333,7 @@ def bilayer(bottom_modulus: float, alpha: float, beta: float, thickness: float, 
         return GelLayer(modulus, chi, fraction, fibres, gamma)
 
     return LayeredPlate((layer(g_b, 1.0 - beta, bottom_fibres), layer(alpha * g_b, beta, top_fibres)),
-                        length, width, thickness)
+                        length, width, thickness, planform)
 
 
 def bilayer_layers(plate: "LayeredPlate", model: str | None = None) -> tuple:

@@ -25,8 +25,8 @@ import numpy as np
 from ._validate import check_array
 from .errors import ParameterError
 
-__all__ = ["shape_factor", "mean_r4_rectangle", "shape_factor_rectangle", "shape_factor_disk",
-           "shape_factor_ellipse", "polygon_moments", "PolygonMoments", "shape_factor_polygon"]
+__all__ = ["shape_factor", "mean_r4_rectangle", "shape_factor_rectangle", "mean_r4_ellipse", "shape_factor_disk",
+           "shape_factor_ellipse", "MEAN_R4_COEFFICIENTS", "polygon_moments", "PolygonMoments", "shape_factor_polygon"]
 
 
 def shape_factor(mean_r4):
@@ -39,6 +39,11 @@ def shape_factor(mean_r4):
     return (2.0 / 9.0 * mean_r4) ** 0.25
 
 
+MEAN_R4_COEFFICIENTS = {"rectangle": (1.0 / 80.0, 1.0 / 72.0), "ellipse": (1.0 / 128.0, 1.0 / 192.0)}
+"""``(c4, c22)`` with ``<r^4> = c4 (L1^4 + L2^4) + c22 L1^2 L2^2`` for the extents ``L1``, ``L2`` of a
+planform (the full axes of an ellipse; a disk is the ellipse ``L1 = L2``)."""
+
+
 def mean_r4_rectangle(length, width):
     """``<r^4> = (L1^4 + L2^4)/80 + L1^2 L2^2/72`` (m^4) of an ``L1 x L2`` rectangle (docs/theory.md §5).
 
@@ -47,7 +52,8 @@ def mean_r4_rectangle(length, width):
     """
     l1 = check_array("length", length, 0, np.inf, lo_open=True, unit="m")
     l2 = check_array("width", width, 0, np.inf, lo_open=True, unit="m")
-    return (l1**4 + l2**4) / 80.0 + l1**2 * l2**2 / 72.0
+    c4, c22 = MEAN_R4_COEFFICIENTS["rectangle"]
+    return c4 * (l1**4 + l2**4) + c22 * l1**2 * l2**2
 
 
 def shape_factor_rectangle(length, width):
@@ -59,15 +65,25 @@ def shape_factor_rectangle(length, width):
     return shape_factor(mean_r4_rectangle(length, width))
 
 
-def shape_factor_ellipse(semi_axis_a, semi_axis_b):
-    """Shape factor (m) of an ellipse with semi-axes ``a``, ``b``: ``<r^4> = (a^4+b^4)/8 + a^2 b^2/12``.
+def mean_r4_ellipse(semi_axis_a, semi_axis_b):
+    """``<r^4> = (a^4 + b^4)/8 + a^2 b^2/12`` (m^4) of an ellipse with semi-axes ``a``, ``b`` (docs/theory.md §5).
 
-    >>> bool(np.isclose(shape_factor_ellipse(1.0, 1.0), shape_factor_disk(1.0)))
+    >>> float(mean_r4_ellipse(1.0, 1.0)) == 1 / 3
     True
     """
     a = check_array("semi_axis_a", semi_axis_a, 0, np.inf, lo_open=True, unit="m")
     b = check_array("semi_axis_b", semi_axis_b, 0, np.inf, lo_open=True, unit="m")
-    return shape_factor((a**4 + b**4) / 8.0 + a**2 * b**2 / 12.0)
+    c4, c22 = MEAN_R4_COEFFICIENTS["ellipse"]
+    return 16.0 * (c4 * (a**4 + b**4) + c22 * a**2 * b**2)
+
+
+def shape_factor_ellipse(semi_axis_a, semi_axis_b):
+    """Shape factor (m) of an ellipse with semi-axes ``a``, ``b`` (:func:`mean_r4_ellipse`).
+
+    >>> bool(np.isclose(shape_factor_ellipse(1.0, 1.0), shape_factor_disk(1.0)))
+    True
+    """
+    return shape_factor(mean_r4_ellipse(semi_axis_a, semi_axis_b))
 
 
 def shape_factor_disk(radius):
@@ -77,7 +93,7 @@ def shape_factor_disk(radius):
     1.0434
     """
     r = check_array("radius", radius, 0, np.inf, lo_open=True, unit="m")
-    return shape_factor(r**4 / 3.0)
+    return shape_factor(mean_r4_ellipse(r, r))
 
 
 @dataclass(frozen=True)

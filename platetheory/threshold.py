@@ -47,7 +47,7 @@ from .curvature import DEFAULT_MODEL, natural_curvature
 from .errors import NoSolutionError, ParameterError
 from .mismatch import swollen_bilayer
 from .models import Bath, GelLayer, LayeredPlate, bilayer_layers, check_real
-from .shape import shape_factor_rectangle
+from .shape import MEAN_R4_COEFFICIENTS
 
 __all__ = ["BIFURCATION_CONSTANT", "READINGS", "DEFAULT_READING", "revision_factor",
            "dimensionless_threshold", "bifurcation_curvature", "Regime", "regime",
@@ -112,7 +112,7 @@ def bifurcation_curvature(plate: LayeredPlate, reading: str = DEFAULT_READING, b
     _check_reading(reading)
     bilayer_layers(plate)
     h = plate.thickness
-    s = shape_factor_rectangle(plate.length, plate.width)
+    s = plate.shape_factor
     if reading == "dry":
         return float(BIFURCATION_CONSTANT * h / s**2)
     swollen = swollen_bilayer(plate, bath)
@@ -157,7 +157,7 @@ def regime(plate: LayeredPlate, reading: str = DEFAULT_READING, model: str = DEF
 def _with_alpha(plate, alpha):
     bottom, top = plate.layers
     new_top = GelLayer(alpha * bottom.shear_modulus, top.chi, top.thickness_fraction)
-    return LayeredPlate((bottom, new_top), plate.length, plate.width, plate.thickness)
+    return LayeredPlate((bottom, new_top), plate.length, plate.width, plate.thickness, plate.planform)
 
 
 def critical_alpha(plate: LayeredPlate, reading: str = DEFAULT_READING, model: str = DEFAULT_MODEL, bath: Bath = Bath(),
@@ -230,7 +230,9 @@ def critical_aspect_ratio(plate: LayeredPlate, reading: str = DEFAULT_READING, m
     The natural curvature does not depend on ``L1``, and in every reading the
     threshold is ``A/S^2`` with ``A`` independent of ``L1``; so the critical
     ``S_c = sqrt(A/kappa_o)`` and ``L1`` follows in closed form from
-    ``(L1^4 + L2^4)/80 + L1^2 L2^2/72 = (9/2) S_c^4``. Plates with a larger
+    ``c4 (L1^4 + L2^4) + c22 L1^2 L2^2 = (9/2) S_c^4``, the coefficients of the planform
+    (:data:`~platetheory.shape.MEAN_R4_COEFFICIENTS`: 1/80, 1/72 for a rectangle; a disk
+    stretched along x is an ellipse, 1/128, 1/192). Plates with a larger
     aspect ratio are nearly developable, smaller ones spherical.
 
     Returns
@@ -254,12 +256,13 @@ def critical_aspect_ratio(plate: LayeredPlate, reading: str = DEFAULT_READING, m
     kappa_o = abs(natural_curvature(plate, bath, model))
     if kappa_o == 0:
         raise NoSolutionError("the plate does not bend (natural curvature 0): no critical aspect ratio")
-    a = bifurcation_curvature(plate, reading, bath) * float(shape_factor_rectangle(plate.length, plate.width)) ** 2
+    a = bifurcation_curvature(plate, reading, bath) * plate.shape_factor ** 2
     m_c = 4.5 * (a / kappa_o) ** 2  # <r^4> at the critical S: (9/2) S_c^4 with S_c^2 = a/kappa_o
     l2 = plate.width
-    c0 = l2**4 / 80.0 - m_c
+    c4, c22 = MEAN_R4_COEFFICIENTS["rectangle" if plate.planform == "rectangle" else "ellipse"]
+    c0 = c4 * l2**4 - m_c
     if c0 >= 0:
         raise NoSolutionError(
             f"natural curvature {kappa_o:.4g} 1/m exceeds the threshold ({reading!r}) at every aspect ratio")
-    x = 40.0 * (-l2**2 / 72.0 + math.sqrt(l2**4 / 72.0**2 - c0 / 20.0))
+    x = (-c22 * l2**2 + math.sqrt((c22 * l2**2) ** 2 - 4.0 * c4 * c0)) / (2.0 * c4)
     return math.sqrt(x) / l2
