@@ -52,7 +52,7 @@ from numpy.polynomial import legendre
 from platetheory.errors import ParameterError
 
 __all__ = ["SurfaceCurvature", "CurvatureProfile", "MidlineCurvature", "ALIGNMENT_TOLERANCE_DEG",
-           "UMBILIC_TOLERANCE", "DIAGONAL_TIE_DEG", "PATCH_BENDING", "deformed_points", "mid_surface_points",
+           "UMBILIC_TOLERANCE", "DIAGONAL_TIE_DEG", "PATCH_BENDING", "field_at", "deformed_points", "mid_surface_points",
            "surface_curvature", "midline_curvature", "fit_curvature", "fit_midline_curvature", "fe_curvature"]
 
 #: Principal directions within this angle (degrees) of e_x and e_y count as "along x / along y".
@@ -191,7 +191,7 @@ def deformed_points(problem, u, X, Y, Z):
     pm = problem.plate_mesh
     sx = np.where(X < 0, -1.0, 1.0) if pm.quarter else np.ones_like(X)
     sy = np.where(Y < 0, -1.0, 1.0) if pm.quarter else np.ones_like(Y)
-    disp = _interpolate(problem, u.reshape(-1, 3), X * sx, Y * sy, np.asarray(Z, dtype=float))
+    disp = field_at(problem, u.reshape(-1, 3), X * sx, Y * sy, np.asarray(Z, dtype=float))
     disp[:, 0] *= sx
     disp[:, 1] *= sy
     return np.column_stack([X, Y, Z]) + disp
@@ -200,27 +200,91 @@ def deformed_points(problem, u, X, Y, Z):
 _GRIDS = weakref.WeakKeyDictionary()
 
 
-def _interpolate(problem, U, X, Y, Z):
-    """FE field ``U`` (nodal rows) at material points.
+def field_at(problem, U, X, Y, Z):
+    """The finite-element field ``U`` (nodal rows, shape (nnodes, c)) at material points, shape (n, c).
 
-    The meshes of :func:`fem3d.mesh.plate_mesh` are tensor grids of boxes, so the
-    element follows from a bisection per axis and the reference coordinates from
-    the element's affine map; scikit-fem's general ``probes`` (a tetrahedral
-    search and a Newton inverse map) costs about 60 ms per call, which every
-    curvature fit would pay. Other meshes fall back to ``probes``.
+    Evaluated exactly from the polynomial of the element holding each point. A
+    rectangle's mesh is a tensor grid of boxes, so the element follows from a
+    bisection per axis and the reference coordinates from the element's affine
+    map; scikit-fem's general ``probes`` (a tetrahedral search and a Newton
+    inverse map) costs about 60 ms per call, which every curvature fit would pay.
+    The curved elements of a disk or an ellipse are searched among the nearest
+    element centres by a Newton inverse of each candidate's map
+    (``probes`` would search the straight-sided tetrahedra of the corners, which
+    miss the strip between a chord and the curved outline).
     """
     grid = _GRIDS.get(problem)
     if grid is None:
-        grid = _GRIDS[problem] = _tensor_grid(problem.basis)
-    if grid is False:
-        return problem.basis.probes(np.vstack([X, Y, Z])) @ U
-    axes, cell_of, origin, inverse = grid
-    idx = [np.clip(np.searchsorted(ax, v, side="right") - 1, 0, len(ax) - 2) for v, ax in zip((X, Y, Z), axes)]
-    cells = cell_of[idx[0], idx[1], idx[2]]
-    ref = np.einsum("nij,nj->in", inverse[cells], np.column_stack([X, Y, Z]) - origin[cells])
+        grid = _GRIDS[problem] = _tensor_grid(problem.basis) or _CurvedLocator(problem.basis)
+    if isinstance(grid, _CurvedLocator):
+        cells, ref = grid.locate(np.vstack([X, Y, Z]))
+    else:
+        axes, cell_of, origin, inverse = grid
+        idx = [np.clip(np.searchsorted(ax, v, side="right") - 1, 0, len(ax) - 2) for v, ax in zip((X, Y, Z), axes)]
+        cells = cell_of[idx[0], idx[1], idx[2]]
+        ref = np.einsum("nij,nj->in", inverse[cells], np.column_stack([X, Y, Z]) - origin[cells])
     elem = problem.basis.elem
     phi = np.array([elem.lbasis(ref, k)[0] for k in range(problem.basis.Nbfun)])  # (nbfun, n)
     return np.einsum("kn,knc->nc", phi, U[problem.basis.element_dofs[:, cells]])
+
+
+class _CurvedLocator:
+    """Element and reference coordinates of points in a mesh of 27-node (triquadratic) elements."""
+
+    CANDIDATES = 8  # nearest element centres tried per point
+    NEWTON_STEPS = 12
+
+    def __init__(self, basis):
+        from scipy.spatial import cKDTree
+        from skfem import ElementHex2
+
+        mesh = basis.mesh
+        self.nodes = mesh.doflocs[:, mesh.dofs.element_dofs]  # (3, 27, ne): the geometry of each element
+        self.powers = np.rint(2 * ElementHex2.doflocs).astype(int)  # (27, 3): node k at (i, j, l) / 2
+        self.nelems = self.nodes.shape[2]
+        self.tree = cKDTree(self.nodes.mean(axis=1).T)
+
+    def _shape(self, xi):
+        """Triquadratic shape functions (27, n) and their reference gradients (3, 27, n) at ``xi`` (3, n)."""
+        x = xi[:, None, :]
+        lag = np.stack([2 * (x - 0.5) * (x - 1), -4 * x * (x - 1), 2 * x * (x - 0.5)])  # (3 nodes, 3, 1, n)
+        dlag = np.stack([4 * x - 3, 4 - 8 * x, 4 * x - 1])
+        i, j, k = self.powers.T
+        L = [lag[i, 0, 0], lag[j, 1, 0], lag[k, 2, 0]]
+        D = [dlag[i, 0, 0], dlag[j, 1, 0], dlag[k, 2, 0]]
+        return L[0] * L[1] * L[2], np.stack([D[0] * L[1] * L[2], L[0] * D[1] * L[2], L[0] * L[1] * D[2]])
+
+    def _inverse(self, P, tind):
+        """Unclipped Newton inverse of the maps of elements ``tind`` at points ``P`` (3, n)."""
+        G = self.nodes[:, :, tind]
+        xi = np.full(P.shape, 0.5)
+        with np.errstate(all="ignore"):
+            for _ in range(self.NEWTON_STEPS):
+                N, dN = self._shape(xi)
+                J = np.einsum("ikn,jkn->nij", G, dN)
+                r = P - np.einsum("ikn,kn->in", G, N)
+                xi = xi + np.linalg.solve(J, r.T[:, :, None])[:, :, 0].T
+        return xi
+
+    def locate(self, P):
+        """``(cells, reference coordinates (3, n))`` of points ``P`` (3, n): the candidate
+        whose reference box holds the point, or the one it is nearest outside."""
+        _, cand = self.tree.query(P.T, k=min(self.CANDIDATES, self.nelems))
+        cand = cand.reshape(P.shape[1], -1)
+        cells, ref = cand[:, 0].copy(), np.full(P.shape, 0.5)
+        outside = np.full(P.shape[1], np.inf)
+        todo = np.arange(P.shape[1])
+        for j in range(cand.shape[1]):
+            xi = self._inverse(P[:, todo], cand[todo, j])
+            d = np.max(np.maximum(-xi, xi - 1.0), axis=0)
+            d = np.where(np.isfinite(d), np.maximum(d, 0.0), np.inf)
+            better = d < outside[todo]
+            sel = todo[better]
+            cells[sel], ref[:, sel], outside[sel] = cand[sel, j], xi[:, better], d[better]
+            todo = todo[outside[todo] > 1e-9]
+            if not len(todo):
+                break
+        return cells, ref
 
 
 def _tensor_grid(basis):
