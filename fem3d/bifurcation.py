@@ -328,9 +328,9 @@ def mode_shape(state, mode_class):
     problem = state.problem
     pm = problem.plate_mesh
     a, b = pm.half_extent
-    s = np.linspace(-1.0, 1.0, 9)
-    x, y = (v.ravel() for v in np.meshgrid(s, s, indexing="ij"))
-    pts = np.column_stack([a * x, b * y, np.full_like(x, pm.mid_height)])
+    X, Y = pm.sample_grid(9)
+    x, y = X / a, Y / b
+    pts = np.column_stack([X, Y, np.full_like(x, pm.mid_height)])
     w = mode_at(problem, cls.modes[:, 0], mode_class, pts)[:, 2]
     w = w / max(np.abs(w).max(), 1e-300)
     coef = np.linalg.lstsq(np.column_stack([np.ones_like(x), x, y, x**2, y**2, x * y]), w, rcond=None)[0]

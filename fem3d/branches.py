@@ -17,6 +17,7 @@ import numpy as np
 
 from platetheory.models import Bath, check_real
 
+from .curvature import field_at
 from .mesh import MeshOptions
 from .solve import solve_steady_state
 
@@ -64,10 +65,10 @@ def mode_at(problem, mode, name, points):
     """
     P = np.asarray(points, dtype=float)
     if not problem.plate_mesh.quarter:
-        return problem.basis.probes(P.T) @ mode.reshape(-1, 3)
+        return field_at(problem, mode.reshape(-1, 3), P[:, 0], P[:, 1], P[:, 2])
     sx = np.where(P[:, 0] < 0, -1.0, 1.0)
     sy = np.where(P[:, 1] < 0, -1.0, 1.0)
-    v = problem.basis.probes(np.vstack([P[:, 0] * sx, P[:, 1] * sy, P[:, 2]])) @ mode.reshape(-1, 3)
+    v = field_at(problem, mode.reshape(-1, 3), P[:, 0] * sx, P[:, 1] * sy, P[:, 2])
     px = np.where(sx < 0, 1.0 if name[0] == "S" else -1.0, 1.0)
     py = np.where(sy < 0, 1.0 if name[1] == "S" else -1.0, 1.0)
     v *= (px * py)[:, None]

@@ -47,6 +47,7 @@ from scipy.spatial import cKDTree
 from platetheory.errors import ParameterError
 
 from .curvature import deformed_points, mid_surface_points
+from .mesh import OUTLINE_INSET, square_to_disk
 
 __all__ = ["SelfContact", "find_self_contact", "self_contact", "CONTACT_SEPARATION"]
 
@@ -187,13 +188,35 @@ def self_contact(problem, u, spacing=None):
     Returns
     -------
     SelfContact
-        Nondimensional (``.scaled(L2)`` for SI).
+        Nondimensional (``.scaled(L2)`` for SI). On a disk or an ellipse the grid is
+        the image of a square's (:func:`fem3d.mesh.square_to_disk`), and ``spacing``
+        is that square's.
     """
-    top = problem.plate_mesh.interfaces[-1]
+    pm = problem.plate_mesh
+    top = pm.interfaces[-1]
+    a, b = pm.half_extent
+    if pm.curved:
+        # The sheet of a disk or an ellipse is sampled through the square-to-disk map, stopped
+        # short of the square's corners, where the map is singular.
+        inset = 1.0 - OUTLINE_INSET
+
+        def to_plate(X, Y):
+            U, V = square_to_disk(X / (inset * a), Y / (inset * b))
+            return a * U, b * V
+    else:
+        inset = 1.0
+
+        def to_plate(X, Y):
+            return X, Y
 
     def thickness(X, Y):
+        X, Y = to_plate(X, Y)
         return np.linalg.norm(deformed_points(problem, u, X, Y, np.full_like(X, top))
                               - deformed_points(problem, u, X, Y, np.zeros_like(X)), axis=1)
 
-    return find_self_contact(lambda X, Y: mid_surface_points(problem, u, X, Y), problem.plate_mesh.half_extent,
-                             thickness, spacing)
+    found = find_self_contact(lambda X, Y: mid_surface_points(problem, u, *to_plate(X, Y)),
+                              (inset * a, inset * b), thickness, spacing)
+    if not found.detected or not pm.curved:
+        return found
+    return replace(found, first=tuple(float(v) for v in to_plate(*found.first)),
+                   second=tuple(float(v) for v in to_plate(*found.second)))

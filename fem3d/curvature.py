@@ -322,16 +322,36 @@ def _exponents(degree):
     return [(i, j) for d in range(degree + 1) for i in range(d + 1) for j in [d - i]]
 
 
-def _patch_grid(centre, rho, half_extent, samples):
-    """Sample grid of the patch of half-widths ``rho`` around ``centre``, clipped to the plate."""
+def _patch_grid(centre, rho, half_extent, samples, planform="rectangle"):
+    """Sample grid of the patch of half-widths ``rho`` around ``centre``, clipped to the plate.
+
+    On a disk or an ellipse (semi-axes ``half_extent``) each line of samples across
+    the direction in which the centre is nearer the outline is clipped to the
+    ellipse: the patch of a station on the outline narrows towards it, its last
+    line of samples shrinking to the station itself. Returns ``(gx, gy, straight)``,
+    ``straight`` the grid axis along which the sample lines are straight in the
+    plate (None: both).
+    """
     (X0, Y0), (rx, ry), (a, b) = centre, rho, half_extent
     xs = np.linspace(max(X0 - rx, -a), min(X0 + rx, a), samples)
     ys = np.linspace(max(Y0 - ry, -b), min(Y0 + ry, b), samples)
-    return np.meshgrid(xs, ys, indexing="ij")
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    if planform == "rectangle":
+        return gx, gy, None
+    if abs(X0) / a >= abs(Y0) / b:
+        lim = b * np.sqrt(np.clip(1.0 - (xs / a) ** 2, 0.0, None))[:, None]
+        lo, hi = np.clip(ys[0], -lim, lim), np.clip(ys[-1], -lim, lim)
+        return gx, lo + (hi - lo) * np.linspace(0.0, 1.0, samples)[None, :], 1
+    lim = a * np.sqrt(np.clip(1.0 - (ys / b) ** 2, 0.0, None))[None, :]
+    lo, hi = np.clip(xs[0], -lim, lim), np.clip(xs[-1], -lim, lim)
+    return lo + (hi - lo) * np.linspace(0.0, 1.0, samples)[:, None], gy, 0
 
 
-def _three_point_bending(r):
+def _three_point_bending(r, straight=None):
     """Largest curvature of circles through three samples along the rows, columns and diagonals of ``r``.
+
+    With ``straight`` (0 or 1) only along that grid axis: the other lines of a patch
+    clipped to a curved outline bend in the plate itself.
 
     Three points fix a circle whose inverse radius ``2 |(q - p) x (s - q)| / (|q - p| |s - q| |s - p|)``
     is exact on any circle whatever the spacing, so this sees bending that a polynomial fit
@@ -345,7 +365,7 @@ def _three_point_bending(r):
         lines = [(r[:-2 * k], r[k:n - k], r[2 * k:]), (r[:, :-2 * k], r[:, k:n - k], r[:, 2 * k:]),
                  (r[:-2 * k, :-2 * k], r[k:n - k, k:n - k], r[2 * k:, 2 * k:]),
                  (r[:-2 * k, 2 * k:], r[k:n - k, k:n - k], r[2 * k:, :-2 * k])]
-        for p, q, s in lines:
+        for p, q, s in lines if straight is None else lines[straight:straight + 1]:
             d1, d2, d3 = q - p, s - q, s - p
             num = 2.0 * np.linalg.norm(np.cross(d1, d2), axis=-1)
             den = np.linalg.norm(d1, axis=-1) * np.linalg.norm(d2, axis=-1) * np.linalg.norm(d3, axis=-1)
@@ -361,7 +381,7 @@ def _legendre_derivatives(sigma, degree):
     return np.array([legendre.legval(sigma, legendre.legder(eye, m)) for m in range(3)])
 
 
-def _fit_patches(points, centres, radii, half_extent, degree, samples):
+def _fit_patches(points, centres, radii, half_extent, degree, samples, planform):
     """Fit every patch (one ``points`` call for all); returns curvatures and bending estimates.
 
     The basis is the products ``P_i(sigma_x) P_j(sigma_y)``, ``i + j <= degree``, of Legendre
@@ -369,15 +389,15 @@ def _fit_patches(points, centres, radii, half_extent, degree, samples):
     patch: nearly orthogonal on the sample grid, so the normal equations are well conditioned
     and cost a small fraction of an SVD-based least-squares solve.
     """
-    grids = [_patch_grid(c, rho, half_extent, samples) for c, rho in zip(centres, radii)]
+    grids = [_patch_grid(c, rho, half_extent, samples, planform) for c, rho in zip(centres, radii)]
     X = np.concatenate([g[0].ravel() for g in grids])
     Y = np.concatenate([g[1].ravel() for g in grids])
     r_all = np.asarray(points(X, Y), dtype=float).reshape(len(grids), samples, samples, 3)
     exps = np.array(_exponents(degree))
     i, j = exps[:, 0], exps[:, 1]
     out = []
-    for (gx, gy), r, (X0, Y0) in zip(grids, r_all, centres):
-        (x0, x1), (y0, y1) = (gx[0, 0], gx[-1, 0]), (gy[0, 0], gy[0, -1])
+    for (gx, gy, straight), r, (X0, Y0) in zip(grids, r_all, centres):
+        (x0, x1), (y0, y1) = (gx.min(), gx.max()), (gy.min(), gy.max())
         sx, sy = 2.0 / (x1 - x0), 2.0 / (y1 - y0)  # d sigma / dX, d sigma / dY
         Lx = legendre.legvander(sx * (gx.ravel() - x0) - 1.0, degree)
         Ly = legendre.legvander(sy * (gy.ravel() - y0) - 1.0, degree)
@@ -387,11 +407,12 @@ def _fit_patches(points, centres, radii, half_extent, degree, samples):
                                                                                             degree)
         d = lambda mx, my: (dx[mx, i] * dy[my, j]) @ coef * sx**mx * sy**my  # noqa: E731
         curv = _from_fundamental_forms(d(1, 0), d(0, 1), d(2, 0), d(1, 1), d(0, 2))
-        out.append((curv, _three_point_bending(r)))
+        out.append((curv, _three_point_bending(r, straight)))
     return out
 
 
-def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adaptive, min_radius, bending):
+def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adaptive, min_radius, bending,
+                   planform="rectangle"):
     a, b = half_extent
     if radius is None:
         rho0 = np.array([0.5 * a, 0.5 * b])
@@ -411,7 +432,7 @@ def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adapti
     todo = list(range(len(centres)))
     for _ in range(40):
         fits = _fit_patches(points, [centres[i] for i in todo], [radii[i] for i in todo], half_extent, degree,
-                            samples)
+                            samples, planform)
         again = []
         for i, (curv, k3) in zip(todo, fits):
             rho = radii[i]
@@ -430,7 +451,7 @@ def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adapti
 
 
 def surface_curvature(points, half_extent, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13, *,
-                      adaptive=True, min_radius=0.0, bending=PATCH_BENDING):
+                      adaptive=True, min_radius=0.0, bending=PATCH_BENDING, planform="rectangle"):
     """Curvature tensor at material point ``(X0, Y0)`` of the surface ``points(X, Y)``.
 
     Each component of ``r(X, Y)`` is fitted by a polynomial of total degree
@@ -454,7 +475,8 @@ def surface_curvature(points, half_extent, X0=0.0, Y0=0.0, radius=None, degree=6
         ``points(X, Y) -> ndarray (n, 3)``: deformed positions of the material
         points ``(X[i], Y[i])``, nondimensional.
     half_extent : tuple of float
-        Half-sides ``(a, b)`` of the material rectangle ``[-a, a] x [-b, b]``.
+        Half-sides ``(a, b)`` of the material rectangle ``[-a, a] x [-b, b]``, or the
+        semi-axes of the material ellipse.
     X0, Y0 : float
         Material coordinates of the point.
     radius : float, optional
@@ -474,6 +496,10 @@ def surface_curvature(points, half_extent, X0=0.0, Y0=0.0, radius=None, degree=6
         direction, is exact to 4e-5 relative, and of rolls with ``kappa = k0 (1 + X^2)``
         to 3e-5 (docs/curvature.md).
 
+    planform : {"rectangle", "disk", "ellipse"}
+        The plate's outline: on a disk or an ellipse the patch stays inside the
+        ellipse of semi-axes ``half_extent`` (:func:`_patch_grid`).
+
     Returns
     -------
     SurfaceCurvature
@@ -484,11 +510,11 @@ def surface_curvature(points, half_extent, X0=0.0, Y0=0.0, radius=None, degree=6
         Non-positive ``radius`` or ``bending``, ``samples`` below 3, or ``degree`` outside [2, samples - 1].
     """
     return _adaptive_fits(points, [(float(X0), float(Y0))], half_extent, radius, degree, samples, adaptive,
-                          min_radius, bending)[0]
+                          min_radius, bending, planform)[0]
 
 
 def midline_curvature(points, half_extent, stations=9, radius=None, degree=6, samples=13, *, min_radius=0.0,
-                      bending=PATCH_BENDING):
+                      bending=PATCH_BENDING, planform="rectangle"):
     """Curvature tensor along both mid-lines, centre to edge, with adaptive patches.
 
     Stations are evenly spaced on ``[0, a]`` along ``Y = 0`` and on ``[0, b]``
@@ -518,7 +544,7 @@ def midline_curvature(points, half_extent, stations=9, radius=None, degree=6, sa
     a, b = half_extent
     sx, sy = np.linspace(0.0, a, stations), np.linspace(0.0, b, stations)
     centres = [(s, 0.0) for s in sx] + [(0.0, s) for s in sy[1:]]
-    fits = _adaptive_fits(points, centres, half_extent, radius, degree, samples, True, min_radius, bending)
+    fits = _adaptive_fits(points, centres, half_extent, radius, degree, samples, True, min_radius, bending, planform)
     along_x = tuple(fits[:stations])
     return MidlineCurvature(CurvatureProfile("x", sx, along_x),
                             CurvatureProfile("y", sy, (fits[0],) + tuple(fits[stations:])))
@@ -526,8 +552,7 @@ def midline_curvature(points, half_extent, stations=9, radius=None, degree=6, sa
 
 def _element_size(problem):
     """Largest in-plane element sizes ``(hx, hy)``."""
-    p = problem.basis.mesh.p
-    return tuple(float(np.max(np.diff(np.unique(c)))) for c in p[:2])
+    return tuple(float(v) for v in problem.plate_mesh.element_extents().max(axis=0))
 
 
 def fit_curvature(problem, u, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13, adaptive=True):
@@ -565,8 +590,10 @@ def fit_curvature(problem, u, X0=0.0, Y0=0.0, radius=None, degree=6, samples=13,
     SurfaceCurvature
         In 1/L2 units.
     """
-    return surface_curvature(lambda X, Y: mid_surface_points(problem, u, X, Y), problem.plate_mesh.half_extent,
-                             X0, Y0, radius, degree, samples, adaptive=adaptive, min_radius=_element_size(problem))
+    pm = problem.plate_mesh
+    return surface_curvature(lambda X, Y: mid_surface_points(problem, u, X, Y), pm.half_extent, X0, Y0, radius,
+                             degree, samples, adaptive=adaptive, min_radius=_element_size(problem),
+                             planform=pm.planform)
 
 
 def fit_midline_curvature(problem, u, stations=9):
@@ -577,8 +604,9 @@ def fit_midline_curvature(problem, u, stations=9):
     MidlineCurvature
         Nondimensional (``.scaled(L2)`` for SI).
     """
-    return midline_curvature(lambda X, Y: mid_surface_points(problem, u, X, Y), problem.plate_mesh.half_extent,
-                             stations, min_radius=_element_size(problem))
+    pm = problem.plate_mesh
+    return midline_curvature(lambda X, Y: mid_surface_points(problem, u, X, Y), pm.half_extent, stations,
+                             min_radius=_element_size(problem), planform=pm.planform)
 
 
 def fe_curvature(problem, u, X0=0.0, Y0=0.0):
@@ -591,10 +619,7 @@ def fe_curvature(problem, u, X0=0.0, Y0=0.0):
     linearly with the mesh size: this is a cross-check of :func:`fit_curvature`,
     not a replacement.
     """
-    mesh = problem.basis.mesh
-    p = mesh.p
-    hx = np.min(np.diff(np.unique(p[0])))
-    hy = np.min(np.diff(np.unique(p[1])))
+    hx, hy = problem.plate_mesh.element_extents().min(axis=0)
     z = problem.plate_mesh.mid_height
     inside = np.array([X0 + 0.5 * hx, Y0 + 0.5 * hy, z])
     d = 0.25 * min(hx, hy)

@@ -25,12 +25,14 @@ from .options import MeshOptions
 
 __all__ = ["MeshOptions", "PlateMesh", "plate_mesh", "quarter_is_exact", "MeshResolutionWarning",
            "ASPECT_RATIO_WARN", "ASPECT_RATIO_MAX", "check_aspect_ratio", "MIN_OGRID_ELEMENTS", "MeshQuality",
-           "mesh_quality", "square_to_disk"]
+           "mesh_quality", "square_to_disk", "OUTLINE_INSET"]
 
 #: In-plane element size over plate thickness above which :func:`plate_mesh` warns.
 ASPECT_RATIO_WARN = 20.0
 #: In-plane element size over plate thickness above which :func:`plate_mesh` refuses the mesh.
 ASPECT_RATIO_MAX = 200.0
+#: Relative distance inside the outline of a disk or an ellipse at which its sample grids stop.
+OUTLINE_INSET = 1e-3
 #: Fewest ``elements_per_side`` of a disk or an ellipse: the O-grid needs two elements along a radius.
 MIN_OGRID_ELEMENTS = 3
 
@@ -78,6 +80,11 @@ class PlateMesh:
         """True for a disk or an ellipse."""
         return self.planform != "rectangle"
 
+    def element_extents(self):
+        """In-plane extents ``(dx, dy)`` of every element's bounding box, shape (nelems, 2)."""
+        p = self.mesh.p[:2, self.mesh.t]  # the vertices, (2, 8, ne)
+        return (p.max(axis=1) - p.min(axis=1)).T
+
     def contains(self, X, Y):
         """True where the in-plane material points ``(X, Y)`` lie on the plate (its outline included).
 
@@ -92,11 +99,23 @@ class PlateMesh:
             return (X / a) ** 2 + (Y / b) ** 2 <= 1.0 + 1e-12
         return (np.abs(X) <= a * (1 + 1e-12)) & (np.abs(Y) <= b * (1 + 1e-12))
 
+    def step_inside(self, X, Y, dX, dY):
+        """``(X + dX, Y + dY)`` where that point lies on the plate, else ``(X, Y)``: a difference stencil
+        that turns one-sided at the outline."""
+        Xs, Ys = X + dX, Y + dY
+        if not self.curved:
+            a, b = self.half_extent
+            return np.clip(Xs, -a, a), np.clip(Ys, -b, b)
+        on = self.contains(Xs, Ys)
+        return np.where(on, Xs, X), np.where(on, Ys, Y)
+
     def sample_grid(self, resolution):
         """A structured ``resolution x resolution`` grid of material points covering the whole plate.
 
         A rectangle's tensor grid; on a disk or an ellipse the image of the square's
-        grid under :func:`square_to_disk` (rows along x, as on a rectangle).
+        grid under :func:`square_to_disk` (rows along x, as on a rectangle), shrunk by
+        :data:`OUTLINE_INSET`: the map is singular at the square's corners, and a
+        difference stencil along the outline would leave the plate.
 
         Returns
         -------
@@ -107,7 +126,7 @@ class PlateMesh:
         U, V = (v.ravel() for v in np.meshgrid(np.linspace(-1, 1, resolution), np.linspace(-1, 1, resolution),
                                                indexing="ij"))
         if self.curved:
-            U, V = square_to_disk(U, V)
+            U, V = square_to_disk((1.0 - OUTLINE_INSET) * U, (1.0 - OUTLINE_INSET) * V)
         return a * U, b * V
 
 

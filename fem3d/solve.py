@@ -171,24 +171,22 @@ class SteadyState:
         -------
         dict
             ``"points"``: deformed positions (m), shape (resolution**2, 3), row-major in
-            ``(X, Y)``; ``"volume_ratio"``: ``J`` at those points, shape (resolution**2,);
+            ``(X, Y)`` (on a disk or an ellipse, the grid of :meth:`fem3d.mesh.PlateMesh.sample_grid`); ``"volume_ratio"``: ``J`` at those points, shape (resolution**2,);
             ``"shape"``: ``(resolution, resolution)``.
         """
         from .curvature import deformed_points
 
         pm = self.problem.plate_mesh
-        a, b = pm.half_extent
         top = pm.interfaces[-1]
-        X, Y = (v.ravel() for v in np.meshgrid(np.linspace(-a, a, resolution), np.linspace(-b, b, resolution),
-                                               indexing="ij"))
+        X, Y = pm.sample_grid(resolution)
         u = self.displacement / pm.length_scale
         # F by differences of the deformed positions: central in-plane (one-sided at the
         # edges), one-sided downwards through the thickness.
-        d = 1e-4 * min(a, b)
-        pos = lambda dx, dy, dz: deformed_points(self.problem, u, np.clip(X + dx, -a, a),  # noqa: E731
-                                                 np.clip(Y + dy, -b, b), np.full_like(X, top + dz))
-        span_x = np.clip(X + d, -a, a) - np.clip(X - d, -a, a)
-        span_y = np.clip(Y + d, -b, b) - np.clip(Y - d, -b, b)
+        d = 1e-4 * min(pm.half_extent)
+        pos = lambda dx, dy, dz: deformed_points(self.problem, u, *pm.step_inside(X, Y, dx, dy),  # noqa: E731
+                                                 np.full_like(X, top + dz))
+        span_x = pm.step_inside(X, Y, d, 0)[0] - pm.step_inside(X, Y, -d, 0)[0]
+        span_y = pm.step_inside(X, Y, 0, d)[1] - pm.step_inside(X, Y, 0, -d)[1]
         F = np.stack([(pos(d, 0, 0) - pos(-d, 0, 0)) / span_x[:, None],
                       (pos(0, d, 0) - pos(0, -d, 0)) / span_y[:, None],
                       (pos(0, 0, 0) - pos(0, 0, -d)) / d], axis=-1)
