@@ -7,8 +7,9 @@ A scene is the input of ``gelsheets solve``. All quantities are SI. The format::
     chemical_potential = 0.0     # mu_e, J/mol
     molar_volume = 1.8e-5        # Omega, m^3/mol
     [plate]                      # required
-    length = 1.0e-2              # L1 along x, dry, m
-    width = 1.0e-2               # L2 along y, dry, m
+    shape = "rectangle"          # optional: "rectangle" (default), "disk" or "ellipse"
+    length = 1.0e-2              # L1 along x, dry, m (an ellipse: its full axis along x)
+    width = 1.0e-2               # L2 along y, dry, m (an ellipse: its full axis along y)
     thickness = 7.0e-4           # h, dry, m
     [[layer]]                    # one or more, bottom first
     thickness_fraction = 0.4     # of h; the fractions sum to 1
@@ -23,6 +24,13 @@ A scene is the input of ``gelsheets solve``. All quantities are SI. The format::
     element = "hex2"             # "hex2" or "hexs2"
     symmetry = "auto"            # "auto" (quarter where exact), "quarter" or "full"
     tolerance = 0.01             # relative error of the principal curvatures to refine to
+
+A disk gives its ``diameter`` (m) instead of ``length`` and ``width``::
+
+    [plate]
+    shape = "disk"
+    diameter = 1.0e-2            # dry, m
+    thickness = 7.0e-4
 
 A scene that gives ``elements_per_side`` or ``elements_per_layer`` has an
 *explicit* mesh: ``gelsheets solve`` solves on it (with error bars) and does not
@@ -48,7 +56,7 @@ import tomllib
 
 from fem3d.options import MeshOptions, check_tolerance
 from platetheory.errors import ParameterError
-from platetheory.models import Bath, GelLayer, LayeredPlate
+from platetheory.models import PLANFORMS, Bath, GelLayer, LayeredPlate
 
 __all__ = ["Scene", "BUILTIN_SCENES", "load_scene", "parse_scene",
            "builtin_scene", "resolve_scene", "scene_to_dict", "scene_from_dict", "scene_to_toml", "scene_hash"]
@@ -196,12 +204,25 @@ def _parse_mesh(raw):
     return _build("mesh", MeshOptions, **options), any(k in raw for k in _MESH_COUNTS), tolerance
 
 
+def _plate_geometry(raw):
+    """The :class:`LayeredPlate` geometry keywords of a ``[plate]`` table (``shape``, a disk's ``diameter``)."""
+    _table("plate", raw, ("shape", "diameter") + _PLATE_KEYS)
+    shape = raw.get("shape", "rectangle")
+    if not isinstance(shape, str) or shape not in PLANFORMS:
+        raise ParameterError("plate.shape", shape, ", ".join(f'"{p}"' for p in PLANFORMS))
+    keys = ("diameter", "thickness") if shape == "disk" else _PLATE_KEYS
+    _table("plate", raw, ("shape",) + keys, required=keys)
+    geometry = {key: _number(_key("plate", key), raw[key]) for key in keys}
+    if shape == "disk":
+        geometry["length"] = geometry["width"] = geometry.pop("diameter")
+    return {**geometry, "planform": shape}
+
+
 def _scene_from_document(doc):
     _table("", doc, _TOP_KEYS, required=("plate",))
     bath_raw = _table("bath", doc.get("bath", {}), _BATH_KEYS)
     bath = _build("bath", Bath, **{key: _number(_key("bath", key), v) for key, v in bath_raw.items()})
-    plate_raw = _table("plate", doc["plate"], _PLATE_KEYS, required=_PLATE_KEYS)
-    geometry = {key: _number(_key("plate", key), v) for key, v in plate_raw.items()}
+    geometry = _plate_geometry(doc["plate"])
     layers_raw = doc.get("layer", _MISSING)
     if not isinstance(layers_raw, list) or not layers_raw:
         raise ParameterError("layer", layers_raw, "one or more [[layer]] tables, bottom first")
@@ -209,7 +230,12 @@ def _scene_from_document(doc):
     try:
         plate = LayeredPlate(layers, **geometry)
     except ParameterError as err:
-        name = "layer[*].thickness_fraction" if err.name == "thickness_fraction" else _key("plate", err.name)
+        if err.name == "thickness_fraction":
+            name = "layer[*].thickness_fraction"
+        elif geometry["planform"] == "disk" and err.name in ("length", "width"):
+            name = "plate.diameter"
+        else:
+            name = _key("plate", {"planform": "shape"}.get(err.name, err.name))
         raise ParameterError(name, err.value, err.valid) from err
     mesh, explicit, tolerance = _parse_mesh(doc["mesh"]) if "mesh" in doc else (MeshOptions(), False, None)
     return Scene(plate=plate, bath=bath, mesh=mesh, explicit_mesh=explicit, tolerance=tolerance)
@@ -366,6 +392,8 @@ def scene_to_dict(scene: Scene) -> dict:
     -------
     dict
         Keys ``bath``, ``plate``, ``layer`` (list, bottom first) and ``mesh``; SI values.
+        ``plate`` holds ``shape`` unless the plate is a rectangle, and a disk's
+        ``diameter`` in place of ``length`` and ``width``.
     """
     layers = []
     for layer in scene.plate.layers:
@@ -378,9 +406,16 @@ def scene_to_dict(scene: Scene) -> dict:
     mesh = {key: getattr(scene.mesh, key) for key in _MESH_KEYS if key not in _MESH_COUNTS or scene.explicit_mesh}
     if scene.tolerance is not None:
         mesh["tolerance"] = scene.tolerance
+    plate = scene.plate
+    if plate.planform == "disk":
+        geometry = {"shape": "disk", "diameter": plate.length, "thickness": plate.thickness}
+    else:
+        # A rectangle is written without its shape, so the scenes (and hashes) before planforms stay valid.
+        geometry = ({} if plate.planform == "rectangle" else {"shape": plate.planform}) | {
+            key: getattr(plate, key) for key in _PLATE_KEYS}
     return {
         "bath": {key: getattr(scene.bath, key) for key in _BATH_KEYS},
-        "plate": {key: getattr(scene.plate, key) for key in _PLATE_KEYS},
+        "plate": geometry,
         "layer": layers,
         "mesh": mesh,
     }
@@ -419,7 +454,7 @@ def scene_from_dict(data: dict) -> Scene:
         raise ParameterError("scene", data, "a dict from comparison.scene.scene_to_dict")
     try:
         layers = tuple(GelLayer(**layer) for layer in data["layer"])
-        plate = LayeredPlate(layers, **data["plate"])
+        plate = LayeredPlate(layers, **_plate_geometry(data["plate"]))
         mesh = dict(data["mesh"])
         tolerance = mesh.pop("tolerance", None)
         return Scene(plate=plate, bath=Bath(**data["bath"]), mesh=MeshOptions(**mesh),
