@@ -8,6 +8,7 @@ quadratic field is evaluated: vertices, edge and face midpoints and the centre.
 import numpy as np
 from skfem import MeshHex
 
+from platetheory.errors import ParameterError
 from platetheory.files import atomic_path
 
 __all__ = ["write_vtu"]
@@ -39,6 +40,8 @@ def write_vtu(path, problem, displacement, fields=None):
     import meshio
 
     pm = problem.plate_mesh
+    if pm.curved:
+        raise ParameterError("vtu", str(path), f"a rectangular plate: the sub-mesh of a {pm.planform} is not written")
     ell = pm.length_scale
     p = pm.mesh.p
     sub = MeshHex.init_tensor(*(_refined_axis(p[i]) for i in range(3)))

@@ -4,7 +4,7 @@ Imports numpy and scipy only; :mod:`platetheory.symbolic` (sympy) is imported
 explicitly by the tests and docs that need it.
 """
 from .errors import GelsheetsError, NoSolutionError, ParameterError
-from .models import Bath, GelLayer, LayeredPlate, bilayer
+from .models import PLANFORMS, Bath, GelLayer, LayeredPlate, bilayer
 from .swelling import chemical_potential, fibre_free_swelling, free_swelling_stretch
 from .mismatch import asymptotic_mismatch, directional_mismatch, swelling_mismatch
 from .curvature import CURVATURE_MODELS, natural_curvature
@@ -15,7 +15,7 @@ from .threshold import (BIFURCATION_CONSTANT, READINGS, bifurcation_curvature, c
 from .ritz import RitzState, pitchfork_curvature, ritz_curvatures
 
 __all__ = ["GelsheetsError", "NoSolutionError", "ParameterError",
-           "Bath", "GelLayer", "LayeredPlate", "bilayer",
+           "Bath", "GelLayer", "LayeredPlate", "PLANFORMS", "bilayer",
            "chemical_potential", "free_swelling_stretch", "fibre_free_swelling",
            "swelling_mismatch", "asymptotic_mismatch", "directional_mismatch",
            "CURVATURE_MODELS", "natural_curvature",

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from comparison.scene import parse_scene
-from conftest import run_cli
+from conftest import APPENDIX_B_TOML, run_cli
 from fem3d import MeshOptions, solve_steady_state
 from fem3d.curvature import _patch_grid, field_at, midline_curvature
 from fem3d.mesh import MIN_OGRID_ELEMENTS, mesh_quality, plate_mesh
@@ -25,18 +25,9 @@ from platetheory.shape import shape_factor_disk, shape_factor_ellipse, shape_fac
 from platetheory.swelling import free_swelling_stretch
 from platetheory.threshold import bifurcation_curvature, critical_aspect_ratio
 
-DISK_TOML = """\
-[plate]
-shape = "disk"
-diameter = 1e-2
-thickness = 7e-4
-[[layer]]
-thickness_fraction = 0.4
-shear_modulus = 1e7
-[[layer]]
-thickness_fraction = 0.6
-shear_modulus = 7e6
-"""
+LAYERS_TOML = "[[layer]]" + APPENDIX_B_TOML.split("[[layer]]", 1)[1]
+"""The appendix-B bilayer's layers."""
+DISK_TOML = '[plate]\nshape = "disk"\ndiameter = 1e-2\nthickness = 7e-4\n' + LAYERS_TOML
 
 
 def single_layer(planform, length=1e-2, width=1e-2):
@@ -208,7 +199,20 @@ def test_disk_scene_through_gelsheets_solve(tmp_path):
     ('shape = "ellipse"\nlength = -1e-2\nwidth = 1e-2\nthickness = 7e-4', "plate.length", r"\(0, 10\]"),
 ])
 def test_bad_planform_scenes_name_the_key(plate, name, match):
-    layers = DISK_TOML.split("[[layer]]", 1)[1]
     with pytest.raises(ParameterError, match=match) as err:
-        parse_scene(f"[plate]\n{plate}\n[[layer]]{layers}")
+        parse_scene(f"[plate]\n{plate}\n{LAYERS_TOML}")
     assert err.value.name == name
+
+
+def test_disk_scene_through_gelsheets_bifurcation(tmp_path):
+    # The disk's threshold is 1.37 times the square's (same D): its dome at alpha 0.8-1 is
+    # stable in every class, so no crossing, and the branch is the symmetric dome.
+    scene = tmp_path / "disk.toml"
+    scene.write_text(DISK_TOML + "[mesh]\nelements_per_side = 4\n")
+    run = run_cli("bifurcation", scene, "--parameter", "alpha", "--range", "0.8", "1.0", "--intervals", "1",
+                  "--json")
+    assert run.returncode == 0, run.stderr
+    r = json.loads(run.stdout)
+    assert r["critical"] == []
+    points = r["branches"][0]["points"]
+    assert [p["value"] for p in points] == pytest.approx([0.8, 1.0]) and all(p["stable"] for p in points)
