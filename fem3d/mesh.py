@@ -284,13 +284,17 @@ def _ogrid_2d(k, quarter, semi_axes):
         ids = offset + np.arange(x.size).reshape(x.shape)
         offset += x.size
         quads += [ids[2 * i:2 * i + 3, 2 * j:2 * j + 3] for i in range(n_xi) for j in range(n_eta)]
+    from scipy.spatial import cKDTree
+
     p = np.hstack(points)
     p[np.abs(p) < 1e-12] = 0.0  # the symmetry planes and the rigid-motion supports select nodes by x = 0, y = 0
-    # Blocks share the nodes on their common sides: merge coincident points.
-    _, first, inverse = np.unique(np.round(p / 1e-10).astype(np.int64), axis=1, return_index=True,
-                                  return_inverse=True)
-    p = p[:, first] * np.asarray(semi_axes, dtype=float)[:, None]
-    return p, inverse.ravel()[np.array(quads)]
+    # Blocks share the nodes on their common sides (up to three copies, at the square's
+    # corners): every copy takes the lowest index of its group, then the survivors are renumbered.
+    rep = np.arange(p.shape[1])
+    pairs = cKDTree(p.T).query_pairs(1e-9, output_type="ndarray")
+    np.minimum.at(rep, pairs[:, 1], pairs[:, 0])
+    kept, number = np.unique(rep, return_inverse=True)
+    return p[:, kept] * np.asarray(semi_axes, dtype=float)[:, None], number[np.array(quads)]
 
 
 def _ogrid_plate_mesh(plate, options, quarter, semi_axes, interfaces):
@@ -300,9 +304,10 @@ def _ogrid_plate_mesh(plate, options, quarter, semi_axes, interfaces):
                              f"at least {MIN_OGRID_ELEMENTS} for a {plate.planform} (two elements along a radius)")
     k = -(-n // 2)
     p2, quads = _ogrid_2d(k, quarter, semi_axes)
-    corners = p2[:, quads[:, ::2, ::2].reshape(len(quads), 4)]  # (2, ne, 4)
-    edges = np.hypot(*(corners - np.roll(corners, 1, axis=2)))
-    check_aspect_ratio(float(edges.max()), plate.thickness / plate.width, 2.0 * max(semi_axes), n)
+    corners = p2[:, quads[:, [0, 2, 2, 0], [0, 0, 2, 2]]]  # (2, ne, 4), around each quad
+    size = float(np.hypot(*(corners - np.roll(corners, 1, axis=2))).max())
+    # The largest element is on the outline, not side / n: quote the count that shrinks it enough.
+    check_aspect_ratio(size, plate.thickness / plate.width, size * n, n)
     z = _z_levels(interfaces, options.elements_per_layer)
     zq = np.concatenate([np.column_stack([z[:-1], 0.5 * (z[:-1] + z[1:])]).ravel(), z[-1:]])  # half steps
     nzq = len(zq)
@@ -312,10 +317,6 @@ def _ogrid_plate_mesh(plate, options, quarter, semi_axes, interfaces):
     t = (quads[:, ref[0], ref[1]][None, :, :] * nzq + 2 * layers[:, None, None] + ref[2][None, None, :])
     t = t.reshape(-1, 27).T  # element = (layer level, quad): layer-major
     mesh = MeshHex2(doflocs, t)
-    quality = mesh_quality(mesh)
-    if quality.min_jacobian <= 0:
-        raise RuntimeError(f"O-grid of {k} elements per radius has an inverted element (min det J "
-                           f"{quality.min_jacobian:.3g})")
     zc = mesh.p[2, mesh.t].mean(axis=0)
     layer = np.searchsorted(interfaces[1:-1], zc)
     return PlateMesh(mesh, layer, quarter, plate.width, 0.5 * plate.thickness / plate.width, tuple(semi_axes),
@@ -352,11 +353,8 @@ def mesh_quality(mesh):
     """
     from skfem import Basis, ElementHex1
 
-    g = np.polynomial.legendre.leggauss(3)
-    gauss = 0.5 * (g[0] + 1.0)
-    X = np.vstack([np.concatenate([ElementHex2.doflocs[:, i], np.repeat(gauss, 9) if i == 0 else
-                                   np.tile(np.repeat(gauss, 3), 3) if i == 1 else np.tile(gauss, 9)])
-                   for i in range(3)])
+    gauss = 0.5 * (np.polynomial.legendre.leggauss(3)[0] + 1.0)
+    X = np.hstack([ElementHex2.doflocs.T, np.reshape(np.meshgrid(gauss, gauss, gauss, indexing="ij"), (3, -1))])
     mapping = mesh._mapping()
     J = np.array([[mapping.J(i, j, X) for j in range(3)] for i in range(3)])  # (3, 3, ne, npoints)
     det = mapping.detDF(X, J=J)

@@ -89,11 +89,15 @@ def test_ogrid_area_converges_at_the_rate_of_quadratic_geometry(symmetry):
     assert np.all((rates > 3.7) & (rates < 4.3)), rates
 
 
-def test_disk_mesh_quality_and_boundary_nodes():
-    pm = plate_mesh(single_layer("disk"), MeshOptions(elements_per_side=8))
-    q = mesh_quality(pm.mesh)
+@pytest.mark.parametrize("n", range(MIN_OGRID_ELEMENTS, 21))
+def test_disk_mesh_quality(n):
+    q = mesh_quality(plate_mesh(single_layer("disk"), MeshOptions(elements_per_side=n, symmetry="full")).mesh)
     # the worst angle of the O-grid is the 135 degrees where the central square's corner meets two blocks
-    assert q.min_scaled_jacobian == pytest.approx(math.sin(math.radians(135)), rel=1e-9)
+    assert q.min_jacobian > 0 and q.min_scaled_jacobian == pytest.approx(math.sin(math.radians(135)), rel=1e-9)
+
+
+def test_disk_mesh_boundary_nodes():
+    pm = plate_mesh(single_layer("disk"), MeshOptions(elements_per_side=8))
     X = pm.mesh.p
     r = np.hypot(X[0], X[1]) / 0.5
     outline = np.abs(r - 1) < 1e-9
