@@ -52,7 +52,8 @@ from numpy.polynomial import legendre
 from platetheory.errors import ParameterError
 
 __all__ = ["SurfaceCurvature", "CurvatureProfile", "MidlineCurvature", "ALIGNMENT_TOLERANCE_DEG",
-           "UMBILIC_TOLERANCE", "DIAGONAL_TIE_DEG", "PATCH_BENDING", "field_at", "deformed_points", "mid_surface_points",
+           "UMBILIC_TOLERANCE", "DIAGONAL_TIE_DEG", "PATCH_BENDING", "field_at", "deformed_points",
+           "mid_surface_points",
            "surface_curvature", "midline_curvature", "fit_curvature", "fit_midline_curvature", "fe_curvature"]
 
 #: Principal directions within this angle (degrees) of e_x and e_y count as "along x / along y".

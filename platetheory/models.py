@@ -184,10 +184,10 @@ class LayeredPlate:
     >>> disk = LayeredPlate((GelLayer(1e7),), 1e-2, 1e-2, 7e-4, "disk")
     >>> round(disk.area / 1e-4, 6), round(disk.shape_factor / 5e-3, 5)
     (0.785398, 0.52169)
-    >>> LayeredPlate((GelLayer(1e7),), 2e-2, 1e-2, 7e-4, "disk")
+    >>> LayeredPlate((GelLayer(1e7),), 2e-2, 1e-2, 7e-4, "disk")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    platetheory.errors.ParameterError: width = 0.01 is invalid; valid: equal to length = 0.02 m (the diameter of a disk)
+    platetheory.errors.ParameterError: width = 0.01 is invalid; valid: equal to length = 0.02 m (a disk's diameter; ...)
     """
 
     layers: tuple
@@ -216,7 +216,8 @@ class LayeredPlate:
         if not isinstance(self.planform, str) or self.planform not in PLANFORMS:
             raise ParameterError("planform", self.planform, ", ".join(PLANFORMS))
         if self.planform == "disk" and self.width != self.length:
-            raise ParameterError("width", self.width, f"equal to length = {self.length:g} m (the diameter of a disk)")
+            raise ParameterError("width", self.width,
+                                 f"equal to length = {self.length:g} m (a disk's diameter; an ellipse has two axes)")
 
     @property
     def aspect_ratio(self):
