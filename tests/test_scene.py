@@ -8,9 +8,9 @@ import pytest
 
 from fem3d.options import MeshOptions
 from comparison.scene import (BUILTIN_SCENES, Scene, builtin_scene, load_scene, parse_scene,
-                              resolve_scene, scene_hash, scene_to_dict, scene_to_toml)
+                              resolve_scene, scene_from_dict, scene_hash, scene_to_dict, scene_to_toml)
 from platetheory.errors import ParameterError
-from platetheory.models import Bath, GelLayer, LayeredPlate
+from platetheory.models import PLANFORMS, Bath, GelLayer, LayeredPlate
 
 ISSUE_EXAMPLE = """\
 [bath]            # optional; defaults of notes §1
@@ -119,6 +119,22 @@ def test_round_trip_and_hash():
         assert scene_hash(again) == scene_hash(scene)
     h = scene_hash(parse_scene(MINIMAL))
     assert len(h) == 64 and int(h, 16) >= 0
+
+
+def test_planform_round_trip_and_hash():
+    layers = MINIMAL.split("[[layer]]", 1)[1]
+    disk = parse_scene(f'[plate]\nshape = "disk"\ndiameter = 1e-2\nthickness = 7e-4\n[[layer]]{layers}')
+    ellipse = parse_scene(MINIMAL.replace("[plate]", '[plate]\nshape = "ellipse"'))
+    assert (disk.plate.planform, disk.plate.length, disk.plate.width) == ("disk", 1e-2, 1e-2)
+    assert scene_to_dict(disk)["plate"] == {"shape": "disk", "diameter": 1e-2, "thickness": 7e-4}
+    hashes = {scene_hash(parse_scene(MINIMAL)), scene_hash(disk), scene_hash(ellipse)}
+    assert len(hashes) == 3  # the same extents, three plates
+    for scene in (disk, ellipse):
+        assert parse_scene(scene_to_toml(scene)) == scene and scene_from_dict(scene_to_dict(scene)) == scene
+    # a rectangle is written without its shape: scenes and cache keys from before planforms stay valid
+    assert "shape" not in scene_to_dict(parse_scene(MINIMAL))["plate"]
+    explicit = MINIMAL.replace("[plate]", '[plate]\nshape = "rectangle"')
+    assert scene_hash(parse_scene(explicit)) == scene_hash(parse_scene(MINIMAL))
 
 
 def test_hash_ignores_form_but_not_content():
@@ -266,7 +282,8 @@ def test_unreadable_file(tmp_path, monkeypatch):
 def _finite_content(scene):
     """Every float of a scene is finite; fibre directions are unit vectors, written as rays."""
     data = scene_to_dict(scene)
-    numbers = [v for table in (data["bath"], data["plate"]) for v in table.values()]
+    numbers = [v for table in (data["bath"], data["plate"]) for k, v in table.items() if k != "shape"]
+    assert data["plate"].get("shape", "rectangle") in PLANFORMS
     for layer in data["layer"]:
         numbers += [v for k, v in layer.items() if k != "fibre_direction"]
         if "fibre_direction" in layer:
@@ -394,7 +411,9 @@ def valid_scenes(draw):
         gamma = draw(st.floats(0, 1e4)) if direction is not None else 0.0
         layers.append(GelLayer(draw(st.floats(1, 1e10)), draw(st.floats(0, 1.5)), f, direction, gamma))
     side = draw(st.floats(1e-3, 10))
-    plate = LayeredPlate(layers, side, draw(st.floats(1e-3, 10)), draw(st.floats(1e-4, 1e-3)))
+    planform = draw(st.sampled_from(PLANFORMS))
+    width = side if planform == "disk" else draw(st.floats(1e-3, 10))
+    plate = LayeredPlate(layers, side, width, draw(st.floats(1e-4, 1e-3)), planform)
     bath = Bath(draw(st.floats(1, 1000)), draw(st.floats(-1e5, 1e5)), draw(st.floats(1e-6, 1e-2)))
     mesh = MeshOptions(draw(st.none() | st.integers(1, 512)), draw(st.none() | st.integers(1, 512)),
                     draw(st.sampled_from(["hex2", "hexs2"])))
@@ -408,6 +427,8 @@ def test_round_trip_is_a_fixed_point(scene):
     assert scene_to_dict(again) == scene_to_dict(scene)
     assert scene_hash(again) == scene_hash(scene)
     assert again.bath == scene.bath and again.mesh == scene.mesh
+    assert (again.plate.planform, again.plate.length, again.plate.width) == \
+           (scene.plate.planform, scene.plate.length, scene.plate.width)
     for a, b in zip(again.plate.layers, scene.plate.layers):
         assert (a.shear_modulus, a.chi, a.thickness_fraction, a.fibre_stiffness) == \
                (b.shear_modulus, b.chi, b.thickness_fraction, b.fibre_stiffness)
