@@ -330,8 +330,9 @@ class MeshQuality:
     Attributes
     ----------
     min_jacobian : float
-        Smallest ``det(dX/dxi)`` (nondimensional volume per reference volume); an
-        inverted element has ``<= 0``.
+        Smallest ``det(dX/dxi)`` (nondimensional volume per reference volume), signed
+        with the mesh's orientation (scikit-fem's tensor grids are left-handed): an
+        element inverted against the others has ``<= 0``.
     min_scaled_jacobian : float
         Smallest ``det J / (|J_1| |J_2| |J_3|)`` (1 for a box; ``sin`` of the angle
         between the edges at a parallelogram's corner).
@@ -358,6 +359,7 @@ def mesh_quality(mesh):
     mapping = mesh._mapping()
     J = np.array([[mapping.J(i, j, X) for j in range(3)] for i in range(3)])  # (3, 3, ne, npoints)
     det = mapping.detDF(X, J=J)
+    det = det * np.sign(det.sum())
     scaled = det / np.prod(np.linalg.norm(J, axis=0), axis=0)
     volume = Basis(mesh, ElementHex1(), intorder=4).dx.sum()
     height = mesh.p[2].max() - mesh.p[2].min()
