@@ -171,7 +171,8 @@ class SteadyState:
         -------
         dict
             ``"points"``: deformed positions (m), shape (resolution**2, 3), row-major in
-            ``(X, Y)`` (on a disk or an ellipse, the grid of :meth:`fem3d.mesh.PlateMesh.sample_grid`); ``"volume_ratio"``: ``J`` at those points, shape (resolution**2,);
+            ``(X, Y)`` (:meth:`fem3d.mesh.PlateMesh.sample_grid`, mapped onto a disk or an
+            ellipse); ``"volume_ratio"``: ``J`` at those points, shape (resolution**2,);
             ``"shape"``: ``(resolution, resolution)``.
         """
         from .curvature import deformed_points

@@ -237,11 +237,10 @@ class LayeredPlate:
     @property
     def mean_r4(self):
         """Polar fourth moment ``<r^4>`` (m^4) of the planform about its centre (docs/theory.md §5)."""
-        from .shape import mean_r4_ellipse, mean_r4_rectangle
+        from .shape import MEAN_R4_COEFFICIENTS
 
-        if self.curved:
-            return float(mean_r4_ellipse(0.5 * self.length, 0.5 * self.width))
-        return float(mean_r4_rectangle(self.length, self.width))
+        c4, c22 = MEAN_R4_COEFFICIENTS[self.planform]
+        return c4 * (self.length**4 + self.width**4) + c22 * self.length**2 * self.width**2
 
     @property
     def shape_factor(self):

@@ -39,9 +39,10 @@ def shape_factor(mean_r4):
     return (2.0 / 9.0 * mean_r4) ** 0.25
 
 
-MEAN_R4_COEFFICIENTS = {"rectangle": (1.0 / 80.0, 1.0 / 72.0), "ellipse": (1.0 / 128.0, 1.0 / 192.0)}
-"""``(c4, c22)`` with ``<r^4> = c4 (L1^4 + L2^4) + c22 L1^2 L2^2`` for the extents ``L1``, ``L2`` of a
-planform (the full axes of an ellipse; a disk is the ellipse ``L1 = L2``)."""
+_ELLIPSE_R4 = (1.0 / 128.0, 1.0 / 192.0)
+MEAN_R4_COEFFICIENTS = {"rectangle": (1.0 / 80.0, 1.0 / 72.0), "disk": _ELLIPSE_R4, "ellipse": _ELLIPSE_R4}
+"""``(c4, c22)`` with ``<r^4> = c4 (L1^4 + L2^4) + c22 L1^2 L2^2`` for the extents ``L1``, ``L2`` of
+each planform (the full axes of an ellipse; a disk is the ellipse ``L1 = L2``)."""
 
 
 def mean_r4_rectangle(length, width):

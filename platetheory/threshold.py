@@ -259,7 +259,7 @@ def critical_aspect_ratio(plate: LayeredPlate, reading: str = DEFAULT_READING, m
     a = bifurcation_curvature(plate, reading, bath) * plate.shape_factor ** 2
     m_c = 4.5 * (a / kappa_o) ** 2  # <r^4> at the critical S: (9/2) S_c^4 with S_c^2 = a/kappa_o
     l2 = plate.width
-    c4, c22 = MEAN_R4_COEFFICIENTS["rectangle" if plate.planform == "rectangle" else "ellipse"]
+    c4, c22 = MEAN_R4_COEFFICIENTS[plate.planform]
     c0 = c4 * l2**4 - m_c
     if c0 >= 0:
         raise NoSolutionError(
