@@ -220,3 +220,7 @@ def test_disk_scene_through_gelsheets_bifurcation(tmp_path):
     assert r["critical"] == []
     points = r["branches"][0]["points"]
     assert [p["value"] for p in points] == pytest.approx([0.8, 1.0]) and all(p["stable"] for p in points)
+    # the symmetric branch of a disk is a spherical dome at the centre, flat when the layers are equal
+    dome, flat = points
+    assert dome["kappa_1"] < 0 and dome["kappa_2"] == pytest.approx(dome["kappa_1"], rel=1e-6)
+    assert abs(flat["kappa_1"]) < 1e-6 * abs(dome["kappa_1"])
