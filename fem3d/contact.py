@@ -216,7 +216,7 @@ def self_contact(problem, u, spacing=None):
 
     found = find_self_contact(lambda X, Y: mid_surface_points(problem, u, *to_plate(X, Y)),
                               (inset * a, inset * b), thickness, spacing)
-    if not found.detected or not pm.curved:
+    if found.first is None or found.second is None or not pm.curved:  # no contact, or nothing to map
         return found
     return replace(found, first=tuple(float(v) for v in to_plate(*found.first)),
                    second=tuple(float(v) for v in to_plate(*found.second)))

@@ -184,8 +184,11 @@ class SteadyState:
         # F by differences of the deformed positions: central in-plane (one-sided at the
         # edges), one-sided downwards through the thickness.
         d = 1e-4 * min(pm.half_extent)
-        pos = lambda dx, dy, dz: deformed_points(self.problem, u, *pm.step_inside(X, Y, dx, dy),  # noqa: E731
-                                                 np.full_like(X, top + dz))
+
+        def pos(dx, dy, dz):
+            Xs, Ys = pm.step_inside(X, Y, dx, dy)
+            return deformed_points(self.problem, u, Xs, Ys, np.full_like(X, top + dz))
+
         span_x = pm.step_inside(X, Y, d, 0)[0] - pm.step_inside(X, Y, -d, 0)[0]
         span_y = pm.step_inside(X, Y, 0, d)[1] - pm.step_inside(X, Y, 0, -d)[1]
         F = np.stack([(pos(d, 0, 0) - pos(-d, 0, 0)) / span_x[:, None],
