@@ -194,6 +194,9 @@ def test_disk_scene_through_gelsheets_solve(tmp_path):
     result = json.loads(run.stdout)
     assert result["kappa_1"] < 0 and result["kappa_1"] == pytest.approx(result["kappa_2"], rel=1e-6)
     assert result["stable"] and result["symmetry"] == "quarter"
+    text = run_cli("solve", scene)  # the text report reads the scene's plate table, a diameter here
+    assert text.returncode == 0, text.stderr
+    assert f"{result['kappa_1']:.6g}" in text.stdout
 
 
 @pytest.mark.parametrize("plate, name, match", [
