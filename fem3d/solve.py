@@ -87,7 +87,8 @@ class SteadyState:
     symmetry : str
         "quarter" or "full".
     elements_per_side, elements_per_layer : int
-        The mesh solved, counted on the full plate (a quarter model has half as many per side).
+        The mesh solved, counted on the full plate (a quarter model has half as many per side;
+        a disk's or an ellipse's O-grid has ``2 ceil(n/2)`` across its diameter).
     volume_ratio_top, volume_ratio_bottom : float
         ``J`` at the centre of the top and bottom layers.
     volume_ratio_layers : list of float
@@ -487,7 +488,7 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         energy=res.energy * energy_scale, **_stability_fields(verdict),
         newton_iterations=newton_its, residual_history=history, continuation_steps=steps,
         dofs=len(problem.free), symmetry="quarter" if pm.quarter else "full", element=mesh.element,
-        elements_per_side=2 * -(-mesh.elements_per_side // 2) if pm.quarter else mesh.elements_per_side,
+        elements_per_side=2 * -(-mesh.elements_per_side // 2) if pm.quarter or pm.curved else mesh.elements_per_side,
         elements_per_layer=mesh.elements_per_layer,
         volume_ratio_top=J_layers[-1], volume_ratio_bottom=J_layers[0], volume_ratio_layers=J_layers,
         deformed_aspect_ratio=_deformed_aspect_ratio(problem, u), profile_x=mid.x.to_dict(),

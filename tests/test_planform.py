@@ -152,6 +152,14 @@ def test_homogeneous_free_swelling_is_exact(planform, length):
     np.testing.assert_allclose(field_at(state.problem, state.problem.basis.doflocs.T, *points.T), points, atol=1e-12)
 
 
+def test_an_odd_count_is_reported_as_meshed():
+    # an O-grid has k = ceil(n/2) elements per radius on the full plate too: k = 3, kc = 1, m = 2,
+    # a central square of (2 kc)^2 elements and four blocks of m x 2 kc
+    state = solve_steady_state(single_layer("disk"), Bath(), MeshOptions(elements_per_side=5, symmetry="full"),
+                               stability=False)
+    assert state.elements_per_side == 6 and state.problem.plate_mesh.mesh.t.shape[1] == 4 + 4 * 4
+
+
 @pytest.fixture(scope="module")
 def disk_domes():
     """The appendix-B bilayer cut as a disk of diameter 1 cm, quarter and full model, 4 elements per side."""
