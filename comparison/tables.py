@@ -236,6 +236,9 @@ def _ritz_rows(point, plate, bath, fem, kappa_o, spherical_fem):
         if kappa_o is None:
             point.missing("kappa_1, kappa_2", model, f"no natural curvature ({RITZ_CURVATURE_MODEL} failed)")
             continue
+        if plate.planform != "rectangle":
+            point.missing("kappa_1, kappa_2", model, f"a {plate.planform}, not a rectangle")
+            continue
         try:
             state = ritz_state(plate, bath, kappa_o, lengths)
         except ParameterError as exc:

@@ -58,7 +58,8 @@ if TYPE_CHECKING:
     from .assembly import SwellingProblem
 
 __all__ = ["SurfaceCurvature", "CurvatureProfile", "MidlineCurvature", "ALIGNMENT_TOLERANCE_DEG",
-           "UMBILIC_TOLERANCE", "DIAGONAL_TIE_DEG", "PATCH_BENDING", "deformed_points", "mid_surface_points",
+           "UMBILIC_TOLERANCE", "DIAGONAL_TIE_DEG", "PATCH_BENDING", "field_at", "deformed_points",
+           "mid_surface_points",
            "surface_curvature", "midline_curvature", "fit_curvature", "fit_midline_curvature", "fe_curvature"]
 
 #: Principal directions within this angle (degrees) of e_x and e_y count as "along x / along y".
@@ -200,7 +201,7 @@ def deformed_points(problem: "SwellingProblem", u: NDArray[np.float64], X: NDArr
     pm = problem.plate_mesh
     sx = np.where(X < 0, -1.0, 1.0) if pm.quarter else np.ones_like(X)
     sy = np.where(Y < 0, -1.0, 1.0) if pm.quarter else np.ones_like(Y)
-    disp = _interpolate(problem, u.reshape(-1, 3), X * sx, Y * sy, np.asarray(Z, dtype=float))
+    disp = field_at(problem, u.reshape(-1, 3), X * sx, Y * sy, np.asarray(Z, dtype=float))
     disp[:, 0] *= sx
     disp[:, 1] *= sy
     return np.column_stack([X, Y, Z]) + disp
@@ -209,27 +210,91 @@ def deformed_points(problem: "SwellingProblem", u: NDArray[np.float64], X: NDArr
 _GRIDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def _interpolate(problem, U, X, Y, Z):
-    """FE field ``U`` (nodal rows) at material points.
+def field_at(problem, U, X, Y, Z):
+    """The finite-element field ``U`` (nodal rows, shape (nnodes, c)) at material points, shape (n, c).
 
-    The meshes of :func:`fem3d.mesh.plate_mesh` are tensor grids of boxes, so the
-    element follows from a bisection per axis and the reference coordinates from
-    the element's affine map; scikit-fem's general ``probes`` (a tetrahedral
-    search and a Newton inverse map) costs about 60 ms per call, which every
-    curvature fit would pay. Other meshes fall back to ``probes``.
+    Evaluated exactly from the polynomial of the element holding each point. A
+    rectangle's mesh is a tensor grid of boxes, so the element follows from a
+    bisection per axis and the reference coordinates from the element's affine
+    map; scikit-fem's general ``probes`` (a tetrahedral search and a Newton
+    inverse map) costs about 60 ms per call, which every curvature fit would pay.
+    The curved elements of a disk or an ellipse are searched among the nearest
+    element centres by a Newton inverse of each candidate's map
+    (``probes`` would search the straight-sided tetrahedra of the corners, which
+    miss the strip between a chord and the curved outline).
     """
     grid = _GRIDS.get(problem)
     if grid is None:
-        grid = _GRIDS[problem] = _tensor_grid(problem.basis)
-    if grid is False:
-        return problem.basis.probes(np.vstack([X, Y, Z])) @ U
-    axes, cell_of, origin, inverse = grid
-    idx = [np.clip(np.searchsorted(ax, v, side="right") - 1, 0, len(ax) - 2) for v, ax in zip((X, Y, Z), axes)]
-    cells = cell_of[idx[0], idx[1], idx[2]]
-    ref = np.einsum("nij,nj->in", inverse[cells], np.column_stack([X, Y, Z]) - origin[cells])
+        grid = _GRIDS[problem] = _tensor_grid(problem.basis) or _CurvedLocator(problem.basis)
+    if isinstance(grid, _CurvedLocator):
+        cells, ref = grid.locate(np.vstack([X, Y, Z]))
+    else:
+        axes, cell_of, origin, inverse = grid
+        idx = [np.clip(np.searchsorted(ax, v, side="right") - 1, 0, len(ax) - 2) for v, ax in zip((X, Y, Z), axes)]
+        cells = cell_of[idx[0], idx[1], idx[2]]
+        ref = np.einsum("nij,nj->in", inverse[cells], np.column_stack([X, Y, Z]) - origin[cells])
     elem = problem.basis.elem
     phi = np.array([elem.lbasis(ref, k)[0] for k in range(problem.basis.Nbfun)])  # (nbfun, n)
     return np.einsum("kn,knc->nc", phi, U[problem.basis.element_dofs[:, cells]])
+
+
+class _CurvedLocator:
+    """Element and reference coordinates of points in a mesh of 27-node (triquadratic) elements."""
+
+    CANDIDATES = 8  # nearest element centres tried per point
+    NEWTON_STEPS = 12
+
+    def __init__(self, basis):
+        from scipy.spatial import cKDTree
+        from skfem import ElementHex2
+
+        mesh = basis.mesh
+        self.nodes = mesh.doflocs[:, mesh.dofs.element_dofs]  # (3, 27, ne): the geometry of each element
+        self.powers = np.rint(2 * ElementHex2.doflocs).astype(int)  # (27, 3): node k at (i, j, l) / 2
+        self.nelems = self.nodes.shape[2]
+        self.tree = cKDTree(self.nodes.mean(axis=1).T)
+
+    def _shape(self, xi):
+        """Triquadratic shape functions (27, n) and their reference gradients (3, 27, n) at ``xi`` (3, n)."""
+        x = xi[:, None, :]
+        lag = np.stack([2 * (x - 0.5) * (x - 1), -4 * x * (x - 1), 2 * x * (x - 0.5)])  # (3 nodes, 3, 1, n)
+        dlag = np.stack([4 * x - 3, 4 - 8 * x, 4 * x - 1])
+        i, j, k = self.powers.T
+        L = [lag[i, 0, 0], lag[j, 1, 0], lag[k, 2, 0]]
+        D = [dlag[i, 0, 0], dlag[j, 1, 0], dlag[k, 2, 0]]
+        return L[0] * L[1] * L[2], np.stack([D[0] * L[1] * L[2], L[0] * D[1] * L[2], L[0] * L[1] * D[2]])
+
+    def _inverse(self, P, tind):
+        """Unclipped Newton inverse of the maps of elements ``tind`` at points ``P`` (3, n)."""
+        G = self.nodes[:, :, tind]
+        xi = np.full(P.shape, 0.5)
+        with np.errstate(all="ignore"):
+            for _ in range(self.NEWTON_STEPS):
+                N, dN = self._shape(xi)
+                J = np.einsum("ikn,jkn->nij", G, dN)
+                r = P - np.einsum("ikn,kn->in", G, N)
+                xi = xi + np.linalg.solve(J, r.T[:, :, None])[:, :, 0].T
+        return xi
+
+    def locate(self, P):
+        """``(cells, reference coordinates (3, n))`` of points ``P`` (3, n): the candidate
+        whose reference box holds the point, or the one it is nearest outside."""
+        _, cand = self.tree.query(P.T, k=min(self.CANDIDATES, self.nelems))
+        cand = cand.reshape(P.shape[1], -1)
+        cells, ref = cand[:, 0].copy(), np.full(P.shape, 0.5)
+        outside = np.full(P.shape[1], np.inf)
+        todo = np.arange(P.shape[1])
+        for j in range(cand.shape[1]):
+            xi = self._inverse(P[:, todo], cand[todo, j])
+            d = np.max(np.maximum(-xi, xi - 1.0), axis=0)
+            d = np.where(np.isfinite(d), np.maximum(d, 0.0), np.inf)
+            better = d < outside[todo]
+            sel = todo[better]
+            cells[sel], ref[:, sel], outside[sel] = cand[sel, j], xi[:, better], d[better]
+            todo = todo[outside[todo] > 1e-9]
+            if not len(todo):
+                break
+        return cells, ref
 
 
 def _tensor_grid(basis):
@@ -268,16 +333,36 @@ def _exponents(degree):
     return [(i, j) for d in range(degree + 1) for i in range(d + 1) for j in [d - i]]
 
 
-def _patch_grid(centre, rho, half_extent, samples):
-    """Sample grid of the patch of half-widths ``rho`` around ``centre``, clipped to the plate."""
+def _patch_grid(centre, rho, half_extent, samples, planform="rectangle"):
+    """Sample grid of the patch of half-widths ``rho`` around ``centre``, clipped to the plate.
+
+    On a disk or an ellipse (semi-axes ``half_extent``) each line of samples across
+    the direction in which the centre is nearer the outline is clipped to the
+    ellipse: the patch of a station on the outline narrows towards it, its last
+    line of samples shrinking to the station itself. Returns ``(gx, gy, straight)``,
+    ``straight`` the grid axis along which the sample lines are straight in the
+    plate (None: both).
+    """
     (X0, Y0), (rx, ry), (a, b) = centre, rho, half_extent
     xs = np.linspace(max(X0 - rx, -a), min(X0 + rx, a), samples)
     ys = np.linspace(max(Y0 - ry, -b), min(Y0 + ry, b), samples)
-    return np.meshgrid(xs, ys, indexing="ij")
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    if planform == "rectangle":
+        return gx, gy, None
+    if abs(X0) / a >= abs(Y0) / b:
+        lim = b * np.sqrt(np.clip(1.0 - (xs / a) ** 2, 0.0, None))[:, None]
+        lo, hi = np.clip(ys[0], -lim, lim), np.clip(ys[-1], -lim, lim)
+        return gx, lo + (hi - lo) * np.linspace(0.0, 1.0, samples)[None, :], 1
+    lim = a * np.sqrt(np.clip(1.0 - (ys / b) ** 2, 0.0, None))[None, :]
+    lo, hi = np.clip(xs[0], -lim, lim), np.clip(xs[-1], -lim, lim)
+    return lo + (hi - lo) * np.linspace(0.0, 1.0, samples)[:, None], gy, 0
 
 
-def _three_point_bending(r):
+def _three_point_bending(r, straight=None):
     """Largest curvature of circles through three samples along the rows, columns and diagonals of ``r``.
+
+    With ``straight`` (0 or 1) only along that grid axis: the other lines of a patch
+    clipped to a curved outline bend in the plate itself.
 
     Three points fix a circle whose inverse radius ``2 |(q - p) x (s - q)| / (|q - p| |s - q| |s - p|)``
     is exact on any circle whatever the spacing, so this sees bending that a polynomial fit
@@ -291,7 +376,7 @@ def _three_point_bending(r):
         lines = [(r[:-2 * k], r[k:n - k], r[2 * k:]), (r[:, :-2 * k], r[:, k:n - k], r[:, 2 * k:]),
                  (r[:-2 * k, :-2 * k], r[k:n - k, k:n - k], r[2 * k:, 2 * k:]),
                  (r[:-2 * k, 2 * k:], r[k:n - k, k:n - k], r[2 * k:, :-2 * k])]
-        for p, q, s in lines:
+        for p, q, s in lines if straight is None else lines[straight:straight + 1]:
             d1, d2, d3 = q - p, s - q, s - p
             num = 2.0 * np.linalg.norm(np.cross(d1, d2), axis=-1)
             den = np.linalg.norm(d1, axis=-1) * np.linalg.norm(d2, axis=-1) * np.linalg.norm(d3, axis=-1)
@@ -307,7 +392,7 @@ def _legendre_derivatives(sigma, degree):
     return np.array([legendre.legval(sigma, legendre.legder(eye, m)) for m in range(3)])
 
 
-def _fit_patches(points, centres, radii, half_extent, degree, samples):
+def _fit_patches(points, centres, radii, half_extent, degree, samples, planform):
     """Fit every patch (one ``points`` call for all); returns curvatures and bending estimates.
 
     The basis is the products ``P_i(sigma_x) P_j(sigma_y)``, ``i + j <= degree``, of Legendre
@@ -315,15 +400,15 @@ def _fit_patches(points, centres, radii, half_extent, degree, samples):
     patch: nearly orthogonal on the sample grid, so the normal equations are well conditioned
     and cost a small fraction of an SVD-based least-squares solve.
     """
-    grids = [_patch_grid(c, rho, half_extent, samples) for c, rho in zip(centres, radii)]
+    grids = [_patch_grid(c, rho, half_extent, samples, planform) for c, rho in zip(centres, radii)]
     X = np.concatenate([g[0].ravel() for g in grids])
     Y = np.concatenate([g[1].ravel() for g in grids])
     r_all = np.asarray(points(X, Y), dtype=float).reshape(len(grids), samples, samples, 3)
     exps = np.array(_exponents(degree))
     i, j = exps[:, 0], exps[:, 1]
     out = []
-    for (gx, gy), r, (X0, Y0) in zip(grids, r_all, centres):
-        (x0, x1), (y0, y1) = (gx[0, 0], gx[-1, 0]), (gy[0, 0], gy[0, -1])
+    for (gx, gy, straight), r, (X0, Y0) in zip(grids, r_all, centres):
+        (x0, x1), (y0, y1) = (gx.min(), gx.max()), (gy.min(), gy.max())
         sx, sy = 2.0 / (x1 - x0), 2.0 / (y1 - y0)  # d sigma / dX, d sigma / dY
         Lx = legendre.legvander(sx * (gx.ravel() - x0) - 1.0, degree)
         Ly = legendre.legvander(sy * (gy.ravel() - y0) - 1.0, degree)
@@ -333,11 +418,12 @@ def _fit_patches(points, centres, radii, half_extent, degree, samples):
                                                                                             degree)
         d = lambda mx, my: (dx[mx, i] * dy[my, j]) @ coef * sx**mx * sy**my  # noqa: E731
         curv = _from_fundamental_forms(d(1, 0), d(0, 1), d(2, 0), d(1, 1), d(0, 2))
-        out.append((curv, _three_point_bending(r)))
+        out.append((curv, _three_point_bending(r, straight)))
     return out
 
 
-def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adaptive, min_radius, bending):
+def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adaptive, min_radius, bending,
+                   planform="rectangle"):
     a, b = half_extent
     if radius is None:
         rho0 = np.array([0.5 * a, 0.5 * b])
@@ -357,7 +443,7 @@ def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adapti
     todo = list(range(len(centres)))
     for _ in range(40):
         fits = _fit_patches(points, [centres[i] for i in todo], [radii[i] for i in todo], half_extent, degree,
-                            samples)
+                            samples, planform)
         again = []
         for i, (curv, k3) in zip(todo, fits):
             rho = radii[i]
@@ -378,7 +464,7 @@ def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adapti
 def surface_curvature(points: SurfacePoints, half_extent: tuple[float, float], X0: float = 0.0, Y0: float = 0.0,
                       radius: float | None = None, degree: int = 6, samples: int = 13, *, adaptive: bool = True,
                       min_radius: float | tuple[float, float] = 0.0,
-                      bending: float = PATCH_BENDING) -> SurfaceCurvature:
+                      bending: float = PATCH_BENDING, planform: str = "rectangle") -> SurfaceCurvature:
     """Curvature tensor at material point ``(X0, Y0)`` of the surface ``points(X, Y)``.
 
     Each component of ``r(X, Y)`` is fitted by a polynomial of total degree
@@ -402,7 +488,8 @@ def surface_curvature(points: SurfacePoints, half_extent: tuple[float, float], X
         ``points(X, Y) -> ndarray (n, 3)``: deformed positions of the material
         points ``(X[i], Y[i])``, nondimensional.
     half_extent : tuple of float
-        Half-sides ``(a, b)`` of the material rectangle ``[-a, a] x [-b, b]``.
+        Half-sides ``(a, b)`` of the material rectangle ``[-a, a] x [-b, b]``, or the
+        semi-axes of the material ellipse.
     X0, Y0 : float
         Material coordinates of the point.
     radius : float, optional
@@ -422,6 +509,10 @@ def surface_curvature(points: SurfacePoints, half_extent: tuple[float, float], X
         direction, is exact to 4e-5 relative, and of rolls with ``kappa = k0 (1 + X^2)``
         to 3e-5 (docs/curvature.md).
 
+    planform : {"rectangle", "disk", "ellipse"}
+        The plate's outline: on a disk or an ellipse the patch stays inside the
+        ellipse of semi-axes ``half_extent`` (:func:`_patch_grid`).
+
     Returns
     -------
     SurfaceCurvature
@@ -432,13 +523,13 @@ def surface_curvature(points: SurfacePoints, half_extent: tuple[float, float], X
         Non-positive ``radius`` or ``bending``, ``samples`` below 3, or ``degree`` outside [2, samples - 1].
     """
     return _adaptive_fits(points, [(float(X0), float(Y0))], half_extent, radius, degree, samples, adaptive,
-                          min_radius, bending)[0]
+                          min_radius, bending, planform)[0]
 
 
 def midline_curvature(points: SurfacePoints, half_extent: tuple[float, float], stations: int = 9,
                       radius: float | None = None, degree: int = 6, samples: int = 13, *,
                       min_radius: float | tuple[float, float] = 0.0,
-                      bending: float = PATCH_BENDING) -> MidlineCurvature:
+                      bending: float = PATCH_BENDING, planform: str = "rectangle") -> MidlineCurvature:
     """Curvature tensor along both mid-lines, centre to edge, with adaptive patches.
 
     Stations are evenly spaced on ``[0, a]`` along ``Y = 0`` and on ``[0, b]``
@@ -468,7 +559,7 @@ def midline_curvature(points: SurfacePoints, half_extent: tuple[float, float], s
     a, b = half_extent
     sx, sy = np.linspace(0.0, a, stations), np.linspace(0.0, b, stations)
     centres = [(s, 0.0) for s in sx] + [(0.0, s) for s in sy[1:]]
-    fits = _adaptive_fits(points, centres, half_extent, radius, degree, samples, True, min_radius, bending)
+    fits = _adaptive_fits(points, centres, half_extent, radius, degree, samples, True, min_radius, bending, planform)
     along_x = tuple(fits[:stations])
     return MidlineCurvature(CurvatureProfile("x", sx, along_x),
                             CurvatureProfile("y", sy, (fits[0],) + tuple(fits[stations:])))
@@ -476,8 +567,7 @@ def midline_curvature(points: SurfacePoints, half_extent: tuple[float, float], s
 
 def _element_size(problem):
     """Largest in-plane element sizes ``(hx, hy)``."""
-    p = problem.basis.mesh.p
-    return tuple(float(np.max(np.diff(np.unique(c)))) for c in p[:2])
+    return tuple(float(v) for v in problem.plate_mesh.element_extents().max(axis=0))
 
 
 def fit_curvature(problem: "SwellingProblem", u: NDArray[np.float64], X0: float = 0.0, Y0: float = 0.0,
@@ -517,8 +607,10 @@ def fit_curvature(problem: "SwellingProblem", u: NDArray[np.float64], X0: float 
     SurfaceCurvature
         In 1/L2 units.
     """
-    return surface_curvature(lambda X, Y: mid_surface_points(problem, u, X, Y), problem.plate_mesh.half_extent,
-                             X0, Y0, radius, degree, samples, adaptive=adaptive, min_radius=_element_size(problem))
+    pm = problem.plate_mesh
+    return surface_curvature(lambda X, Y: mid_surface_points(problem, u, X, Y), pm.half_extent, X0, Y0, radius,
+                             degree, samples, adaptive=adaptive, min_radius=_element_size(problem),
+                             planform=pm.planform)
 
 
 def fit_midline_curvature(problem: "SwellingProblem", u: NDArray[np.float64], stations: int = 9) -> MidlineCurvature:
@@ -529,8 +621,9 @@ def fit_midline_curvature(problem: "SwellingProblem", u: NDArray[np.float64], st
     MidlineCurvature
         Nondimensional (``.scaled(L2)`` for SI).
     """
-    return midline_curvature(lambda X, Y: mid_surface_points(problem, u, X, Y), problem.plate_mesh.half_extent,
-                             stations, min_radius=_element_size(problem))
+    pm = problem.plate_mesh
+    return midline_curvature(lambda X, Y: mid_surface_points(problem, u, X, Y), pm.half_extent, stations,
+                             min_radius=_element_size(problem), planform=pm.planform)
 
 
 def fe_curvature(problem: "SwellingProblem", u: NDArray[np.float64], X0: float = 0.0,
@@ -544,10 +637,7 @@ def fe_curvature(problem: "SwellingProblem", u: NDArray[np.float64], X0: float =
     linearly with the mesh size: this is a cross-check of :func:`fit_curvature`,
     not a replacement.
     """
-    mesh = problem.basis.mesh
-    p = mesh.p
-    hx = np.min(np.diff(np.unique(p[0])))
-    hy = np.min(np.diff(np.unique(p[1])))
+    hx, hy = problem.plate_mesh.element_extents().min(axis=0)
     z = problem.plate_mesh.mid_height
     inside = np.array([X0 + 0.5 * hx, Y0 + 0.5 * hy, z])
     d = 0.25 * min(hx, hy)

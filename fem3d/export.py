@@ -116,6 +116,8 @@ def write_vtu(path, problem, displacement, fields=None, *, reference="deformed",
         if parity not in ("SS", "SA", "AS", "AA"):
             raise ParameterError(f"field_classes[{name!r}]", parity, "SS, SA, AS or AA")
     pm = problem.plate_mesh
+    if pm.curved:
+        raise ParameterError("vtu", str(path), f"a rectangular plate: the sub-mesh of a {pm.planform} is not written")
     ell = pm.length_scale
     sample = _Sampler(problem, full_plate)
     sub = sample.sub

@@ -90,7 +90,8 @@ class SteadyState:
     symmetry : str
         "quarter" or "full".
     elements_per_side, elements_per_layer : int
-        The mesh solved, counted on the full plate (a quarter model has half as many per side).
+        The mesh solved, counted on the full plate (a quarter model has half as many per side;
+        a disk's or an ellipse's O-grid has ``2 ceil(n/2)`` across its diameter).
     volume_ratio_top, volume_ratio_bottom : float
         ``J`` at the centre of the top and bottom layers.
     volume_ratio_layers : list of float
@@ -174,24 +175,26 @@ class SteadyState:
         -------
         dict
             ``"points"``: deformed positions (m), shape (resolution**2, 3), row-major in
-            ``(X, Y)``; ``"volume_ratio"``: ``J`` at those points, shape (resolution**2,);
+            ``(X, Y)`` (:meth:`fem3d.mesh.PlateMesh.sample_grid`, mapped onto a disk or an
+            ellipse); ``"volume_ratio"``: ``J`` at those points, shape (resolution**2,);
             ``"shape"``: ``(resolution, resolution)``.
         """
         from .curvature import deformed_points
 
         pm = self.problem.plate_mesh
-        a, b = pm.half_extent
         top = pm.interfaces[-1]
-        X, Y = (v.ravel() for v in np.meshgrid(np.linspace(-a, a, resolution), np.linspace(-b, b, resolution),
-                                               indexing="ij"))
+        X, Y = pm.sample_grid(resolution)
         u = self.displacement / pm.length_scale
         # F by differences of the deformed positions: central in-plane (one-sided at the
         # edges), one-sided downwards through the thickness.
-        d = 1e-4 * min(a, b)
-        pos = lambda dx, dy, dz: deformed_points(self.problem, u, np.clip(X + dx, -a, a),  # noqa: E731
-                                                 np.clip(Y + dy, -b, b), np.full_like(X, top + dz))
-        span_x = np.clip(X + d, -a, a) - np.clip(X - d, -a, a)
-        span_y = np.clip(Y + d, -b, b) - np.clip(Y - d, -b, b)
+        d = 1e-4 * min(pm.half_extent)
+
+        def pos(dx, dy, dz):
+            Xs, Ys = pm.step_inside(X, Y, dx, dy)
+            return deformed_points(self.problem, u, Xs, Ys, np.full_like(X, top + dz))
+
+        span_x = pm.step_inside(X, Y, d, 0)[0] - pm.step_inside(X, Y, -d, 0)[0]
+        span_y = pm.step_inside(X, Y, 0, d)[1] - pm.step_inside(X, Y, 0, -d)[1]
         F = np.stack([(pos(d, 0, 0) - pos(-d, 0, 0)) / span_x[:, None],
                       (pos(0, d, 0) - pos(0, -d, 0)) / span_y[:, None],
                       (pos(0, 0, 0) - pos(0, 0, -d)) / d], axis=-1)
@@ -500,7 +503,7 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
         energy=res.energy * energy_scale, **_stability_fields(verdict),
         newton_iterations=newton_its, residual_history=history, continuation_steps=steps,
         dofs=len(problem.free), symmetry="quarter" if pm.quarter else "full", element=mesh.element,
-        elements_per_side=2 * -(-mesh.elements_per_side // 2) if pm.quarter else mesh.elements_per_side,
+        elements_per_side=2 * -(-mesh.elements_per_side // 2) if pm.quarter or pm.curved else mesh.elements_per_side,
         elements_per_layer=mesh.elements_per_layer,
         volume_ratio_top=J_layers[-1], volume_ratio_bottom=J_layers[0], volume_ratio_layers=J_layers,
         deformed_aspect_ratio=_deformed_aspect_ratio(problem, u), profile_x=mid.x.to_dict(),

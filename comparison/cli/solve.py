@@ -340,8 +340,13 @@ def _count(n, word, plural=None):
 def _input_lines(inputs):
     scene = inputs["scene"]
     plate, bath, mesh = scene["plate"], scene["bath"], scene["mesh"]
-    lines = [f"plate         L1 {plate['length']:.4g} m x L2 {plate['width']:.4g} m, h {plate['thickness']:.4g} m "
-             f"(L2/h {plate['width'] / plate['thickness']:.3g}); {_count(len(scene['layer']), 'layer')}, "
+    if "diameter" in plate:
+        outline, width = f"disk D {plate['diameter']:.4g} m", plate["diameter"]
+    else:
+        shape = f"{plate['shape']} " if "shape" in plate else ""
+        outline, width = f"{shape}L1 {plate['length']:.4g} m x L2 {plate['width']:.4g} m", plate["width"]
+    lines = [f"plate         {outline}, h {plate['thickness']:.4g} m "
+             f"(L2/h {width / plate['thickness']:.3g}); {_count(len(scene['layer']), 'layer')}, "
              "bottom first"]
     for i, layer in enumerate(scene["layer"]):
         fibres = ""
@@ -557,6 +562,9 @@ def run_solve(args):
     tol = _tolerance(args.tol, scene)
     for path, option in ((args.vtu, "--vtu"), (args.modes, "--modes")):
         _check_output(path, option)
+        if path is not None and scene.plate.planform != "rectangle":
+            raise ParameterError(option, path, f"a rectangular plate (this scene is a {scene.plate.planform}: "
+                                 "VTU export of curved planforms is not implemented)")
     mesh = scene.mesh if args.symmetry is None else dataclasses.replace(scene.mesh, symmetry=args.symmetry)
 
     from fem3d import MeshOptions

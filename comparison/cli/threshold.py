@@ -143,7 +143,6 @@ def run_threshold(args: argparse.Namespace) -> dict:
     from platetheory.errors import ParameterError
     from platetheory.mismatch import asymptotic_mismatch, swollen_bilayer
     from platetheory.models import bilayer
-    from platetheory.shape import shape_factor_rectangle
     from platetheory.threshold import PLATE_LIKE_RATIO, READINGS, bifurcation_curvature, regime
 
     if args.model not in CURVATURE_MODELS:
@@ -187,7 +186,7 @@ def run_threshold(args: argparse.Namespace) -> dict:
         "asymptotic_mismatch_error": error,
         "side_to_thickness": plate.side_to_thickness,
         "natural_curvature": curvature,
-        "shape_factor": float(shape_factor_rectangle(plate.length, plate.width)),
+        "shape_factor": float(plate.shape_factor),
         "bifurcation_curvature": threshold,
         "regime": verdict.verdict,
         "regime_basis": {"model": args.model, "reading": args.reading},
