@@ -197,14 +197,14 @@ def test_thick_disk_bends_to_the_natural_curvature():
 def test_disk_scene_through_gelsheets_solve(tmp_path):
     scene = tmp_path / "disk.toml"
     scene.write_text(DISK_TOML + "[mesh]\nelements_per_side = 4\n")
-    run = run_cli("solve", scene, "--json")
-    assert run.returncode == 0, run.stderr
-    result = json.loads(run.stdout)
+    from comparison.cli import build_parser
+
+    args = build_parser().parse_args(["solve", str(scene), "--quiet"])
+    result = json.loads(json.dumps(args.run(args)))  # one solve for both outputs; JSON-ready
     assert result["kappa_1"] < 0 and result["kappa_1"] == pytest.approx(result["kappa_2"], rel=1e-6)
     assert result["stable"] and result["symmetry"] == "quarter"
-    text = run_cli("solve", scene)  # the text report reads the scene's plate table, a diameter here
-    assert text.returncode == 0, text.stderr
-    assert f"{result['kappa_1']:.6g}" in text.stdout
+    text = args.text(result)  # the text report reads the scene's plate table, a diameter here
+    assert f"{result['kappa_1']:.6g}" in text and "disk D 0.01 m" in text
 
 
 @pytest.mark.parametrize("plate, name, match", [

@@ -115,14 +115,19 @@ def add_solve(subparsers):
     return p
 
 
+def _real(text, option, valid):
+    """``text`` of ``option`` as a float; a ParameterError naming the option and ``valid`` otherwise."""
+    try:
+        return float(text)
+    except ValueError:
+        raise ParameterError(option, text, valid) from None
+
+
 def _imperfection(text):
     """``--imperfection`` as a float in [0, 1] (0 when absent)."""
     if text is None:
         return 0.0
-    try:
-        eps = float(text)
-    except ValueError:
-        raise ParameterError("--imperfection", text, "a finite real in [0, 1] (units of the plate width L2)") from None
+    eps = _real(text, "--imperfection", "a finite real in [0, 1] (units of the plate width L2)")
     return check_imperfection("--imperfection", eps)
 
 
@@ -130,11 +135,7 @@ def _tolerance(text, scene):
     """``--tol`` (or the scene's, or the default) as a float in [1e-5, 0.5]."""
     if text is None:
         return scene.tolerance if scene.tolerance is not None else DEFAULT_TOLERANCE
-    try:
-        value = float(text)
-    except ValueError:
-        raise ParameterError("--tol", text, "a finite real in [1e-05, 0.5]") from None
-    return check_tolerance("--tol", value)
+    return check_tolerance("--tol", _real(text, "--tol", "a finite real in [1e-05, 0.5]"))
 
 
 def _check_output(path, option):
