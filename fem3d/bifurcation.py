@@ -45,6 +45,7 @@ from .branches import mode_at, switch_branch
 from .mesh import MeshOptions
 from .newton import ConvergenceError
 from .solve import solve_steady_state
+from .stability import REFLECTION_CLASSES
 
 __all__ = ["PARAMETERS", "BifurcationResult", "CriticalPoint", "BranchPoint", "Branch", "check_parameter",
            "with_parameter", "dilated_start", "mode_shape", "locate_bifurcations", "follow_bifurcated_branches"]
@@ -528,7 +529,7 @@ def follow_bifurcated_branches(result, plate, bath=Bath(), mesh=MeshOptions(), *
 
 
 def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bounds, tol=1e-3,
-                        intervals=DEFAULT_INTERVALS, mesh_check=False, **solve_kwargs):
+                        intervals=DEFAULT_INTERVALS, mesh_check=False, classes=None, **solve_kwargs):
     """Critical values of ``parameter`` in ``range`` where the symmetric state loses (or gains) stability.
 
     Parameters
@@ -549,6 +550,9 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
         when it changes the sign of a class's lowest eigenvalue between two stations.
     mesh_check : bool
         Recompute each crossing on the next finer level of :data:`fem3d.accuracy.IN_PLANE_LEVELS`.
+    classes : sequence of str, optional
+        Reflection classes whose crossings are located (default: every class); a crossing of
+        another class is not refined (its states still show its sign), which saves its solves.
     **solve_kwargs
         Passed to :func:`fem3d.solve_steady_state` (``linear_solver``, ``maxiter``).
 
@@ -559,7 +563,7 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
     Raises
     ------
     ParameterError
-        Bad parameter, range, tolerance or intervals.
+        Bad parameter, range, tolerance, intervals or classes.
     ConvergenceError
         A solve failed even after halving the continuation step.
     """
@@ -576,6 +580,9 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
     tol = check_real("tol", tol, 1e-6, 0.1)
     if isinstance(intervals, bool) or not isinstance(intervals, (int, np.integer)) or not 1 <= intervals <= 100:
         raise ParameterError("intervals", intervals, "an integer in [1, 100]")
+    valid = REFLECTION_CLASSES + ("full",)
+    if classes is not None and (isinstance(classes, str) or not set(classes) <= set(valid) or not classes):
+        raise ParameterError("classes", classes, f"a non-empty sequence of {', '.join(valid)}")
     tracker = _Tracker(plate, bath, mesh, parameter, (a, b), solve_kwargs)
     stations = [float(v) for v in np.linspace(a, b, intervals + 1)]
     # March from the end with fewer negative directions: a warm start from a stable symmetric
@@ -591,7 +598,7 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
     origin = tracker.points[0]
     for value in stations[1:]:
         origin = BranchPoint(value, tracker.warm(value, origin))
-    names = [c.name for c in first.stability.classes]
+    names = [c.name for c in first.stability.classes if classes is None or c.name in classes]
     critical, success = [], True
     for name in names:
         for lo, hi in _brackets(list(tracker.points), name):
