@@ -1,0 +1,215 @@
+"""The atlas: classes of states, adaptive refinement, the scaling fit, reduced thresholds, one real cell."""
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from comparison import atlas
+from comparison.atlas import (AdaptiveGrid, ScalingFit, build_atlas, fit_through_origin, reduced_critical_values,
+                              scaling_fits, shape_class)
+from comparison.paper import paper_plate
+from platetheory.errors import ParameterError
+from platetheory.threshold import BIFURCATION_CONSTANT, READINGS, critical_alpha
+
+WIDTH = 0.01
+FAST = ("drained-timoshenko",)  # a closed-form natural curvature keeps the reduced side cheap
+
+
+# ---------------------------------------------------------------- classes of states
+@pytest.mark.parametrize("k1, k2, angle, expected", [
+    (-40.0, -39.0, 0.0, "dome"),             # sphere-like
+    (-60.0, -30.0, 0.0, "dome"),             # K > 0, unequal
+    (-90.0, -2.0, 0.0, "roll along x"),      # curls along x, generators along y
+    (-2.0, -90.0, 0.0, "roll along y"),
+    (-2.0, -90.0, 10.0, "roll along y"),     # within DIAGONAL_ANGLE_DEG of an axis
+    (-90.0, -2.0, 30.0, "diagonal roll"),
+    (-90.0, 2.0, -45.0, "diagonal roll"),    # the AA twist's roll
+    (-40.0, 30.0, 0.0, "saddle"),
+    (2e-3, -1e-3, 0.0, "flat"),              # radius > 1000 widths
+])
+def test_shape_class_of_synthetic_states(k1, k2, angle, expected):
+    assert shape_class(k1, k2, angle, width=WIDTH) == expected
+
+
+def test_shape_class_self_contact_overrides_curvature():
+    assert shape_class(-900.0, -1.0, 0.0, width=WIDTH, self_contact=True) == "self-contact"
+
+
+def test_shape_classes_are_the_declared_ones():
+    seen = {shape_class(*args, width=WIDTH) for args in
+            [(-40, -39, 0), (-90, -2, 0), (-2, -90, 0), (-90, -2, 40), (-40, 30, 0), (0, 0, 0)]}
+    assert seen | {"self-contact"} == set(atlas.SHAPE_CLASSES)
+
+
+# ---------------------------------------------------------------- adaptive refinement
+def boundary_class(tx, ty):
+    """A synthetic map: dome right of the line tx = 0.3 + 0.4 ty, roll left of it."""
+    return "dome" if tx > 0.3 + 0.4 * ty else "roll along x"
+
+
+def test_refinement_concentrates_solves_on_the_boundary():
+    g = AdaptiveGrid(5, 5, 3)  # finest grid 33 x 33 = 1089 nodes
+    calls = []
+
+    def evaluate(nodes):
+        calls.append(len(nodes))
+        return [boundary_class(*g.fraction(n)) for n in nodes]
+
+    g.run(evaluate)
+    assert len(calls) == 4 and calls[0] == 25  # coarse round, then one per level
+    assert len(g.classes) < 0.3 * 33 * 33
+    # every leaf that still straddles the boundary is a finest cell, and every finest cell the line crosses is
+    # a leaf: the boundary is resolved to one fine cell everywhere
+    assert all(size == 1 for _, _, size in g.mixed_leaves())
+    crossed = 0
+    for i in range(32):
+        for j in range(32):
+            corners = [boundary_class((i + a) / 32, (j + b) / 32) for a in (0, 1) for b in (0, 1)]
+            if len(set(corners)) > 1:
+                crossed += 1
+                assert (i, j, 1) in g.leaves
+    assert crossed == len(g.mixed_leaves())
+    # cells deep inside a region are never split
+    assert (0, 24, 8) in g.leaves and (24, 0, 8) in g.leaves
+
+
+def test_refinement_of_a_uniform_map_stops_after_the_coarse_round():
+    g = AdaptiveGrid(3, 4, 2)
+    calls = []
+    g.run(lambda nodes: calls.append(len(nodes)) or ["dome"] * len(nodes))
+    assert calls == [12] and len(g.leaves) == 6
+
+
+def test_grid_rejects_a_degenerate_grid():
+    with pytest.raises(ParameterError, match="grid"):
+        AdaptiveGrid(1, 3, 1)
+
+
+# ---------------------------------------------------------------- scaling fit
+def test_fit_through_origin_recovers_a_known_constant():
+    rng = np.random.default_rng(0)
+    x = rng.uniform(0.005, 0.05, 40)
+    y = 1.2141 * x * (1 + 0.01 * rng.standard_normal(40))
+    c, spread, (lo, hi), rms = fit_through_origin(x, y)
+    assert c == pytest.approx(1.2141, rel=0.01)
+    assert 0.005 < spread / c < 0.02 and lo < c < hi and 0.005 < rms < 0.02
+    exact = fit_through_origin(x, 32 / 27 * x)
+    assert exact[0] == pytest.approx(32 / 27, rel=1e-12) and exact[1] < 1e-12
+
+
+@pytest.mark.parametrize("x, y", [([], []), ([0.0, 1.0], [1.0, 2.0]), ([1.0], [1.0, 2.0]), ([math.nan], [1.0])])
+def test_fit_through_origin_rejects_bad_data(x, y):
+    with pytest.raises(ParameterError, match="x"):
+        fit_through_origin(x, y)
+
+
+def test_scaling_fits_per_reading_and_with_unfolded_points():
+    points = [{"kind": "crossing", "kappa_bar": 2.0 * e, "eps2": {r: e * (1 + k) for k, r in enumerate(READINGS)}}
+              for e in (0.01, 0.02, 0.04)]
+    fits = scaling_fits(points)
+    assert [f.variable for f in fits] == list(READINGS)
+    for k, f in enumerate(fits):
+        assert f.constant == pytest.approx(2.0 / (1 + k)) and f.points == 3 and not f.includes_unfolded
+        d = f.to_dict()
+        assert d["vs_printed"] == pytest.approx(f.constant / BIFURCATION_CONSTANT - 1)
+    points.append({"kind": "unfolded", "kappa_bar": 0.2, "eps2": {r: 0.1 for r in READINGS}})
+    both = scaling_fits(points)
+    assert len(both) == 8 and sum(f.includes_unfolded for f in both) == 4
+    assert all(isinstance(f, ScalingFit) for f in both)
+
+
+# ---------------------------------------------------------------- reduced thresholds
+def test_reduced_critical_alpha_agrees_with_platetheory():
+    """The tabulated natural curvature (a spline in alpha) reproduces the direct root of every reading."""
+    plate = paper_plate(1e7, 0.7, aspect_ratio=0.6, slenderness=0.05)
+    values = reduced_critical_values(plate, model="drained-timoshenko")
+    for reading, label in atlas._READING_LABELS.items():
+        direct = critical_alpha(plate, reading, "drained-timoshenko", bracket=(0.02, 1.0))
+        assert values[label][0] == pytest.approx(direct, abs=2e-4)
+
+
+def test_reduced_critical_thickness_is_where_the_excess_changes_sign():
+    plate = paper_plate(1e7, 0.7)
+    roots = reduced_critical_values(plate, model="drained-timoshenko", parameter="thickness", bounds=(3e-4, 1.5e-3))
+    h = roots["(3.14) dry h, S"][0]
+    from fem3d.bifurcation import with_parameter
+    below, above = (critical_alpha(with_parameter(plate, None, "thickness", v)[0], "dry", "drained-timoshenko",
+                                   bracket=(0.02, 1.0)) for v in (0.99 * h, 1.01 * h))
+    assert below > 0.7 > above  # thinner: critical alpha above the plate's 0.7, so the plate is past it
+
+
+def test_reduced_values_reject_a_parameter_that_changes_the_material():
+    with pytest.raises(ParameterError, match="parameter"):
+        reduced_critical_values(paper_plate(1e7, 0.7), parameter="beta", bounds=(0.3, 0.7))
+
+
+# ---------------------------------------------------------------- the driver, with fake solvers
+def fake_cell(point_dict):
+    p = point_dict["params"]
+    t = (p["y"] - 0.3) / 0.7 if p["y"] <= 1.0 else 0.5
+    cls = "dome" if p["x"] > 0.5 + 0.2 * t else "roll along x"
+    return {**{k: point_dict[k] for k in ("study", "params", "scene", "options")}, "error": None,
+            "fem": {"shape_class": cls, "stable": True, "kappa_1": -40.0, "kappa_2": -40.0, "energy": -1.0,
+                    "switched": cls != "dome"}}
+
+
+def fake_boundary(point_dict):
+    p = point_dict["params"]
+    y = p["y"]
+    critical = [] if y < 1.0 else [{"value": 0.7, "error": 0.001, "mode_class": "SS", "mode_name": "x2-y2",
+                                    "secant_value": 0.7, "state": {"kappa_1": -40.0, "kappa_2": -40.0}}]
+    lam = [3.0, 1.0, 0.5, 2.0]  # softest near alpha 0.55 where there is no crossing
+    points = [{"value": a, "negative_directions": int(a < 0.7 and bool(critical)), "stable": a >= 0.7 or not critical,
+               "kappa_1": -40.0, "kappa_2": -40.0, "lowest_eigenvalues": {"SS": lam[k] - (1.5 if critical else 0)}}
+              for k, a in enumerate((0.1, 0.4, 0.7, 1.0))]
+    result = {"parameter": "alpha", "range": p["bounds"], "critical": critical,
+              "branches": [{"kind": "symmetric", "points": points}]}
+    return {**{k: point_dict[k] for k in ("study", "params", "scene", "options")}, "error": None, "fem": result}
+
+
+def test_build_atlas_with_fake_solvers_is_cached_and_resumable(tmp_path):
+    out = tmp_path / "atlas"
+    r = build_atlas(str(out), quick=True, jobs=1, maps=["ar-1e7"], models=FAST, figures=False, cell_solver=fake_cell,
+                    boundary_solver=fake_boundary)
+    (m,) = r.maps
+    assert r.solves == len(m.cells) + 2  # every cell, and the two stations
+    # the refinement added nodes next to the synthetic boundary only
+    assert 12 < len(m.cells) < 35
+    assert {c["shape_class"] for c in m.cells} == {"dome", "roll along x"}
+    square = next(st for st in m.stations if st.y == 1.0)
+    assert square.first["value"] == 0.7 and square.unfolded is None
+    narrow = next(st for st in m.stations if st.y == 0.5)
+    assert narrow.first is None and 0.4 <= narrow.unfolded["value"] <= 0.7
+    assert r.critical and {row["prediction"] for row in r.critical} == set(atlas.PREDICTIONS)
+    data = json.loads((out / "atlas.json").read_text())
+    assert data["maps"][0]["name"] == "ar-1e7" and os.path.exists(out / "tables" / "critical.csv")
+    again = build_atlas(str(out), quick=True, jobs=1, maps=["ar-1e7"], models=FAST, figures=False,
+                        cell_solver=_must_not_run, boundary_solver=_must_not_run)
+    assert again.solves == 0 and [c["shape_class"] for c in again.maps[0].cells] == [c["shape_class"] for c in m.cells]
+
+
+def _must_not_run(point_dict):
+    raise AssertionError("a cached task was solved again")
+
+
+def test_build_atlas_rejects_an_unknown_map(tmp_path):
+    with pytest.raises(ParameterError, match="maps"):
+        build_atlas(str(tmp_path), quick=True, maps=["nope"], figures=False)
+
+
+# ---------------------------------------------------------------- one real cell
+def test_real_cell_past_the_bifurcation_switches_to_a_stable_roll():
+    """G_b 1e7 square at alpha 0.5 (8 per side): the dome is a saddle there; the cell reaches a stable roll."""
+    from comparison.scene import Scene
+    from comparison.sweep import SweepPoint, point_to_dict
+    from fem3d.options import MeshOptions
+
+    point = SweepPoint("t", {"x": 0.5, "y": 1.0}, Scene(paper_plate(1e7, 0.5), mesh=MeshOptions(elements_per_side=8)))
+    fem = atlas.solve_cell(point_to_dict(point))["fem"]
+    assert fem["symmetric_stable"] is False and fem["switched"] and fem["stable"]
+    assert fem["mode_class"] == "SS"
+    assert fem["shape_class"] in ("roll along x", "roll along y")
+    assert max(abs(fem["kappa_1"]), abs(fem["kappa_2"])) > 4 * min(abs(fem["kappa_1"]), abs(fem["kappa_2"]))
