@@ -145,7 +145,7 @@ class Axis:
         return float(f"{self.scale * v:.12g}")
 
 
-ALPHA_AXIS = Axis("alpha", "alpha = G_t/G_b", 0.1, 1.0)
+ALPHA_AXIS = Axis("alpha", "alpha = G_t/G_b", 0.15, 1.0)
 
 
 @dataclass(frozen=True)
@@ -210,7 +210,7 @@ class AtlasConfig:
 
 
 QUICK = AtlasConfig("quick", 4, 3, 1, 8, 0.02, 3, ("SS",),
-                    {"aspect_ratio": (0.5, 1.0), "slenderness": (0.04, SLENDERNESS, 0.14), "fibre": (FIBRE_STIFFNESS,)})
+                    {"aspect_ratio": (0.5, 1.0), "slenderness": (0.04, SLENDERNESS, 0.12), "fibre": ()})
 FULL = AtlasConfig("full", 5, 4, 2, 12, 5e-3, 5, None,
                    {"aspect_ratio": (0.3, 0.5, 0.7, 0.85, 1.0), "slenderness": (0.03, 0.05, SLENDERNESS, 0.1, 0.14, 0.2),
                     "fibre": (1.0, FIBRE_STIFFNESS, 100.0)})

@@ -21,6 +21,7 @@ import argparse
 import json
 import sys
 
+from .atlas import add_atlas
 from .bifurcation import add_bifurcation
 from .common import CliError
 from .report import add_report
@@ -44,7 +45,7 @@ class _Parser(argparse.ArgumentParser):
         raise CliError(message)
 
 
-SUBCOMMANDS = [add_swell, add_threshold, add_solve, add_report, add_bifurcation]
+SUBCOMMANDS = [add_swell, add_threshold, add_solve, add_report, add_bifurcation, add_atlas]
 """Registration functions, one per subcommand (``add_<name>(subparsers)``)."""
 
 

@@ -3,13 +3,15 @@
 Usage::
 
     gelsheets bifurcation SCENE --parameter NAME --range A B [--json] [--tol T]
-                                [--intervals N] [--mesh-check] [--follow]
+                                [--intervals N] [--mesh-check] [--follow] [--figure FILE.png]
 
 The symmetric state of the scene is followed by continuation across
 ``[A, B]`` and every sign change of a reflection class's lowest eigenvalue is
 located to relative tolerance ``T`` (:func:`fem3d.bifurcation.locate_bifurcations`);
 with ``--follow`` the branches born at the first critical point are followed across
-the rest of the range (:func:`fem3d.bifurcation.follow_bifurcated_branches`).
+the rest of the range (:func:`fem3d.bifurcation.follow_bifurcated_branches`);
+``--figure`` draws the branch diagram with the reduced predictions
+(:func:`comparison.atlasplot.branch_diagram`).
 Values are in the parameter's SI unit (``thickness`` in m, ``chemical_potential``
 in J/mol, ``bottom_modulus`` in Pa). Every input is checked before the first
 solve; bad input exits with 2 and one line naming the option and its valid range.
@@ -52,6 +54,9 @@ def add_bifurcation(subparsers):
     p.add_argument("--follow", action="store_true",
                    help="switch onto the branches born at the first critical point (both signs of its mode) "
                         "and follow them across the rest of the range")
+    p.add_argument("--figure", metavar="FILE.png", default=None,
+                   help="write the branch diagram (curvatures against the parameter, solid where stable, dashed "
+                        "where not, critical points, reduced predictions) to this PNG")
     p.add_argument("--json", action="store_true", help="print the full result as JSON")
     p.set_defaults(run=run_bifurcation, text=bifurcation_text)
     return p
@@ -65,6 +70,20 @@ def _real(option, text, valid):
     if not math.isfinite(value):
         raise ParameterError(option, text, valid)
     return value
+
+
+def _check_figure(path):
+    """``path`` of ``--figure``: a ``.png`` in a writable directory (checked before any solve)."""
+    import os
+
+    from platetheory.files import writable_directory
+
+    if path is None:
+        return None
+    if not path.lower().endswith(".png"):
+        raise ParameterError("--figure", path, "a file name ending in .png")
+    writable_directory(os.path.dirname(os.path.abspath(path)), "--figure", create=False, value=path)
+    return path
 
 
 def _arguments(args):
@@ -96,6 +115,7 @@ def run_bifurcation(args):
         ``branches``, ``wall_time_s``, counters) plus ``scene`` and ``scene_sha256``.
     """
     parameter, bounds, tol, intervals = _arguments(args)
+    figure = _check_figure(getattr(args, "figure", None))
     scene = resolve_scene(args.scene)
 
     import time
@@ -117,7 +137,15 @@ def run_bifurcation(args):
         t0 = time.perf_counter()
         result.bifurcated = follow_bifurcated_branches(result, scene.plate, scene.bath, scene.mesh, intervals=intervals)
         result.wall_time_s += time.perf_counter() - t0
-    return {"scene": args.scene, "scene_sha256": scene_hash(scene), **result.to_dict()}
+    out = {"scene": args.scene, "scene_sha256": scene_hash(scene), **result.to_dict()}
+    if figure is not None:
+        from ..atlas import diagram_overlays
+        from ..atlasplot import branch_diagram
+
+        branch_diagram(figure, out, diagram_overlays(scene.plate, scene.bath, parameter, bounds),
+                       title=f"{args.scene}: branches in {parameter} (solid: stable, dashed: unstable)")
+        out["figure"] = figure
+    return out
 
 
 def bifurcation_text(r):
@@ -147,6 +175,8 @@ def bifurcation_text(r):
             counts = " ".join(f"{k}{v}" for k, v in by.items())
             lines.append(f"            {p['value']:<10.5g} {'yes' if p['stable'] else 'no ':<4} {counts:<18} "
                          f"{p['kappa_1']:<8.5g} {p['kappa_2']:<8.5g} {p['energy']:.8g}")
+    if r.get("figure"):
+        lines.append(f"figure      {r['figure']}")
     lines.append(f"cost        {r['solves']} solves, {r['newton_iterations']} Newton iterations, "
                  f"{r['stability_time_s']:.3g} s stability, {r['wall_time_s']:.3g} s in all")
     return "\n".join(lines)

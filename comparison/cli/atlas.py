@@ -1,0 +1,61 @@
+"""``gelsheets atlas``: stable-shape maps, critical values against every reduced threshold, the scaling test."""
+
+import argparse
+
+__all__ = ["add_atlas", "run_atlas", "atlas_text"]
+
+#: Mirrors the names of :func:`comparison.atlas.atlas_maps`, so that the parser loads no finite-element code.
+_MAPS = ("ar-1e5", "hl-1e5", "ar-1e7", "hl-1e7", "fibre-T", "fibre-B", "fibre-TB")
+
+
+def add_atlas(subparsers) -> argparse.ArgumentParser:
+    """Register ``gelsheets atlas`` on ``subparsers``."""
+    from ..sweep import add_sweep_arguments
+
+    p = subparsers.add_parser(
+        "atlas", help="maps of the stable shape, 3D critical values against every reduced threshold, scaling test",
+        description="Compute (or read from the cache) the stable-shape maps (alpha x aspect ratio and alpha x h/L "
+                    "for G_b 1e5 and 1e7, alpha x gamma for the fibre architectures), the 3D critical alpha at "
+                    "stations of each map, the branch diagrams of the paper's square and the scaling test of "
+                    "(3.14)/(3.15); write DIR/atlas.json, DIR/tables/ and DIR/figures/.")
+    p.add_argument("--quick", action="store_true",
+                   help="8 elements per side, 4 x 3 coarse cells refined once, few stations (< 10 min on 2 cores)")
+    p.add_argument("--out", default="gelsheets-atlas", metavar="DIR", help="output directory (default gelsheets-atlas)")
+    p.add_argument("--map", action="append", default=None, metavar="NAME", dest="maps",
+                   help=f"restrict to this map (repeatable): {', '.join(_MAPS)}")
+    add_sweep_arguments(p)
+    p.add_argument("--json", action="store_true", help="machine-readable summary")
+    p.set_defaults(run=run_atlas, text=atlas_text)
+    return p
+
+
+def run_atlas(args: argparse.Namespace) -> dict:
+    """Result of ``gelsheets atlas`` as a dict (the atlas itself is on disk)."""
+    from platetheory.errors import ParameterError
+
+    for name in args.maps or ():
+        if name not in _MAPS:
+            raise ParameterError("--map", name, f"one of {', '.join(_MAPS)}")
+    if args.jobs is not None and args.jobs < 1:
+        raise ParameterError("--jobs", args.jobs, "a positive integer")
+    from ..atlas import build_atlas, headline_rows
+
+    r = build_atlas(args.out, quick=args.quick, jobs=args.jobs, scheduler=args.scheduler, cache_dir=args.cache_dir,
+                    maps=args.maps)
+    return {"out": args.out, "files": r.files, "solves": r.solves, "wall_time_s": r.wall_time_s,
+            "critical": headline_rows(r.critical), "scaling": [f.to_dict() for f in r.scaling]}
+
+
+def atlas_text(r: dict) -> str:
+    """Human-readable form of a :func:`run_atlas` result."""
+    lines = [f"atlas written to {r['out']}: {len(r['files'])} files; {r['solves']} tasks solved "
+             f"(the rest from the cache); {r['wall_time_s']:.1f} s"]
+    for row in r["critical"]:
+        reduced = "no root" if row["reduced"] is None else f"{row['reduced']:.4f} ({100 * row['rel_diff']:+.1f} %)"
+        lines.append(f"{row['family']:<12} {row['station']:<22} 3D {row['mode_class']} {row['fem']:.4f} "
+                     f"+- {row['fem_error']:.1g}  {row['prediction']:<24} {reduced}")
+    for f in r["scaling"]:
+        lines.append(f"scaling     kappa_bar = C eps^2 ({f['variable']}{', with unfolded' if f['includes_unfolded'] else ''}): "
+                     f"C = {f['constant']:.4f} +- {f['spread']:.4f} over {f['points']} points "
+                     f"({100 * f['vs_printed']:+.1f} % vs 1.2141, {100 * f['vs_ritz']:+.1f} % vs 32/27)")
+    return "\n".join(lines)
