@@ -1082,30 +1082,47 @@ def build_atlas(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, 
     return result
 
 
-def atlas_section(out):
-    """The report's atlas section from a built atlas directory: ``(title, html)``.
+def atlas_section(out, page_dir=None, *, build=False, **build_kwargs):
+    """The report's atlas section from an atlas directory: ``(title, html)``, or None when there is none.
 
-    Reads ``out/atlas.json`` and links ``out/figures/*.png`` relative to ``out``'s parent
-    report (figures are referenced as ``<basename(out)>/figures/...``). Raises
-    ParameterError when ``out`` holds no atlas.
+    Parameters
+    ----------
+    out : str
+        Directory written by :func:`build_atlas` (for the report, ``<report>/atlas``).
+    page_dir : str, optional
+        Directory of the HTML page the section goes into (default: ``out``'s parent);
+        the figures are linked relative to it.
+    build : bool
+        Build (or complete from the cache) the atlas first: :func:`build_atlas` with
+        ``build_kwargs`` (``quick``, ``jobs``, ``scheduler``, ``cache_dir``...).
+
+    Returns
+    -------
+    (str, str) or None
+        None when ``out`` holds no ``atlas.json`` and ``build`` is False.
     """
     import html
 
+    if build:
+        build_atlas(out, **build_kwargs)
     path = os.path.join(out, "atlas.json")
-    try:
-        with open(path, encoding="utf-8") as f:
-            data = json.load(f)
-    except (OSError, ValueError) as exc:
-        raise ParameterError("atlas", out, f"a directory written by build_atlas ({exc})") from None
-    base = os.path.basename(os.path.normpath(out))
-    figdir = os.path.join(out, "figures")
-    figs = sorted(f for f in os.listdir(figdir) if f.endswith(".png")) if os.path.isdir(figdir) else []
+    if not os.path.exists(path):
+        return None
+    with open(path, encoding="utf-8") as f:
+        data = json.load(f)
+    page_dir = page_dir or os.path.dirname(os.path.abspath(out))
     parts = ["<h3>Critical alpha: 3D against each reduced threshold</h3>",
-             row_io.to_html(headline_rows(data["critical"]))]
+             "<p>3D: the first zero of a reflection class's lowest eigenvalue on the symmetric branch "
+             "(error: half the final bracket); reduced: the default natural-curvature model; "
+             "rel_diff = reduced/3D - 1.</p>", row_io.to_html(headline_rows(data["critical"]))]
     fits = [f for f in data["scaling"] if not f["includes_unfolded"]]
     if fits:
-        parts.append("<h3>Scaling test</h3>" + row_io.to_html(
+        parts.append("<h3>Scaling test: critical |kappa_o| h = C eps^2</h3>" + row_io.to_html(
             [{k: f[k] for k in ("variable", "constant", "spread", "points", "vs_printed", "vs_ritz")} for f in fits]))
-    parts += [f"<figure><img src='{html.escape(base)}/figures/{html.escape(f)}' alt='{html.escape(f)}'>"
-              f"<figcaption>{html.escape(f)}</figcaption></figure>" for f in figs]
+    figdir = os.path.join(out, "figures")
+    figs = sorted(f for f in os.listdir(figdir) if f.endswith(".png")) if os.path.isdir(figdir) else []
+    for name in figs:
+        src = os.path.relpath(os.path.join(figdir, name), page_dir)
+        parts.append(f"<figure><img src='{html.escape(src)}' alt='{html.escape(name)}'>"
+                     f"<figcaption>{html.escape(name)}</figcaption></figure>")
     return "Stable-shape atlas and thresholds", "".join(parts)

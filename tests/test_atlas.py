@@ -213,3 +213,36 @@ def test_real_cell_past_the_bifurcation_switches_to_a_stable_roll():
     assert fem["mode_class"] == "SS"
     assert fem["shape_class"] in ("roll along x", "roll along y")
     assert max(abs(fem["kappa_1"]), abs(fem["kappa_2"])) > 4 * min(abs(fem["kappa_1"]), abs(fem["kappa_2"]))
+
+
+# ---------------------------------------------------------------- command line
+def test_cli_map_names_mirror_the_atlas():
+    from comparison.cli import atlas as cli_atlas
+
+    assert set(cli_atlas._MAPS) == {m.name for m in atlas.atlas_maps(atlas.QUICK)}
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["atlas", "--quick", "--map", "nope"], "--map"),
+    (["atlas", "--quick", "--jobs", "0"], "--jobs"),
+    (["bifurcation", "appendix_b", "--parameter", "alpha", "--range", "0.5", "0.7", "--figure", "out.pdf"],
+     "--figure"),
+    (["bifurcation", "appendix_b", "--parameter", "alpha", "--range", "0.5", "0.7", "--figure",
+      "/nonexistent-dir/x.png"], "--figure"),
+])
+def test_cli_rejects_bad_input_before_solving(argv, option, capsys, tmp_path, monkeypatch):
+    from comparison.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert option in err and err.count("\n") == 1
+    assert not os.listdir(tmp_path)
+
+
+def test_atlas_section_reads_a_built_atlas(tmp_path):
+    assert atlas.atlas_section(str(tmp_path / "none")) is None
+    out = tmp_path / "report" / "atlas"
+    title, body = atlas.atlas_section(str(out), build=True, quick=True, jobs=1, maps=["ar-1e7"], models=FAST,
+                                      figures=False, cell_solver=fake_cell, boundary_solver=fake_boundary)
+    assert "atlas" in title.lower() and "(3.14) dry h, S" in body and "<table" in body
