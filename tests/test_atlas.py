@@ -246,3 +246,11 @@ def test_atlas_section_reads_a_built_atlas(tmp_path):
     title, body = atlas.atlas_section(str(out), build=True, quick=True, jobs=1, maps=["ar-1e7"], models=FAST,
                                       figures=False, cell_solver=fake_cell, boundary_solver=fake_boundary)
     assert "atlas" in title.lower() and "(3.14) dry h, S" in body and "<table" in body
+
+
+@pytest.mark.parametrize("classes", ["SS", (), ("SS", "XY")])
+def test_locate_bifurcations_rejects_bad_classes_before_solving(classes):
+    from fem3d.bifurcation import locate_bifurcations
+
+    with pytest.raises(ParameterError, match="classes"):
+        locate_bifurcations(paper_plate(1e7, 0.7), parameter="alpha", bounds=(0.5, 0.7), classes=classes)
