@@ -684,7 +684,7 @@ def _softest(points):
     x = np.array([points[i]["value"] for i in (k - 1, k, k + 1)])
     c = np.polyfit(x, np.array(lam[k - 1:k + 2]), 2)
     vertex = float(-c[1] / (2 * c[0])) if c[0] > 0 else float(x[1])
-    return {"value": min(max(vertex, x[0]), x[2]), "error": 0.5 * float(x[2] - x[0]) / 2, "lowest": float(lam[k])}
+    return {"value": min(max(vertex, x[0]), x[2]), "error": 0.25 * float(x[2] - x[0]), "lowest": float(lam[k])}
 
 
 @dataclass
