@@ -39,7 +39,7 @@ def main(argv=None):
         cells[alpha] = t
         print(f"cell alpha {alpha}: {r['fem']['shape_class']}, {r['fem']['solves']} solves, {t:.1f} s")
     q = atlas.QUICK
-    params = {"bounds": [atlas.ALPHA_AXIS.lo, atlas.ALPHA_AXIS.hi], "tol": q.tol, "intervals": q.intervals,
+    params = {"bounds": list(atlas.BOUNDARY_BOUNDS), "tol": q.tol, "intervals": q.intervals,
               "classes": list(q.classes), "follow": False}
     point = SweepPoint("bench", params, Scene(paper_plate(1e7, 0.7), mesh=mesh))
     r, t_station = timed(atlas.solve_boundary, point_to_dict(point))

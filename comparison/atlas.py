@@ -52,7 +52,7 @@ from .sweep import SweepPoint, executor_for, run_sweep
 
 __all__ = ["ATLAS_VERSION", "SHAPE_CLASSES", "DIAGONAL_ANGLE_DEG", "RITZ_DISK_CONSTANT", "PREDICTIONS",
            "shape_class", "Axis", "MapSpec", "AtlasConfig", "QUICK", "FULL", "atlas_maps", "AdaptiveGrid",
-           "solve_cell", "solve_boundary", "MaterialTable", "material_table", "REDUCED_PARAMETERS",
+           "BOUNDARY_BOUNDS", "solve_cell", "solve_boundary", "MaterialTable", "material_table", "REDUCED_PARAMETERS",
            "reduced_critical_values", "diagram_overlays",
            "BoundaryStation", "AtlasMap", "ScalingFit", "fit_through_origin", "scaling_points", "scaling_fits",
            "critical_table", "AtlasResult", "build_atlas", "atlas_section"]
@@ -145,7 +145,11 @@ class Axis:
         return float(f"{self.scale * v:.12g}")
 
 
-ALPHA_AXIS = Axis("alpha", "alpha = G_t/G_b", 0.15, 1.0)
+ALPHA_AXIS = Axis("alpha", "alpha = G_t/G_b", 0.25, 1.0)
+"""The x axis of every map (cells); below 0.25 the stable states are tight rolls through themselves."""
+
+BOUNDARY_BOUNDS = (0.15, 1.0)
+"""Range of ``alpha`` of every station's bifurcation search (wider than the cells: thick plates cross lower)."""
 
 
 @dataclass(frozen=True)
@@ -329,9 +333,9 @@ def solve_cell(point_dict):
     """One atlas cell: the lowest-energy stable state of a scene and its class (a :func:`run_sweep` solver).
 
     The symmetric state is solved with the sweep's options; when it is unstable,
-    :func:`fem3d.branches.switch_branch` follows its lowest mode (both signs,
+    :func:`fem3d.branches.switch_branch` follows its lowest mode once (both signs,
     seed :data:`comparison.paper.IMPERFECTION`) to the stable state of lowest
-    energy. ``fem`` of the result: ``shape_class``, ``stable``, curvatures,
+    energy (when no candidate is stable: the lowest-energy one, ``stable`` False). ``fem`` of the result: ``shape_class``, ``stable``, curvatures,
     ``energy``, ``switched``, ``mode_class``, ``symmetric_stable``, ``solves``,
     ``wall_time_s``; on a :class:`~platetheory.errors.GelsheetsError` the
     error entry instead.
@@ -345,7 +349,7 @@ def solve_cell(point_dict):
         symmetric = solve_steady_state(scene.plate, scene.bath, mesh, **options)
         state, solves, mode = symmetric, 1, None
         if not symmetric.stable:
-            switch = switch_branch(symmetric, scene.plate, scene.bath, IMPERFECTION)
+            switch = switch_branch(symmetric, scene.plate, scene.bath, IMPERFECTION, depth=1)
             state, solves, mode = switch.selected, 1 + len(switch.candidates), switch.mode_class
     except GelsheetsError as exc:
         return _result(point_dict, exc=exc)
@@ -938,7 +942,7 @@ def _boundaries(specs, config, mesh, run, solver):
     """BoundaryStation lists of every map (one batch per ``follow`` flag; equal scenes solved once)."""
     out = {s.name: {} for s in specs}
     for follow in (False, True):
-        params = {"bounds": [ALPHA_AXIS.lo, ALPHA_AXIS.hi], "tol": config.tol, "intervals": config.intervals,
+        params = {"bounds": list(BOUNDARY_BOUNDS), "tol": config.tol, "intervals": config.intervals,
                   "classes": None if config.classes is None else list(config.classes), "follow": follow}
         tasks = [(s, y) for s in specs for y in s.stations if (y in s.follow) == follow]
         if not tasks:
