@@ -31,7 +31,6 @@ from dataclasses import dataclass, field, replace
 import functools
 import hashlib
 import json
-import math
 import os
 import time
 
@@ -44,7 +43,7 @@ from platetheory.threshold import BIFURCATION_CONSTANT, READINGS
 
 from . import rows as row_io
 from .classify import classify_state
-from .paper import ARCHITECTURES, BETA, FIBRE_STIFFNESS, IMPERFECTION, REFERENCE_ALPHA, SIDE, SLENDERNESS, \
+from .paper import ARCHITECTURES, FIBRE_STIFFNESS, IMPERFECTION, REFERENCE_ALPHA, SIDE, SLENDERNESS, \
     SOFT_MODULUS, STIFF_MODULUS, paper_plate
 from .results import PointError
 from .scene import Scene, scene_from_dict
@@ -215,9 +214,11 @@ class AtlasConfig:
 
 QUICK = AtlasConfig("quick", 4, 3, 1, 8, 0.02, 3, ("SS",),
                     {"aspect_ratio": (0.5, 1.0), "slenderness": (0.04, SLENDERNESS, 0.12), "fibre": ()})
+"""The quick atlas: 8 per side, 4 x 3 coarse nodes refined once, SS crossings only, no fibre stations."""
 FULL = AtlasConfig("full", 5, 4, 2, 12, 5e-3, 5, None,
-                   {"aspect_ratio": (0.3, 0.5, 0.7, 0.85, 1.0), "slenderness": (0.03, 0.05, SLENDERNESS, 0.1, 0.14, 0.2),
-                    "fibre": (1.0, FIBRE_STIFFNESS, 100.0)})
+                   {"aspect_ratio": (0.3, 0.5, 0.7, 0.85, 1.0),
+                    "slenderness": (0.03, 0.05, SLENDERNESS, 0.1, 0.14, 0.2), "fibre": (1.0, FIBRE_STIFFNESS, 100.0)})
+"""The full atlas: 12 per side, 5 x 4 coarse nodes refined twice, every class, stations on every map."""
 
 
 def atlas_maps(config=QUICK):
@@ -335,9 +336,9 @@ def solve_cell(point_dict):
     The symmetric state is solved with the sweep's options; when it is unstable,
     :func:`fem3d.branches.switch_branch` follows its lowest mode once (both signs,
     seed :data:`comparison.paper.IMPERFECTION`) to the stable state of lowest
-    energy (when no candidate is stable: the lowest-energy one, ``stable`` False). ``fem`` of the result: ``shape_class``, ``stable``, curvatures,
-    ``energy``, ``switched``, ``mode_class``, ``symmetric_stable``, ``solves``,
-    ``wall_time_s``; on a :class:`~platetheory.errors.GelsheetsError` the
+    energy (when no candidate is stable: the lowest-energy one, ``stable`` False).
+    ``fem`` of the result: ``shape_class``, ``stable``, curvatures, ``energy``,
+    ``switched``, ``mode_class``, ``symmetric_stable``, ``solves``, ``wall_time_s``; on a :class:`~platetheory.errors.GelsheetsError` the
     error entry instead.
     """
     from fem3d import solve_steady_state
@@ -353,8 +354,9 @@ def solve_cell(point_dict):
             state, solves, mode = switch.selected, 1 + len(switch.candidates), switch.mode_class
     except GelsheetsError as exc:
         return _result(point_dict, exc=exc)
-    payload = {"shape_class": shape_class(state.kappa_1, state.kappa_2, state.principal_angle_deg,
-                                          state.gaussian_curvature, scene.plate.width, state.self_contact),
+    kind = shape_class(state.kappa_1, state.kappa_2, state.principal_angle_deg, state.gaussian_curvature,
+                       scene.plate.width, state.self_contact)
+    payload = {"shape_class": kind,
                "stable": state.stable, "kappa_1": state.kappa_1, "kappa_2": state.kappa_2,
                "principal_angle_deg": state.principal_angle_deg, "gaussian_curvature": state.gaussian_curvature,
                "energy": state.energy, "self_contact": state.self_contact, "switched": state is not symmetric,
@@ -757,7 +759,8 @@ class ScalingFit:
     def to_dict(self):
         return {**self.__dict__, "ratio_range": list(self.ratio_range),
                 "printed_constant": BIFURCATION_CONSTANT, "ritz_disk_constant": RITZ_DISK_CONSTANT,
-                "vs_printed": self.constant / BIFURCATION_CONSTANT - 1, "vs_ritz": self.constant / RITZ_DISK_CONSTANT - 1}
+                "vs_printed": self.constant / BIFURCATION_CONSTANT - 1,
+                "vs_ritz": self.constant / RITZ_DISK_CONSTANT - 1}
 
 
 def fit_through_origin(x, y):
@@ -1073,8 +1076,8 @@ def build_atlas(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, 
         for st in m.stations:
             if st.y in m.spec.follow and st.result is not None and st.result.get("critical"):
                 diagrams.setdefault(m.spec.family, st.result)
-    result = AtlasResult(config, built, points, scaling_fits(points), critical_table(built, models=models), diagrams,
-                         solves=run.solved)
+    result = AtlasResult(config, built, points, scaling_fits(points), critical_table(built, models=models),
+                         diagrams, solves=run.solved)
     result.wall_time_s = time.perf_counter() - t0
     result.files = _write_tables(result, out)
     if figures:

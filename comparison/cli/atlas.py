@@ -55,7 +55,8 @@ def atlas_text(r: dict) -> str:
         lines.append(f"{row['family']:<12} {row['station']:<22} 3D {row['mode_class']} {row['fem']:.4f} "
                      f"+- {row['fem_error']:.1g}  {row['prediction']:<24} {reduced}")
     for f in r["scaling"]:
-        lines.append(f"scaling     kappa_bar = C eps^2 ({f['variable']}{', with unfolded' if f['includes_unfolded'] else ''}): "
+        extra = ", with unfolded" if f["includes_unfolded"] else ""
+        lines.append(f"scaling     kappa_bar = C eps^2 ({f['variable']}{extra}): "
                      f"C = {f['constant']:.4f} +- {f['spread']:.4f} over {f['points']} points "
                      f"({100 * f['vs_printed']:+.1f} % vs 1.2141, {100 * f['vs_ritz']:+.1f} % vs 32/27)")
     return "\n".join(lines)
