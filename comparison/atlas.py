@@ -338,8 +338,8 @@ def solve_cell(point_dict):
     seed :data:`comparison.paper.IMPERFECTION`) to the stable state of lowest
     energy (when no candidate is stable: the lowest-energy one, ``stable`` False).
     ``fem`` of the result: ``shape_class``, ``stable``, curvatures, ``energy``,
-    ``switched``, ``mode_class``, ``symmetric_stable``, ``solves``, ``wall_time_s``; on a :class:`~platetheory.errors.GelsheetsError` the
-    error entry instead.
+    ``switched``, ``mode_class``, ``symmetric_stable``, ``solves``, ``wall_time_s``;
+    on a :class:`~platetheory.errors.GelsheetsError` the error entry instead.
     """
     from fem3d import solve_steady_state
     from fem3d.branches import switch_branch
