@@ -50,7 +50,8 @@ from .scene import Scene, scene_from_dict
 from .sweep import SweepPoint, executor_for, run_sweep
 
 __all__ = ["ATLAS_VERSION", "SHAPE_CLASSES", "DIAGONAL_ANGLE_DEG", "RITZ_DISK_CONSTANT", "PREDICTIONS",
-           "shape_class", "Axis", "MapSpec", "AtlasConfig", "QUICK", "FULL", "atlas_maps", "AdaptiveGrid",
+           "shape_class", "mirror_symmetric", "Axis", "MapSpec", "AtlasConfig", "QUICK", "FULL", "atlas_maps",
+           "AdaptiveGrid",
            "BOUNDARY_BOUNDS", "solve_cell", "solve_boundary", "MaterialTable", "material_table", "REDUCED_PARAMETERS",
            "reduced_critical_values", "diagram_overlays",
            "BoundaryStation", "AtlasMap", "ScalingFit", "fit_through_origin", "scaling_points", "scaling_fits",
@@ -916,14 +917,23 @@ def _cell_points(spec, grid, nodes, mesh):
     return points
 
 
+def mirror_symmetric(plate):
+    """True when ``x <-> y`` maps ``plate`` onto itself (a square without fibres)."""
+    return plate.length == plate.width and all(layer.fibre_direction is None for layer in plate.layers)
+
+
 def _cell(point, entry):
     fem = entry["fem"]
     base = {"x": point.params["x"], "y": point.params["y"]}
     if fem is None:
         return {**base, "shape_class": "failed", "stable": None, "kappa_1": None, "kappa_2": None, "energy": None,
                 "switched": None, "error": entry["error"]["message"]}
-    return {**base, **{k: fem[k] for k in ("shape_class", "stable", "kappa_1", "kappa_2", "energy", "switched")},
+    cell = {**base, **{k: fem[k] for k in ("shape_class", "stable", "kappa_1", "kappa_2", "energy", "switched")},
             "error": None}
+    # the two rolls of a mirror-symmetric plate are mirror images of equal energy: one class
+    if cell["shape_class"] == "roll along y" and mirror_symmetric(point.scene.plate):
+        cell["shape_class"] = "roll along x"
+    return cell
 
 
 class _Runner:

@@ -254,3 +254,17 @@ def test_locate_bifurcations_rejects_bad_classes_before_solving(classes):
 
     with pytest.raises(ParameterError, match="classes"):
         locate_bifurcations(paper_plate(1e7, 0.7), parameter="alpha", bounds=(0.5, 0.7), classes=classes)
+
+
+def test_rolls_of_a_mirror_symmetric_plate_are_one_class():
+    from comparison.scene import Scene
+    from comparison.sweep import SweepPoint
+
+    entry = {"fem": {"shape_class": "roll along y", "stable": True, "kappa_1": -2.0, "kappa_2": -90.0, "energy": -1.0,
+                     "switched": True}, "error": None}
+    square, narrow = (SweepPoint("t", {"x": 0.5, "y": 1.0}, Scene(paper_plate(1e7, 0.5, aspect_ratio=ar)))
+                      for ar in (1.0, 0.6))
+    fibred = SweepPoint("t", {"x": 0.5, "y": 1.0}, Scene(paper_plate(1e5, 0.5, fibres=("top",))))
+    assert atlas._cell(square, entry)["shape_class"] == "roll along x"
+    assert atlas._cell(narrow, entry)["shape_class"] == "roll along y"
+    assert atlas._cell(fibred, entry)["shape_class"] == "roll along y"
