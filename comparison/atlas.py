@@ -917,6 +917,12 @@ def _cell_points(spec, grid, nodes, mesh):
     return points
 
 
+def _region(kind):
+    """The class as the refinement sees it: ``flat`` (only at alpha = 1, no mismatch) is the dome's limit,
+    so the line alpha = 1 is not a boundary to refine."""
+    return "dome" if kind == "flat" else kind
+
+
 def mirror_symmetric(plate):
     """True when ``x <-> y`` maps ``plate`` onto itself (a square without fibres)."""
     return plate.length == plate.width and all(layer.fibre_direction is None for layer in plate.layers)
@@ -1064,7 +1070,7 @@ def build_atlas(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, 
                 batch += zip([s] * len(nodes), nodes, _cell_points(s, grids[s.name], nodes, mesh))
             for (s, node, point), entry in zip(batch, run([p for _, _, p in batch], celldir, cell_solver)):
                 cells[s.name][node] = _cell(point, entry)
-                grids[s.name].update([node], [cells[s.name][node]["shape_class"]])
+                grids[s.name].update([node], [_region(cells[s.name][node]["shape_class"])])
             if level < config.levels and not sum(grids[s.name].refine() for s in specs):
                 break
     finally:
