@@ -49,19 +49,22 @@ from .results import PointError
 from .scene import Scene, scene_from_dict
 from .sweep import SweepPoint, executor_for, run_sweep
 
-__all__ = ["ATLAS_VERSION", "SHAPE_CLASSES", "DIAGONAL_ANGLE_DEG", "RITZ_DISK_CONSTANT", "PREDICTIONS",
-           "shape_class", "mirror_symmetric", "Axis", "MapSpec", "AtlasConfig", "QUICK", "FULL", "atlas_maps",
-           "AdaptiveGrid",
-           "BOUNDARY_BOUNDS", "solve_cell", "solve_boundary", "MaterialTable", "material_table", "REDUCED_PARAMETERS",
-           "reduced_critical_values", "diagram_overlays",
+__all__ = ["ATLAS_VERSION", "SHAPE_CLASSES", "NO_STABLE_STATE", "DIAGONAL_ANGLE_DEG", "RITZ_DISK_CONSTANT",
+           "PREDICTIONS", "shape_class", "mirror_symmetric", "Axis", "MapSpec", "AtlasConfig", "QUICK", "FULL",
+           "ALPHA_AXIS", "BOUNDARY_BOUNDS", "atlas_maps", "AdaptiveGrid", "solve_cell", "solve_boundary",
+           "MaterialTable", "material_table", "REDUCED_PARAMETERS", "reduced_critical_values", "diagram_overlays",
            "BoundaryStation", "AtlasMap", "ScalingFit", "fit_through_origin", "scaling_points", "scaling_fits",
-           "critical_table", "AtlasResult", "build_atlas", "atlas_section"]
+           "critical_table", "headline_rows", "AtlasResult", "build_atlas", "atlas_section"]
 
 ATLAS_VERSION = 1
 """Version of the meaning of a cached atlas task (part of its cache directory's name)."""
 
 SHAPE_CLASSES = ("dome", "roll along x", "roll along y", "diagonal roll", "saddle", "flat", "self-contact")
-"""Classes of a state (:func:`shape_class`); ``"failed"`` marks a cell whose solve raised."""
+"""Classes of a state (:func:`shape_class`)."""
+
+NO_STABLE_STATE = "no stable state"
+"""Class of a cell whose symmetric state is unstable and whose branch switch reached no stable state either
+(its best state's class is kept as ``state_class``); ``"failed"`` marks a cell whose solve raised."""
 
 DIAGONAL_ANGLE_DEG = 22.5
 """A roll whose larger principal curvature lies more than this from both axes is a diagonal roll."""
@@ -702,8 +705,9 @@ class AtlasMap:
     ----------
     spec : MapSpec
     cells : list of dict
-        Every classified node: ``{"x", "y", "shape_class", "stable", "kappa_1", "kappa_2", "energy", "switched",
-        "error"}``.
+        Every classified node: ``{"x", "y", "shape_class", "state_class", "stable", "kappa_1", "kappa_2",
+        "energy", "switched", "error"}`` (``shape_class`` :data:`NO_STABLE_STATE` when the best state
+        reached is unstable; ``state_class`` its geometric class).
     leaves : list of dict
         The final cells ``{"x0", "x1", "y0", "y1", "mixed"}``.
     stations : list of BoundaryStation
@@ -932,13 +936,16 @@ def _cell(point, entry):
     fem = entry["fem"]
     base = {"x": point.params["x"], "y": point.params["y"]}
     if fem is None:
-        return {**base, "shape_class": "failed", "stable": None, "kappa_1": None, "kappa_2": None, "energy": None,
-                "switched": None, "error": entry["error"]["message"]}
+        return {**base, "shape_class": "failed", "state_class": None, "stable": None, "kappa_1": None,
+                "kappa_2": None, "energy": None, "switched": None, "error": entry["error"]["message"]}
     cell = {**base, **{k: fem[k] for k in ("shape_class", "stable", "kappa_1", "kappa_2", "energy", "switched")},
             "error": None}
     # the two rolls of a mirror-symmetric plate are mirror images of equal energy: one class
     if cell["shape_class"] == "roll along y" and mirror_symmetric(point.scene.plate):
         cell["shape_class"] = "roll along x"
+    cell["state_class"] = cell["shape_class"]
+    if fem["stable"] is False and cell["shape_class"] != "self-contact":
+        cell["shape_class"] = NO_STABLE_STATE
     return cell
 
 

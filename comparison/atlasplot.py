@@ -22,8 +22,8 @@ __all__ = ["CLASS_COLOURS", "map_figure", "scaling_figure", "branch_diagram", "d
 
 CLASS_COLOURS = {"dome": "#4c72b0", "roll along x": "#dd8452", "roll along y": "#c44e52",
                  "diagonal roll": "#8172b3", "saddle": "#55a868", "flat": "#d0d0d0", "self-contact": "#222222",
-                 "failed": "#ffffff"}
-"""Fill colour of each shape class (:data:`comparison.atlas.SHAPE_CLASSES`, and ``"failed"``)."""
+                 "no stable state": "#f4c6e0", "failed": "#ffffff"}
+"""Fill colour of each class (:data:`comparison.atlas.SHAPE_CLASSES`, ``"no stable state"``, ``"failed"``)."""
 
 _PREDICTION_STYLES = dict(zip(PREDICTIONS, [("k", "--"), ("k", ":"), ("0.45", "--"), ("0.45", ":"),
                                             ("tab:green", "-."), ("tab:olive", "-.")]))

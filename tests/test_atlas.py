@@ -268,3 +268,16 @@ def test_rolls_of_a_mirror_symmetric_plate_are_one_class():
     assert atlas._cell(square, entry)["shape_class"] == "roll along x"
     assert atlas._cell(narrow, entry)["shape_class"] == "roll along y"
     assert atlas._cell(fibred, entry)["shape_class"] == "roll along y"
+
+
+def test_a_cell_without_a_stable_state_is_marked_so():
+    from comparison.scene import Scene
+    from comparison.sweep import SweepPoint
+
+    point = SweepPoint("t", {"x": 0.5, "y": 0.03}, Scene(paper_plate(1e7, 0.5, slenderness=0.03)))
+    entry = {"fem": {"shape_class": "dome", "stable": False, "kappa_1": -33.7, "kappa_2": -33.7, "energy": -1.0,
+                     "switched": True}, "error": None}
+    cell = atlas._cell(point, entry)
+    assert cell["shape_class"] == atlas.NO_STABLE_STATE and cell["state_class"] == "dome"
+    contact = {"fem": {**entry["fem"], "shape_class": "self-contact"}, "error": None}
+    assert atlas._cell(point, contact)["shape_class"] == "self-contact"
