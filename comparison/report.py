@@ -408,7 +408,22 @@ def files_section(context):
                    + f"<ul>{items}</ul>", "files")
 
 
-SECTIONS = [summary_section, method_section, figures_section, disagreements_section, audit_section,
+def atlas_report_section(context):
+    """The stable-shape atlas of :mod:`comparison.atlas` when ``out/atlas`` holds one, else how to build it."""
+    from .atlas import atlas_section
+
+    found = atlas_section(os.path.join(context.out, "atlas"), context.out)
+    if found is None:
+        return Section("Critical thresholds and the stable-shape atlas", _p(
+            "Not built for this report: the critical values of alpha from the 3D bifurcation against every "
+            "reduced threshold, the stable-shape maps and the scaling test come from "
+            f"<code>gelsheets atlas --out {html.escape(os.path.join(context.out, 'atlas'))} [--quick]</code> "
+            "(cached and resumable; far longer than this report); the next report includes them."), "atlas")
+    title, body = found
+    return Section(title, body, "atlas")
+
+
+SECTIONS = [summary_section, atlas_report_section, method_section, figures_section, disagreements_section, audit_section,
             work_precision_section, all_rows_section, fem_results_section, files_section]
 """The page's sections in order: functions ``section(context) -> Section or None`` (None: left out)."""
 
