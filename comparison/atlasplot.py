@@ -54,10 +54,15 @@ def map_figure(path, data):
         for leaf in data["leaves"]:
             xm = 0.5 * (leaf["x0"] + leaf["x1"])
             ym = np.sqrt(leaf["y0"] * leaf["y1"]) if ylog else 0.5 * (leaf["y0"] + leaf["y1"])
-            # each quarter of a cell takes its own corner's class: no class is interpolated
+            # each quarter of a cell takes its own corner's class: no class is interpolated; a flat
+            # corner (alpha = 1 only, no mismatch) is the limit of its neighbours, so it takes theirs
+            corners = {(cx, cy): _nearest_class(cells, cx, cy, fx, fy)
+                       for cx in (leaf["x0"], leaf["x1"]) for cy in (leaf["y0"], leaf["y1"])}
+            curved = [k for k in corners.values() if k != "flat"]
             for qx, cx in (((leaf["x0"], xm), leaf["x0"]), ((xm, leaf["x1"]), leaf["x1"])):
                 for qy, cy in (((leaf["y0"], ym), leaf["y0"]), ((ym, leaf["y1"]), leaf["y1"])):
-                    colour = CLASS_COLOURS[_nearest_class(cells, cx, cy, fx, fy)]
+                    kind = corners[(cx, cy)]
+                    colour = CLASS_COLOURS[max(set(curved), key=curved.count) if kind == "flat" and curved else kind]
                     ax.add_patch(Rectangle((qx[0], qy[0]), qx[1] - qx[0], qy[1] - qy[0], color=colour, alpha=0.55,
                                            lw=0))
             ax.add_patch(Rectangle((leaf["x0"], leaf["y0"]), leaf["x1"] - leaf["x0"], leaf["y1"] - leaf["y0"],
@@ -181,7 +186,7 @@ def branch_diagram(path, result, overlays=None, title=None):
     end = min((symmetric[0], symmetric[-1]), key=lambda p: p["negative_directions"])
     sign = -1.0 if end["kappa_1"] + end["kappa_2"] < 0 else 1.0  # reduced magnitudes take the dome's sign
     with plt.rc_context(FIGURE_STYLE):
-        fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+        fig, axes = plt.subplots(1, 2, figsize=(11, 5.6), sharey=True)
         for ax, key in zip(axes, ("kappa_1", "kappa_2")):
             for k, branch in enumerate(result["branches"]):
                 pts = sorted(branch["points"], key=lambda p: p["value"])
@@ -209,7 +214,7 @@ def branch_diagram(path, result, overlays=None, title=None):
             ax.set_ylabel(f"{key} (1/m)")
         handles, labels = axes[0].get_legend_handles_labels()
         unique = dict(zip(labels, handles))
-        fig.legend(unique.values(), unique.keys(), fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5))
+        fig.legend(unique.values(), unique.keys(), fontsize=9, loc="center left", bbox_to_anchor=(1.0, 0.5))
         fig.suptitle(title or f"Branch diagram in {result['parameter']} (solid: stable, dashed: unstable)",
                      fontsize=10)
         fig.tight_layout()
