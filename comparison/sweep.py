@@ -258,8 +258,8 @@ class _Progress:
 
 
 # ---------------------------------------------------------------- running
-def check_jobs(jobs):
-    """``jobs`` as an int (None stays None: one worker per CPU); ParameterError unless a positive integer.
+def check_jobs(jobs, name="jobs"):
+    """``jobs`` as an int (None stays None: one worker per CPU); a ParameterError named ``name`` unless a positive integer.
 
     >>> check_jobs(2), check_jobs(None)
     (2, None)
@@ -267,7 +267,7 @@ def check_jobs(jobs):
     if jobs is None:
         return None
     if isinstance(jobs, bool) or not isinstance(jobs, numbers.Integral) or jobs < 1:
-        raise ParameterError("jobs", jobs, "a positive integer (None: one per CPU)")
+        raise ParameterError(name, jobs, "a positive integer (None: one per CPU)")
     return int(jobs)
 
 

@@ -2,6 +2,8 @@
 
 import argparse
 
+from .common import add_sweep_command
+
 __all__ = ["add_atlas", "run_atlas", "atlas_text"]
 
 #: Mirrors the names of :func:`comparison.atlas.atlas_maps`, so that the parser loads no finite-element code.
@@ -10,21 +12,16 @@ _MAPS = ("ar-1e5", "hl-1e5", "ar-1e7", "hl-1e7", "fibre-T", "fibre-B", "fibre-TB
 
 def add_atlas(subparsers) -> argparse.ArgumentParser:
     """Register ``gelsheets atlas`` on ``subparsers``."""
-    from ..sweep import add_sweep_arguments
-
-    p = subparsers.add_parser(
-        "atlas", help="maps of the stable shape, 3D critical values against every reduced threshold, scaling test",
+    p = add_sweep_command(
+        subparsers, "atlas", help="maps of the stable shape, 3D critical values against every reduced threshold, "
+                                  "scaling test",
         description="Compute (or read from the cache) the stable-shape maps (alpha x aspect ratio and alpha x h/L "
                     "for G_b 1e5 and 1e7, alpha x gamma for the fibre architectures), the 3D critical alpha at "
                     "stations of each map, the branch diagrams of the paper's square and the scaling test of "
-                    "(3.14)/(3.15); write DIR/atlas.json, DIR/tables/ and DIR/figures/.")
-    p.add_argument("--quick", action="store_true",
-                   help="8 elements per side, 4 x 3 coarse cells refined once, few stations (< 10 min on 2 cores)")
-    p.add_argument("--out", default="gelsheets-atlas", metavar="DIR", help="output directory (default gelsheets-atlas)")
-    p.add_argument("--map", action="append", default=None, metavar="NAME", dest="maps",
-                   help=f"restrict to this map (repeatable): {', '.join(_MAPS)}")
-    add_sweep_arguments(p)
-    p.add_argument("--json", action="store_true", help="machine-readable summary")
+                    "(3.14)/(3.15); write DIR/atlas.json, DIR/tables/ and DIR/figures/.",
+        quick_help="8 elements per side, 4 x 3 coarse cells refined once, few stations (about 15 min on 2 cores, "
+                   "measured from an empty cache)",
+        out="gelsheets-atlas", subset=("--map", "maps", f"restrict to this map (repeatable): {', '.join(_MAPS)}"))
     p.set_defaults(run=run_atlas, text=atlas_text)
     return p
 
@@ -36,8 +33,9 @@ def run_atlas(args: argparse.Namespace) -> dict:
     for name in args.maps or ():
         if name not in _MAPS:
             raise ParameterError("--map", name, f"one of {', '.join(_MAPS)}")
-    if args.jobs is not None and args.jobs < 1:
-        raise ParameterError("--jobs", args.jobs, "a positive integer")
+    from ..sweep import check_jobs
+
+    check_jobs(args.jobs, "--jobs")
     from ..atlas import build_atlas, headline_rows
 
     r = build_atlas(args.out, quick=args.quick, jobs=args.jobs, scheduler=args.scheduler, cache_dir=args.cache_dir,

@@ -2,7 +2,7 @@
 
 import argparse
 
-__all__ = ["CliError", "add_bath_options", "bath_from_args"]
+__all__ = ["CliError", "add_bath_options", "bath_from_args", "add_sweep_command"]
 
 
 class CliError(Exception):
@@ -25,3 +25,23 @@ def bath_from_args(args: argparse.Namespace):
 
     return Bath(temperature=args.temperature, chemical_potential=args.chemical_potential,
                 molar_volume=args.molar_volume)
+
+
+def add_sweep_command(subparsers, name: str, *, help: str, description: str, quick_help: str, out: str,
+                      subset: tuple[str, str, str]) -> argparse.ArgumentParser:
+    """A subcommand that runs a cached sweep into a directory (``report``, ``atlas``).
+
+    It gets ``--quick`` (``quick_help``), ``--out DIR`` (default ``out``), a repeatable subset option
+    ``subset = (flag, dest, help)``, the sweep options of :func:`comparison.sweep.add_sweep_arguments`
+    and ``--json``.
+    """
+    from ..sweep import add_sweep_arguments
+
+    p = subparsers.add_parser(name, help=help, description=description)
+    p.add_argument("--quick", action="store_true", help=quick_help)
+    p.add_argument("--out", default=out, metavar="DIR", help=f"output directory (default {out})")
+    flag, dest, subset_help = subset
+    p.add_argument(flag, action="append", default=None, metavar="NAME", dest=dest, help=subset_help)
+    add_sweep_arguments(p)
+    p.add_argument("--json", action="store_true", help="machine-readable summary")
+    return p

@@ -4,6 +4,8 @@ import argparse
 import os
 import sys
 
+from .common import add_sweep_command
+
 __all__ = ["add_report", "run_report", "report_text", "EXIT_INTERRUPTED"]
 
 EXIT_INTERRUPTED = 130
@@ -13,20 +15,16 @@ EXIT_INTERRUPTED = 130
 def add_report(subparsers) -> argparse.ArgumentParser:
     """Register ``gelsheets report`` on ``subparsers``; the study names come from :mod:`comparison.paper`."""
     from ..paper import STUDY_NAMES
-    from ..sweep import add_sweep_arguments
 
-    p = subparsers.add_parser(
-        "report", help="solve the paper's studies and write the HTML report of reduced-vs-FEM disagreement",
+    p = add_sweep_command(
+        subparsers, "report", help="solve the paper's studies and write the HTML report of reduced-vs-FEM disagreement",
         description="Solve (or read from the cache) the paper's FEM studies, compare each point with every "
                     "reduced model, audit the paper's claims and write DIR/index.html, DIR/figures/*.png, "
-                    "DIR/tables/*.csv and DIR/results.json. Progress on stderr (one line per phase) when stderr "
-                    "is a terminal; Ctrl-C stops it and keeps every finished solve in the cache.")
-    p.add_argument("--quick", action="store_true", help="coarse meshes and fewer points (~2 min on 2 cores)")
-    p.add_argument("--out", default="gelsheets-report", metavar="DIR", help="output directory (default gelsheets-report)")
-    p.add_argument("--study", action="append", default=None, metavar="NAME", dest="studies",
-                   help=f"restrict to this study (repeatable): {', '.join(STUDY_NAMES)}")
-    add_sweep_arguments(p)
-    p.add_argument("--json", action="store_true", help="machine-readable summary")
+                    "DIR/tables/*.csv and DIR/results.json; an atlas in DIR/atlas (gelsheets atlas --out "
+                    "DIR/atlas) is included. Progress on stderr (one line per phase) when stderr "
+                    "is a terminal; Ctrl-C stops it and keeps every finished solve in the cache.",
+        quick_help="coarse meshes and fewer points (~2 min on 2 cores)", out="gelsheets-report",
+        subset=("--study", "studies", f"restrict to this study (repeatable): {', '.join(STUDY_NAMES)}"))
     p.set_defaults(run=run_report, text=report_text)
     return p
 
