@@ -3,8 +3,9 @@
 Square, side 1 cm, h/L = 0.07, beta = 0.6, default bath; for G_b = 1e7 and 1e5 Pa,
 :func:`fem3d.bifurcation.locate_bifurcations` over alpha in [0.3, 1] gives the crossing of
 each reflection class; beside it, the critical alpha of (3.14)/(3.15) in every reading
-(:func:`platetheory.threshold.critical_alpha`, default natural-curvature model) and of the Ritz
-pitchfork (dry and swollen lengths), with the relative difference from the 3D SS crossing.
+and of the Ritz pitchfork (dry and swollen lengths), both from
+:func:`comparison.atlas.reduced_critical_values` (default natural-curvature model), with
+the relative difference from the 3D SS crossing.
 At 8 per side one modulus takes about 1-2 minutes on a quiet core.
 
 Usage: ``python benchmarks/bench_bifurcation.py [--elements-per-side 8] [--tol 1e-3] [--moduli 1e7 1e5]``
@@ -12,46 +13,18 @@ Usage: ``python benchmarks/bench_bifurcation.py [--elements-per-side 8] [--tol 1
 
 import argparse
 
-from scipy.optimize import brentq
-
+from comparison.atlas import reduced_critical_values
 from comparison.paper import REFERENCE_ALPHA, paper_plate
 from fem3d import MeshOptions
-from fem3d.bifurcation import locate_bifurcations, with_parameter
-from platetheory.curvature import DEFAULT_MODEL, natural_curvature
-from platetheory.errors import NoSolutionError
-from platetheory.mismatch import swollen_bilayer
-from platetheory.models import Bath
-from platetheory.ritz import pitchfork_curvature, stretching_coefficient_rectangle
-from platetheory.threshold import READINGS, critical_alpha
+from fem3d.bifurcation import locate_bifurcations
 
 BOUNDS = (0.3, 1.0)
 
 
-def ritz_critical_alpha(plate, swollen, bath=Bath()):
-    """Alpha at which the default model's natural curvature reaches the Ritz pitchfork (None: no crossing)."""
-    def excess(alpha):
-        p = with_parameter(plate, bath, "alpha", alpha)[0]
-        h, l1, l2 = p.thickness, p.length, p.width
-        if swollen:
-            s = swollen_bilayer(p, bath)
-            h, l1, l2 = s.thickness, s.bottom_stretch * l1, s.bottom_stretch * l2
-        return abs(natural_curvature(p, bath, DEFAULT_MODEL)) - pitchfork_curvature(
-            h, stretching_coefficient_rectangle(l1, l2))
-
-    lo, hi = BOUNDS[0], BOUNDS[1] * (1 - 1e-9)  # alpha = 1 does not bend: excess < 0 just below it
-    return brentq(excess, lo, hi, xtol=1e-10) if excess(lo) > 0 > excess(hi) else None
-
-
 def reduced_predictions(plate):
-    out = {}
-    for reading in READINGS:
-        try:
-            out[f"(3.14)/(3.15) {reading}"] = critical_alpha(plate, reading, bracket=BOUNDS)
-        except NoSolutionError:
-            out[f"(3.14)/(3.15) {reading}"] = None
-    for swollen in (False, True):
-        out[f"Ritz pitchfork {'swollen' if swollen else 'dry'}"] = ritz_critical_alpha(plate, swollen)
-    return out
+    """Critical alpha of every reduced prediction reached from alpha = 1 (None: none in range)."""
+    return {name: (roots[0] if roots else None)
+            for name, roots in reduced_critical_values(plate, bounds=BOUNDS).items()}
 
 
 def main(argv=None):

@@ -83,7 +83,8 @@ from .results import as_point_result
 from .scene import scene_from_dict
 
 __all__ = ["DEFAULT_TOLERANCE", "COLUMNS", "RITZ_CURVATURE_MODEL", "RITZ_LENGTHS", "ritz_state",
-           "relative_difference", "disagreement_rows", "largest_disagreements", "NOT_APPLICABLE",
+           "relative_difference", "disagreement_rows", "largest_disagreements", "NOT_APPLICABLE", "BOTH_FLAT",
+           "FEM_FLAT",
            "ComparisonCounts", "comparison_counts", "is_comparison"]
 
 DEFAULT_TOLERANCE = 0.1
@@ -99,6 +100,10 @@ _POISSON = 0.5
 
 NOT_APPLICABLE = "n/a: "
 """Start of the ``note`` of a row that does not apply to its point (no comparison)."""
+BOTH_FLAT = "both flat"
+"""Start of the ``note`` of a flat FEM value against a flat reduced one (agrees, no relative difference)."""
+FEM_FLAT = "FEM flat"
+"""Start of the ``note`` of a flat FEM value against a curved reduced one (flagged, no relative difference)."""
 
 
 def relative_difference(reduced: float | None, reference: float | None) -> float | None:
@@ -133,10 +138,10 @@ class _Point:
             scale = "|value| L2" + ("" if power == 1 else f"^{power}")
             limit = f"{scale} <= {FLAT_TOLERANCE ** power:g}"
             if is_flat(reduced, self.width, power):
-                self._add(quantity, model, reduced, fem, None, False, _join(f"both flat ({limit})", note))
+                self._add(quantity, model, reduced, fem, None, False, _join(f"{BOTH_FLAT} ({limit})", note))
             else:
                 self._add(quantity, model, reduced, fem, None, True, _join(
-                    f"FEM flat ({limit}), reduced not: {scale} = {abs(reduced) * self.width ** power:.3g}", note))
+                    f"{FEM_FLAT} ({limit}), reduced not: {scale} = {abs(reduced) * self.width ** power:.3g}", note))
             return
         rel = relative_difference(reduced, fem)
         if rel is None and reduced is not None and fem is not None:

@@ -17,11 +17,11 @@ in J/mol, ``bottom_modulus`` in Pa). Every input is checked before the first
 solve; bad input exits with 2 and one line naming the option and its valid range.
 """
 
-import math
 
 from platetheory.errors import ParameterError
 
 from ..scene import BUILTIN_SCENES, resolve_scene, scene_hash
+from .common import parse_real
 
 __all__ = ["add_bifurcation", "run_bifurcation", "bifurcation_text", "DEFAULT_TOLERANCE"]
 
@@ -62,16 +62,6 @@ def add_bifurcation(subparsers):
     return p
 
 
-def _real(option, text, valid):
-    try:
-        value = float(text)
-    except (TypeError, ValueError):
-        raise ParameterError(option, text, valid) from None
-    if not math.isfinite(value):
-        raise ParameterError(option, text, valid)
-    return value
-
-
 def _check_figure(path):
     """``path`` of ``--figure``: a ``.png`` in a writable directory (checked before any solve)."""
     import os
@@ -90,10 +80,10 @@ def _arguments(args):
     """Validated ``(parameter, (A, B), tol, intervals)``."""
     if args.parameter not in _PARAMETERS:
         raise ParameterError("--parameter", args.parameter, f"one of {', '.join(_PARAMETERS)}")
-    lo, hi = (_real("--range", v, "two finite reals A < B") for v in args.range)
+    lo, hi = (parse_real("--range", v, "two finite reals A < B") for v in args.range)
     if not lo < hi:
         raise ParameterError("--range", " ".join(args.range), "two finite reals A < B")
-    tol = DEFAULT_TOLERANCE if args.tol is None else _real("--tol", args.tol, "a real in [1e-06, 0.1]")
+    tol = DEFAULT_TOLERANCE if args.tol is None else parse_real("--tol", args.tol, "a real in [1e-06, 0.1]")
     if not 1e-6 <= tol <= 0.1:
         raise ParameterError("--tol", args.tol, "a real in [1e-06, 0.1]")
     try:

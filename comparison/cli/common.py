@@ -1,8 +1,9 @@
 """What several subcommands share: the bath options and the one-line error of bad input."""
 
 import argparse
+import math
 
-__all__ = ["CliError", "add_bath_options", "bath_from_args", "add_sweep_command"]
+__all__ = ["CliError", "add_bath_options", "bath_from_args", "add_sweep_command", "parse_real"]
 
 
 class CliError(Exception):
@@ -45,3 +46,16 @@ def add_sweep_command(subparsers, name: str, *, help: str, description: str, qui
     add_sweep_arguments(p)
     p.add_argument("--json", action="store_true", help="machine-readable summary")
     return p
+
+
+def parse_real(option: str, text, valid: str) -> float:
+    """``text`` given to ``option`` as a finite float; a ParameterError naming ``option`` and ``valid`` otherwise."""
+    from platetheory.errors import ParameterError
+
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise ParameterError(option, text, valid) from None
+    if not math.isfinite(value):
+        raise ParameterError(option, text, valid)
+    return value

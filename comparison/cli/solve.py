@@ -47,6 +47,7 @@ from platetheory.errors import ParameterError
 from platetheory.files import writable_directory
 
 from ..scene import BUILTIN_SCENES, resolve_scene, scene_hash
+from .common import parse_real
 
 __all__ = ["add_solve", "run_solve", "solve_text", "DEFAULT_TOLERANCE", "PROGRESS_DELAY_S", "SIGN_CONVENTION",
            "SolveProgress", "ReducedRow", "ReducedPredictions", "reduced_predictions", "shape_description"]
@@ -115,19 +116,11 @@ def add_solve(subparsers):
     return p
 
 
-def _real(text, option, valid):
-    """``text`` of ``option`` as a float; a ParameterError naming the option and ``valid`` otherwise."""
-    try:
-        return float(text)
-    except ValueError:
-        raise ParameterError(option, text, valid) from None
-
-
 def _imperfection(text):
     """``--imperfection`` as a float in [0, 1] (0 when absent)."""
     if text is None:
         return 0.0
-    eps = _real(text, "--imperfection", "a finite real in [0, 1] (units of the plate width L2)")
+    eps = parse_real("--imperfection", text, "a finite real in [0, 1] (units of the plate width L2)")
     return check_imperfection("--imperfection", eps)
 
 
@@ -135,7 +128,7 @@ def _tolerance(text, scene):
     """``--tol`` (or the scene's, or the default) as a float in [1e-5, 0.5]."""
     if text is None:
         return scene.tolerance if scene.tolerance is not None else DEFAULT_TOLERANCE
-    return check_tolerance("--tol", _real(text, "--tol", "a finite real in [1e-05, 0.5]"))
+    return check_tolerance("--tol", parse_real("--tol", text, "a finite real in [1e-05, 0.5]"))
 
 
 def _check_output(path, option):
@@ -371,10 +364,12 @@ def _input_lines(inputs):
 def _difference(row):
     if row.relative_difference is not None:
         return f"{100 * row.relative_difference:+.1f} %"
+    from ..tables import BOTH_FLAT, FEM_FLAT
+
     # Flat values are compared absolutely (comparison.tables): the row's note says which case.
-    if row.note.startswith("both flat"):
+    if row.note.startswith(BOTH_FLAT):
         return "flat: agrees"
-    if row.note.startswith("FEM flat"):
+    if row.note.startswith(FEM_FLAT):
         return "flat: DIFFERS"
     return "n/a"
 
