@@ -11,12 +11,12 @@ reference: the estimate must not be below it. Run on a quiet machine:
 """
 
 import argparse
-import json
 import statistics
 
 from comparison.paper import K_REFERENCE, K_REFERENCE_UNCERTAINTY, appendix_b_plate
 from fem3d import MeshOptions, solve_steady_state
 from fem3d.accuracy import estimate_error
+from _table import print_header, print_row, write_json
 
 LADDER = [(4, 1, "hex2"), (6, 1, "hex2"), (8, 1, "hex2"), (10, 1, "hex2"), (12, 1, "hex2"),
           (16, 1, "hex2"), (20, 1, "hex2"), (24, 1, "hex2"), (12, 2, "hex2"),
@@ -60,16 +60,16 @@ def main():
     rows += [run(32, 1, "hex2", "superlu", 1, False)]
     finest = max((r for r in rows if r["element"] == "hex2"), key=lambda r: r["dofs"])["K"]
     print(f"finest K = {finest:.3f} 1/m^2 (reference {K_REFERENCE} +- {K_REFERENCE_UNCERTAINTY})\n")
-    print("| n | per layer | element | solver | DOFs | Newton | assembly s | solve s | total s | stab. s "
-          "| K 1/m^2 | vs finest | vs ref | estimated |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print_header("n", "per layer", "element", "solver", "DOFs", "Newton", "assembly s", "solve s", "total s",
+                 "stab. s", "K 1/m^2", "vs finest", "vs ref", "estimated")
     for r in rows:
         r["error_vs_finest"] = abs(r["K"] / finest - 1.0)
         r["error_vs_reference"] = abs(r["K"] / K_REFERENCE - 1.0)
-        print(f"| {r['elements_per_side']} | {r['elements_per_layer']} | {r['element']} | {r['linear_solver']} "
-              f"| {r['dofs']} | {r['newton_iterations']} | {r['assembly_s']:.3f} | {r['linear_solve_s']:.3f} "
-              f"| {r['total_s']:.3f} | {r['stability_s']:.3f} | {r['K']:.2f} | {100 * r['error_vs_finest']:.3f} % "
-              f"| {100 * r['error_vs_reference']:.3f} % | {_percent(r['K_error_estimate'], r['K'])} |")
+        print_row(r["elements_per_side"], r["elements_per_layer"], r["element"], r["linear_solver"], r["dofs"],
+                  r["newton_iterations"], f"{r['assembly_s']:.3f}", f"{r['linear_solve_s']:.3f}",
+                  f"{r['total_s']:.3f}", f"{r['stability_s']:.3f}", f"{r['K']:.2f}",
+                  f"{100 * r['error_vs_finest']:.3f} %", f"{100 * r['error_vs_reference']:.3f} %",
+                  _percent(r["K_error_estimate"], r["K"]))
     for key, what in (("error_vs_finest", "the finest value"), ("error_vs_reference", "the reference")):
         for tol in (1e-2, 1e-3):
             ok = [r for r in rows if r[key] <= tol]
@@ -77,9 +77,7 @@ def main():
                 best = min(ok, key=lambda r: r["total_s"])
                 print(f"K within {100 * tol:g} % of {what}: {best['total_s']:.3f} s (n = {best['elements_per_side']}, "
                       f"{best['element']}, {best['linear_solver']}, {best['dofs']} DOFs)")
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(rows, fh, indent=2)
+    write_json(args.json, rows)
 
 
 if __name__ == "__main__":

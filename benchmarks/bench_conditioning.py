@@ -21,6 +21,7 @@ import numpy as np
 from fem3d import ConvergenceError, MeshOptions, solve_steady_state
 from fem3d.stability import StabilityError
 from platetheory import Bath, GelLayer, LayeredPlate, bilayer
+from _table import print_header, print_row
 
 DRY = Bath(chemical_potential=-1e4)
 COARSE = MeshOptions(elements_per_side=4)
@@ -81,18 +82,15 @@ def run_case(label, plate, bath, mesh):
 def main():
     """Print the table (Markdown)."""
     warnings.simplefilter("ignore")
-    print("| case | outcome | Newton its | cont. steps | wall (s) | DOFs | lambda_max | lambda_min "
-          "| cond | stable | stability analysis | K (1/m^2) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print_header("case", "outcome", "Newton its", "cont. steps", "wall (s)", "DOFs", "lambda_max", "lambda_min",
+                 "cond", "stable", "stability analysis", "K (1/m^2)")
     for case in cases():
         r = run_case(*case)
         if r["outcome"] != "converged":
-            print(f"| {r['case']} | {r['outcome']} | {r['its']} | - | {r['wall']:.2f} | | | | | | | |")
+            print_row(r["case"], r["outcome"], r["its"], "-", f"{r['wall']:.2f}", *[""] * 7)
             continue
-        print(f"| {r['case']} | converged | {r['its']} | {r['cont']} | {r['wall']:.2f} | {r['dofs']} "
-              f"| {r['lmax']:.3g} | {r['lmin']:.3g} | {r['cond']:.2e} | {r['stable']} | {r['eigsh']} "
-              f"| {r['K']:.4g} |", flush=True)
-
+        print_row(r["case"], "converged", r["its"], r["cont"], f"{r['wall']:.2f}", r["dofs"], f"{r['lmax']:.3g}",
+                  f"{r['lmin']:.3g}", f"{r['cond']:.2e}", r["stable"], r["eigsh"], f"{r['K']:.4g}")
 
 if __name__ == "__main__":
     main()

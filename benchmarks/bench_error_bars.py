@@ -11,7 +11,6 @@ Usage: ``python benchmarks/bench_error_bars.py [--tol 0.01] [--cases B,T] [--jso
 """
 
 import argparse
-import json
 import time
 import warnings
 
@@ -19,6 +18,7 @@ from comparison.paper import K_REFERENCE
 from fem3d import MeshOptions, solve_steady_state
 from fem3d.accuracy import IN_PLANE_LEVELS, solve_to_tolerance
 from platetheory import bilayer
+from _table import print_header, print_row, write_json
 
 Y = (0.0, 1.0, 0.0)
 CASES = {
@@ -62,23 +62,22 @@ def main(argv=None):
     parser.add_argument("--max-dofs", type=int, default=60000, help="budget of the tolerance loop (free DOFs)")
     args = parser.parse_args(argv)
     rows = []
-    print("| case | quantity | value | bar | fine solve | true error | bar/true | mesh | ref mesh | tol met | cost s |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print_header("case", "quantity", "value", "bar", "fine solve", "true error", "bar/true", "mesh", "ref mesh",
+                 "tol met", "cost s")
     for name, plate in CASES.items():
         if args.cases and not any(name.startswith(c) for c in args.cases.split(",")):
             continue
         for r in run_case(name, plate, args.tol, args.max_dofs):
             rows.append(r)
-            print(f"| {r['case']} | {r['quantity']} | {r['value']:.6g} | {r['error_bar']:.3g} | {r['reference']:.6g} | "
-                  f"{r['true_error']:.3g} | {r['ratio']:.3g} | {r['mesh']} | {r['reference_mesh']} | {r['met']} | "
-                  f"{r['cost_s']:.1f} |", flush=True)
+            print_row(r["case"], r["quantity"], f"{r['value']:.6g}", f"{r['error_bar']:.3g}", f"{r['reference']:.6g}",
+                      f"{r['true_error']:.3g}", f"{r['ratio']:.3g}", r["mesh"], r["reference_mesh"], r["met"],
+                      f"{r['cost_s']:.1f}")
         if name.startswith("appendix-B"):
             K = rows[-1]
-            print(f"| {name} | K vs independent {K_REFERENCE} | {K['value']:.6g} | {K['error_bar']:.3g} | {K_REFERENCE} | "
-                  f"{abs(K['value'] - K_REFERENCE):.3g} | {K['error_bar'] / abs(K['value'] - K_REFERENCE):.3g} | | | | |")
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(rows, fh, indent=1)
+            true_error = abs(K["value"] - K_REFERENCE)
+            print_row(name, f"K vs independent {K_REFERENCE}", f"{K['value']:.6g}", f"{K['error_bar']:.3g}",
+                      K_REFERENCE, f"{true_error:.3g}", f"{K['error_bar'] / true_error:.3g}", "", "", "", "")
+    write_json(args.json, rows)
 
 
 if __name__ == "__main__":

@@ -28,6 +28,7 @@ import multiprocessing
 import resource
 import sys
 import warnings
+from _table import print_header, print_row
 
 DIAGONAL = (0.5**0.5, 0.5**0.5, 0.0)
 
@@ -88,17 +89,15 @@ def main():
     names = list(cases(args.small))
     reference = run_fresh(names[0], args.small)
     rows = [reference] + [run_fresh(n, args.small) for n in names[1:] if not args.only or n in args.only]
-    print("| case | DOFs | Newton its | cont. steps | assembly s | solve s | stability s | total s | peak MB "
-          "| x appB | K 1/m^2 | stable |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print_header("case", "DOFs", "Newton its", "cont. steps", "assembly s", "solve s", "stability s", "total s",
+                 "peak MB", "x appB", "K 1/m^2", "stable")
     for r in rows:
         if r["outcome"] != "converged":
-            print(f"| {r['case']} | | {r['its']} ({r['outcome']}) | | | | | | {r['peak_mb']:.0f} | | | |")
+            print_row(r["case"], "", f"{r['its']} ({r['outcome']})", *[""] * 5, f"{r['peak_mb']:.0f}", "", "", "")
             continue
-        print(f"| {r['case']} | {r['dofs']} | {r['its']} | {r['cont']} | {r['assembly_s']:.2f} | {r['solve_s']:.2f} "
-              f"| {r['stability_s']:.2f} | {r['total_s']:.2f} | {r['peak_mb']:.0f} "
-              f"| {r['total_s'] / reference['total_s']:.1f} | {r['K']:.6g} | {r['stable']} |", flush=True)
-
+        print_row(r["case"], r["dofs"], r["its"], r["cont"], f"{r['assembly_s']:.2f}", f"{r['solve_s']:.2f}",
+                  f"{r['stability_s']:.2f}", f"{r['total_s']:.2f}", f"{r['peak_mb']:.0f}",
+                  f"{r['total_s'] / reference['total_s']:.1f}", f"{r['K']:.6g}", r["stable"])
 
 if __name__ == "__main__":
     main()

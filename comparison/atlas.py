@@ -54,7 +54,7 @@ __all__ = ["ATLAS_VERSION", "SHAPE_CLASSES", "NO_STABLE_STATE", "DIAGONAL_ANGLE_
            "ALPHA_AXIS", "BOUNDARY_BOUNDS", "atlas_maps", "AdaptiveGrid", "solve_cell", "solve_boundary",
            "MaterialTable", "material_table", "REDUCED_PARAMETERS", "reduced_critical_values", "diagram_overlays",
            "BoundaryStation", "AtlasMap", "ScalingFit", "fit_through_origin", "scaling_points", "scaling_fits",
-           "critical_table", "headline_rows", "AtlasResult", "build_atlas", "atlas_section"]
+           "critical_table", "headline_rows", "AtlasResult", "build_atlas"]
 
 ATLAS_VERSION = 1
 """Version of the meaning of a cached atlas task (part of its cache directory's name)."""
@@ -171,6 +171,11 @@ class MapSpec:
         y values at which the critical ``alpha`` is located.
     follow : tuple of float
         Stations at which the bifurcated branches are followed too (a branch diagram).
+    cells : bool
+        Whether the map's cells are computed; False: its stations only (a planform's
+        critical points for the scaling test and the table, no map figure).
+    levels : int
+        Refinement rounds of its cells.
     """
 
     name: str
@@ -181,6 +186,8 @@ class MapSpec:
     stations: tuple
     follow: tuple = ()
     x: Axis = ALPHA_AXIS
+    cells: bool = True
+    levels: int = 1
 
     def plate_at(self, x, y, bath=Bath()):
         from fem3d.bifurcation import with_parameter
@@ -198,50 +205,67 @@ class MapSpec:
 class AtlasConfig:
     """Resolution and cost of an atlas run.
 
-    ``nx, ny`` coarse nodes, ``levels`` rounds of refinement (each halves the cells
-    whose corners disagree), ``elements_per_side`` of every solve; the boundary
+    ``nx, ny`` coarse nodes, ``levels`` rounds of refinement per map kind (each halves the
+    cells whose corners disagree), ``elements_per_side`` of every solve; the boundary
     runs: ``tol`` and ``intervals`` of :func:`~fem3d.bifurcation.locate_bifurcations`,
     ``classes`` located (None: all), ``stations`` per map kind (``"aspect_ratio"``,
-    ``"slenderness"``, ``"fibre"``).
+    ``"slenderness"``, ``"fibre"``, ``"disk"``, ``"ellipse"``) and ``mesh_check``, the
+    neighbouring mesh level on which every crossing is located again so that its error
+    bar includes the discretisation error.
     """
 
     name: str
     nx: int
     ny: int
-    levels: int
+    levels: dict
     elements_per_side: int
     tol: float
     intervals: int
     classes: tuple | None
     stations: dict
+    mesh_check: str
 
 
-QUICK = AtlasConfig("quick", 4, 3, 1, 8, 0.02, 3, ("SS",),
-                    {"aspect_ratio": (0.5, 1.0), "slenderness": (0.04, SLENDERNESS, 0.12), "fibre": ()})
-"""The quick atlas: 8 per side, 4 x 3 coarse nodes refined once, SS crossings only, no fibre stations."""
-FULL = AtlasConfig("full", 5, 4, 2, 12, 5e-3, 5, None,
+QUICK = AtlasConfig("quick", 4, 3, {"aspect_ratio": 1, "slenderness": 1, "fibre": 0}, 8, 0.02, 3, ("SS",),
+                    {"aspect_ratio": (0.5, 1.0), "slenderness": (0.04, SLENDERNESS, 0.12), "fibre": (),
+                     "disk": (SLENDERNESS,), "ellipse": (0.5,)}, "finer")
+"""The quick atlas: 8 per side, 4 x 3 coarse nodes refined once (the fibre maps not at all), SS crossings
+only, no fibre stations, mesh check on 12 per side."""
+FULL = AtlasConfig("full", 5, 4, {"aspect_ratio": 2, "slenderness": 2, "fibre": 1}, 12, 5e-3, 5, None,
                    {"aspect_ratio": (0.3, 0.5, 0.7, 0.85, 1.0),
-                    "slenderness": (0.03, 0.05, SLENDERNESS, 0.1, 0.14, 0.2), "fibre": (1.0, FIBRE_STIFFNESS, 100.0)})
+                    "slenderness": (0.03, 0.05, SLENDERNESS, 0.1, 0.14, 0.2), "fibre": (1.0, FIBRE_STIFFNESS, 100.0),
+                    "disk": (0.04, SLENDERNESS, 0.12), "ellipse": (0.5, 0.7)}, "coarser")
 """The full atlas: 12 per side, 5 x 4 coarse nodes refined twice, every class, stations on every map."""
 
 
 def atlas_maps(config=QUICK):
-    """The maps of the atlas: (alpha x AR) and (alpha x h/L) for G_b 1e5 and 1e7, (alpha x gamma) for T, B, TB."""
+    """The maps of the atlas: (alpha x AR) and (alpha x h/L) for G_b 1e5 and 1e7, (alpha x gamma) for T, B, TB.
+
+    Then the planforms' stations, without cells: a disk (diameter ``SIDE``) along h/D and an
+    ellipse along its aspect ratio, G_b 1e7, for the scaling test across shapes.
+    """
     maps = []
     for modulus, tag in ((SOFT_MODULUS, "1e5"), (STIFF_MODULUS, "1e7")):
         plate = paper_plate(modulus, REFERENCE_ALPHA)
         maps.append(MapSpec(f"ar-{tag}", f"G_b {tag} Pa, h/L {SLENDERNESS:g}: alpha x aspect ratio", f"G_b {tag}",
                             plate, Axis("aspect_ratio", "aspect ratio L1/L2", 0.3, 1.0),
-                            config.stations["aspect_ratio"], (1.0,)))
+                            config.stations["aspect_ratio"], (1.0,), levels=config.levels["aspect_ratio"]))
         maps.append(MapSpec(f"hl-{tag}", f"G_b {tag} Pa, square: alpha x h/L", f"G_b {tag}", plate,
                             Axis("thickness", "h/L", 0.03, 0.2, scale=SIDE), config.stations["slenderness"],
-                            (SLENDERNESS,)))
+                            (SLENDERNESS,), levels=config.levels["slenderness"]))
     for arch, layers in ARCHITECTURES.items():
         plate = paper_plate(SOFT_MODULUS, REFERENCE_ALPHA, fibres=layers)
         maps.append(MapSpec(f"fibre-{arch}", f"architecture {arch} (fibres along y), G_b 1e5 Pa, square: "
                             "alpha x gamma", f"{arch}, G_b 1e5", plate,
                             Axis("fibre_stiffness", "fibre stiffness gamma", 1.0, 100.0, log=True),
-                            config.stations["fibre"]))
+                            config.stations["fibre"], levels=config.levels["fibre"]))
+    disk, ellipse = (paper_plate(STIFF_MODULUS, REFERENCE_ALPHA, planform=p) for p in ("disk", "ellipse"))
+    maps.append(MapSpec("hl-disk-1e7", f"disk D {SIDE:g} m, G_b 1e7 Pa: critical alpha against h/D", "disk, G_b 1e7",
+                        disk, Axis("thickness", "h/D", 0.03, 0.2, scale=SIDE), config.stations["disk"], cells=False))
+    maps.append(MapSpec("ar-ellipse-1e7", f"ellipse D2 {SIDE:g} m, G_b 1e7 Pa, h/D2 {SLENDERNESS:g}: critical alpha "
+                        "against the aspect ratio", "ellipse, G_b 1e7", ellipse,
+                        Axis("aspect_ratio", "aspect ratio D1/D2", 0.3, 1.0), config.stations["ellipse"],
+                        cells=False))
     return maps
 
 
@@ -372,8 +396,8 @@ def solve_cell(point_dict):
 def solve_boundary(point_dict):
     """Critical ``alpha`` of one station (a :func:`run_sweep` solver): :meth:`BifurcationResult.to_dict`.
 
-    ``params`` carries ``bounds``, ``tol``, ``intervals``, ``classes`` and ``follow``
-    (follow the bifurcated branches from the first critical point).
+    ``params`` carries ``bounds``, ``tol``, ``intervals``, ``classes``, ``mesh_check`` and
+    ``follow`` (follow the bifurcated branches from the first critical point).
     """
     from fem3d.bifurcation import follow_bifurcated_branches, locate_bifurcations
 
@@ -381,7 +405,8 @@ def solve_boundary(point_dict):
     p = point_dict["params"]
     try:
         r = locate_bifurcations(scene.plate, scene.bath, mesh, parameter="alpha", bounds=tuple(p["bounds"]),
-                                tol=p["tol"], intervals=p["intervals"], classes=p["classes"])
+                                tol=p["tol"], intervals=p["intervals"], classes=p["classes"],
+                                mesh_check=p["mesh_check"])
         if p["follow"]:
             t0 = time.perf_counter()
             r.bifurcated = follow_bifurcated_branches(r, scene.plate, scene.bath, mesh, intervals=p["intervals"])
@@ -460,10 +485,9 @@ def _plates(reference, bath):
 @functools.lru_cache(maxsize=None)
 def _geometry_free(reference, bath):
     from platetheory.mismatch import swollen_bilayer
-    from platetheory.shape import shape_factor_rectangle
     from platetheory.threshold import bifurcation_curvature
 
-    h, s = reference.thickness, float(shape_factor_rectangle(reference.length, reference.width))
+    h, s = reference.thickness, reference.shape_factor
     plates = _plates(reference, bath)
     threshold = {r: np.array([bifurcation_curvature(p, r, bath) * s**2 / h for p in plates]) for r in READINGS}
     swollen = [swollen_bilayer(p, bath) for p in plates]
@@ -501,22 +525,20 @@ def material_table(plate, bath=Bath(), model=None):
 
 
 @functools.lru_cache(maxsize=256)
-def _stretching_coefficient(l1, l2):
-    """Ritz ``Q`` (m^4) of an ``L1 x L2`` rectangle: a dense solve, so cached per plate."""
-    from platetheory.ritz import stretching_coefficient_rectangle
+def _stretching_coefficient(planform, l1, l2):
+    """Ritz ``Q`` (m^4) of an ``L1 x L2`` planform: a dense solve for a rectangle, so cached per plate."""
+    from platetheory.ritz import stretching_coefficient
 
-    return stretching_coefficient_rectangle(l1, l2)
+    return float(stretching_coefficient(planform, l1, l2))
 
 
 def _excess(plate, bath, model, prediction):
     """``alpha -> |kappa_o| - kappa_c`` (1/m) of one reduced prediction for ``plate``'s lengths, vectorised."""
     from platetheory.ritz import pitchfork_curvature
-    from platetheory.shape import shape_factor_rectangle
 
     t = material_table(plate, bath, model)
-    h, l1, l2 = plate.thickness, plate.length, plate.width
-    s2 = float(shape_factor_rectangle(l1, l2)) ** 2
-    q = _stretching_coefficient(l1, l2) if prediction.startswith("Ritz") else None
+    h, s2 = plate.thickness, plate.shape_factor**2
+    q = _stretching_coefficient(plate.planform, plate.length, plate.width) if prediction.startswith("Ritz") else None
 
     def excess(alpha):
         kappa = t.natural_curvature(alpha, h)
@@ -620,7 +642,7 @@ def diagram_overlays(plate, bath, parameter, bounds, count=41):
         branches = {"sphere": {"x": [], "kappa_1": [], "kappa_2": [], "stable": []},
                     "asymmetric": {"x": [], "kappa_1": [], "kappa_2": [], "stable": []}}
         for x, p, kappa in zip(xs, plates, natural[DEFAULT_MODEL]["kappa"]):
-            h, q = p.thickness, _stretching_coefficient(p.length, p.width)
+            h, q = p.thickness, _stretching_coefficient(p.planform, p.length, p.width)
             if lengths == "swollen":
                 ls = float(t.at("bottom_stretch", p.alpha))
                 h, q = float(t.at("thickness_ratio", p.alpha)) * h, q * ls**4
@@ -645,7 +667,8 @@ class BoundaryStation:
     y : float
         The station (y-axis units).
     critical : list of dict
-        ``{"value", "error", "mode_class", "mode_name", "secant_value"}`` of every crossing located.
+        ``{"value", "error", "bracket_error", "mesh_error", "mode_class", "mode_name", "secant_value"}``
+        of every crossing located (``error``: the bracket and the discretisation error bound).
     first : dict or None
         The crossing nearest the stable end (where the dome first loses stability).
     unfolded : dict or None
@@ -670,8 +693,8 @@ class BoundaryStation:
         r = entry["fem"]
         if r is None:
             return cls(y, [], None, None, None, entry["error"]["message"])
-        critical = [{k: c[k] for k in ("value", "error", "mode_class", "mode_name", "secant_value")}
-                    for c in r["critical"]]
+        critical = [{k: c[k] for k in ("value", "error", "bracket_error", "mesh_error", "mode_class", "mode_name",
+                                       "secant_value")} for c in r["critical"]]
         points = r["branches"][0]["points"]
         first = None
         if critical:
@@ -969,7 +992,8 @@ def _boundaries(specs, config, mesh, run, solver):
     out = {s.name: {} for s in specs}
     for follow in (False, True):
         params = {"bounds": list(BOUNDARY_BOUNDS), "tol": config.tol, "intervals": config.intervals,
-                  "classes": None if config.classes is None else list(config.classes), "follow": follow}
+                  "classes": None if config.classes is None else list(config.classes),
+                  "mesh_check": config.mesh_check, "follow": follow}
         tasks = [(s, y) for s in specs for y in s.stations if (y in s.follow) == follow]
         if not tasks:
             continue
@@ -1067,27 +1091,28 @@ def build_atlas(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, 
     run = _Runner(cache_dir, executor, 1 if executor is None else jobs, progress)
     try:
         stations = _boundaries(specs, config, mesh, run, boundary_solver)
-        grids = {s.name: AdaptiveGrid(config.nx, config.ny, config.levels) for s in specs}
+        grids = {s.name: AdaptiveGrid(config.nx, config.ny, s.levels) for s in specs if s.cells}
         cells = {s.name: {} for s in specs}
         celldir = _task_dir(cache_dir, "cell", {})
-        for level in range(config.levels + 1):
+        rounds = max((g.levels for g in grids.values()), default=0)
+        for level in range(rounds + 1):
             batch = []
-            for s in specs:
+            for s in (s for s in specs if s.cells):
                 nodes = grids[s.name].pending()
                 batch += zip([s] * len(nodes), nodes, _cell_points(s, grids[s.name], nodes, mesh))
             for (s, node, point), entry in zip(batch, run([p for _, _, p in batch], celldir, cell_solver)):
                 cells[s.name][node] = _cell(point, entry)
                 grids[s.name].update([node], [_region(cells[s.name][node]["shape_class"])])
-            if level < config.levels and not sum(grids[s.name].refine() for s in specs):
+            if level < rounds and not sum(g.refine() for g in grids.values() if level < g.levels):
                 break
     finally:
         if executor is not None:
             executor.shutdown()
     built = []
     for s in specs:
-        g = grids[s.name]
+        g = grids.get(s.name)
         leaves = []
-        for cell in g.leaves:
+        for cell in g.leaves if g else ():
             (i0, j0), (i1, j1) = cell[:2], (cell[0] + cell[2], cell[1] + cell[2])
             leaves.append({"x0": s.x.at(i0 / g.shape[0]), "x1": s.x.at(i1 / g.shape[0]),
                            "y0": s.y.at(j0 / g.shape[1]), "y1": s.y.at(j1 / g.shape[1]), "mixed": g._mixed(cell)})
@@ -1110,97 +1135,3 @@ def build_atlas(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, 
     result.wall_time_s = time.perf_counter() - t0
     atomic_write_text(os.path.join(out, "atlas.json"), json.dumps(result.to_dict(), indent=1, allow_nan=False))
     return result
-
-
-def _wide_headline(critical):
-    """One row per 3D critical point: its value and error, then each prediction's alpha and difference."""
-    rows = {}
-    for r in headline_rows(critical):
-        key = (r["family"], r["station"], r["mode_class"])
-        row = rows.setdefault(key, {"plate": r["family"], "station": r["station"], "class": r["mode_class"],
-                                    "3D alpha": f"{r['fem']:.4f} +- {r['fem_error']:.1g}"})
-        row[r["prediction"]] = ("no root" if r["reduced"] is None
-                                else f"{r['reduced']:.4f} ({100 * r['rel_diff']:+.1f} %)")
-    return list(rows.values())
-
-
-def _figure_caption(name, titles, mesh):
-    """A full-sentence caption of an atlas figure (``name`` without ``atlas_`` and ``.png``)."""
-    if name == "scaling":
-        return ("Scaling test: the critical dimensionless natural curvature |kappa_o| h at every 3D critical "
-                "point against eps^2 = (h/S)^2 in each reading of (3.14)/(3.15) (dry or swollen lengths, plain or "
-                "revised); a collapse would put the points on one line through the origin, whose slope is "
-                f"compared with the printed 1.2141 and the Ritz 32/27. Meshes: {mesh}.")
-    if name.startswith("diagram"):
-        return ("Branch diagram of the square plate in alpha: kappa_1 (left) and kappa_2 (right) at the centre on "
-                "the symmetric branch and on the branches switched onto at its critical point (both signs of the "
-                "critical mode), solid where the state is stable and dashed where it is not, the critical point "
-                "marked; thin curves are the reduced predictions (natural curvature of every model, the Ritz "
-                "sphere and asymmetric branches), vertical lines each reduced critical alpha. Curvatures are "
-                f"negative for a dome whose top face is convex. Meshes: {mesh}.")
-    return (f"Stable-shape map, {titles.get(name, name)}: each node is coloured by the class of the "
-            "lowest-energy stable state found there (the symmetric solve, or the state reached along its "
-            "lowest mode when that one is unstable; pink: no stable state found) and each quarter of a cell by "
-            "its own corner, cells being refined only where corners differ. Black markers with error bars are "
-            "the 3D critical alpha of the symmetric branch at a station (open: the softest point where there is "
-            "no crossing); lines are the reduced thresholds (3.14)/(3.15) in each reading and the Ritz "
-            "pitchforks with the default natural-curvature model. alpha = 1 is flat (no mismatch). "
-            f"Meshes: {mesh}.")
-
-
-def atlas_section(out, page_dir=None, *, build=False, **build_kwargs):
-    """The report's atlas section from an atlas directory: ``(title, html)``, or None when there is none.
-
-    Parameters
-    ----------
-    out : str
-        Directory written by :func:`build_atlas` (for the report, ``<report>/atlas``).
-    page_dir : str, optional
-        Directory of the HTML page the section goes into (default: ``out``'s parent);
-        the figures are linked relative to it.
-    build : bool
-        Build (or complete from the cache) the atlas first: :func:`build_atlas` with
-        ``build_kwargs`` (``quick``, ``jobs``, ``scheduler``, ``cache_dir``...).
-
-    Returns
-    -------
-    (str, str) or None
-        None when ``out`` holds no ``atlas.json`` and ``build`` is False.
-    """
-    import html
-
-    if build:
-        build_atlas(out, **build_kwargs)
-    path = os.path.join(out, "atlas.json")
-    if not os.path.exists(path):
-        return None
-    with open(path, encoding="utf-8") as f:
-        data = json.load(f)
-    page_dir = page_dir or os.path.dirname(os.path.abspath(out))
-    parts = ["<h3>Critical alpha: 3D against each reduced threshold</h3>",
-             "<p>3D: the first zero of a reflection class's lowest eigenvalue on the symmetric branch, with "
-             "half the final bracket as its error (the discretisation error of the "
-             f"{data['config']['elements_per_side']}-per-side mesh is not included); reduced: the critical alpha "
-             "of each reading with the default natural-curvature model, and its difference reduced/3D - 1 in "
-             "percent; \"no root\": that prediction has no critical alpha in the range.</p>",
-             row_io.to_html(_wide_headline(data["critical"]))]
-    fits = [f for f in data["scaling"] if not f["includes_unfolded"]]
-    if fits:
-        parts.append("<h3>Scaling test: critical |kappa_o| h = C eps^2</h3>"
-                     "<p>The constant C fitted through the origin over the 3D critical points, the relative "
-                     "spread of |kappa_o| h / eps^2 about it, and C against the printed 1.2141 of (3.14) and the "
-                     "Ritz 32/27, in percent.</p>" + row_io.to_html(
-                         [{"reading of eps^2": f["variable"], "C": f"{f['constant']:.4g}",
-                           "spread": f"{100 * f['spread']:.1f} %", "points": f["points"],
-                           "C vs 1.2141": f"{100 * f['vs_printed']:+.1f} %",
-                           "C vs 32/27": f"{100 * f['vs_ritz']:+.1f} %"} for f in fits]))
-    figdir = os.path.join(out, "figures")
-    figs = sorted(f for f in os.listdir(figdir) if f.endswith(".png")) if os.path.isdir(figdir) else []
-    titles = {m["name"]: m["title"] for m in data["maps"]}
-    mesh = f"{data['config']['elements_per_side']} elements per side ({data['config']['name']} atlas)"
-    for name in figs:
-        src = os.path.relpath(os.path.join(figdir, name), page_dir)
-        caption = _figure_caption(name[len("atlas_"):-len(".png")], titles, mesh)
-        parts.append(f"<figure><img src='{html.escape(src)}' alt='{html.escape(name)}'>"
-                     f"<figcaption>{html.escape(caption)}</figcaption></figure>")
-    return "Stable-shape atlas and thresholds", "".join(parts)

@@ -227,7 +227,9 @@ def draw_atlas(result, figdir):
 
     files = []
     data = result.to_dict()
-    for m in data["maps"]:
+    for computed, m in zip(result.maps, data["maps"]):
+        if not computed.spec.cells:  # stations only: their points are in the scaling figure
+            continue
         path = os.path.join(figdir, f"atlas_{m['name']}.png")
         map_figure(path, m)
         files.append(path)

@@ -189,16 +189,20 @@ def _decimal(x: float) -> float:
 
 
 def paper_plate(bottom_modulus: float, alpha: float, aspect_ratio: float = 1.0, slenderness: float = SLENDERNESS,
-                beta: float = BETA, fibres: tuple = ()) -> LayeredPlate:
+                beta: float = BETA, fibres: tuple = (), planform: str = "rectangle") -> LayeredPlate:
     """The paper's bilayer with ``L2 = SIDE``, ``L1 = AR L2``, ``h = (h/L) L2``; ``fibres`` names layers.
+
+    ``planform`` ``"disk"`` or ``"ellipse"``: the disk or ellipse of diameters ``L1``, ``L2``.
 
     >>> paper_plate(1e5, 0.7, aspect_ratio=0.1, fibres=ARCHITECTURES["T"]).architecture
     'T'
+    >>> round(paper_plate(1e7, 0.7, planform="disk").area / SIDE**2, 6)    # pi/4
+    0.785398
     """
     direction = {where: FIBRE_DIRECTION for where in fibres}
     return bilayer(bottom_modulus, alpha, beta, _decimal(slenderness * SIDE), _decimal(aspect_ratio * SIDE), SIDE,
                    chi=CHI, top_fibres=direction.get("top"), bottom_fibres=direction.get("bottom"),
-                   fibre_stiffness=FIBRE_STIFFNESS if fibres else 0.0)
+                   fibre_stiffness=FIBRE_STIFFNESS if fibres else 0.0, planform=planform)
 
 
 def appendix_b_plate() -> LayeredPlate:

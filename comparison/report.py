@@ -410,7 +410,7 @@ def files_section(context):
 
 def atlas_report_section(context):
     """The stable-shape atlas of :mod:`comparison.atlas` when ``out/atlas`` holds one, else how to build it."""
-    from .atlas import atlas_section
+    from .atlaspage import atlas_section
 
     found = atlas_section(os.path.join(context.out, "atlas"), context.out)
     if found is None:

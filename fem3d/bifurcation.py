@@ -19,10 +19,15 @@ of one of them. Each sign change between two stations is located by regula falsi
   need second derivatives of the tangent that the assembly does not provide, and
   gives no bracket.
 
-The reported ``error`` is the half-width of the final bracket: the zero of
-``lambda_c`` on the mesh solved lies within it. The discretisation error of that
-zero is separate (``mesh_check`` recomputes the crossing on the next finer level
-of :data:`fem3d.accuracy.IN_PLANE_LEVELS`).
+The half-width of the final bracket (``bracket_error``) bounds where the zero of
+``lambda_c`` lies on the mesh solved. Its discretisation error is estimated as
+in :mod:`fem3d.accuracy`: ``mesh_check`` locates the crossing again on the
+neighbouring level of :data:`fem3d.accuracy.IN_PLANE_LEVELS` (``"finer"``, or
+``"coarser"`` for a mesh of at least 12 per side), and the change ``d`` of the
+secant estimate between the two meshes bounds the error of the mesh solved by
+``COARSE_SAFETY d`` (it is the coarser of the two) or ``SAFETY d`` (the finer),
+for any convergence order ``p >= 1`` at the ladder's ratio 1.5. ``error`` is
+the bracket plus that bound: the error bar of the value.
 
 Warm starts across a change of geometry (``thickness``, ``aspect_ratio``) map
 the previous state by the dilation ``D = diag(L1'/L1, L2'/L2, h'/h)``:
@@ -40,7 +45,7 @@ import numpy as np
 from platetheory.errors import ParameterError
 from platetheory.models import Bath, check_real
 
-from .accuracy import IN_PLANE_LEVELS
+from .accuracy import COARSE_SAFETY, IN_PLANE_LEVELS, MIN_ESTIMATED_LEVEL, SAFETY
 from .branches import mode_at, switch_branch
 from .mesh import MeshOptions
 from .newton import ConvergenceError
@@ -117,7 +122,8 @@ class CriticalPoint:
     value : float
         Midpoint of the final bracket (the parameter's SI unit).
     error : float
-        Half-width of the final bracket (the discretisation error is separate).
+        The error bar of ``value``: ``bracket_error`` plus ``mesh_error`` (the bracket alone
+        without a mesh check, or when the check lost the crossing: ``mesh_error`` None).
     mode_class : str
         ``"SS"``, ``"SA"``, ``"AS"``, ``"AA"`` (or ``"full"`` on a full mesh).
     bracket : tuple of float
@@ -138,10 +144,15 @@ class CriticalPoint:
         Zero of the line through the bracket ends' eigenvalues (inside the bracket): a
         sharper estimate than ``value`` when ``lambda`` is nearly linear over the bracket.
     mesh_check : dict or None
-        The crossing on the next finer mesh: ``elements_per_side``, ``value``, ``error``,
-        ``bracket``, ``eigenvalues`` (at the bracket ends) and ``change`` (of ``secant_value``
-        from this mesh's, which resolves a change smaller than the brackets); None when
-        not asked, values None when the sign change was not found again.
+        The crossing on the neighbouring mesh level: ``direction`` (``"finer"`` or
+        ``"coarser"``), ``elements_per_side``, ``value``, ``error`` (its bracket),
+        ``bracket``, ``eigenvalues`` (at the bracket ends) and ``change`` (of
+        ``secant_value`` from this mesh's, which resolves a change smaller than the
+        brackets); None when not asked, values None when the sign change was not found again.
+    bracket_error : float
+        Half-width of the final bracket.
+    mesh_error : float or None
+        The discretisation error bound from ``mesh_check`` (module docstring); None without one.
     """
 
     value: float
@@ -155,10 +166,13 @@ class CriticalPoint:
     secant_value: float
     state: object = field(repr=False)
     mesh_check: object = None
+    bracket_error: float = 0.0
+    mesh_error: float | None = None
 
     def to_dict(self):
         s = self.state
-        return {"value": self.value, "error": self.error, "mode_class": self.mode_class,
+        return {"value": self.value, "error": self.error, "bracket_error": self.bracket_error,
+                "mesh_error": self.mesh_error, "mode_class": self.mode_class,
                 "bracket": list(self.bracket), "eigenvalues": list(self.eigenvalues), "mode_name": self.mode_name,
                 "mode_shape": self.mode_shape, "refinements": self.refinements, "secant_value": self.secant_value,
                 "mesh_check": self.mesh_check,
@@ -427,26 +441,46 @@ def _refine(tracker, name, lo, hi, tol, mesh=None, record=True):
     return lo, hi, steps, True
 
 
-def _finer_level(n):
-    finer = [k for k in IN_PLANE_LEVELS if k > n]
-    if not finer:
-        raise ParameterError("mesh_check", n, f"a mesh coarser than {IN_PLANE_LEVELS[-1]} per side")
-    return finer[0]
+#: ``mesh_check`` directions: the neighbouring level of :data:`fem3d.accuracy.IN_PLANE_LEVELS` located again.
+MESH_CHECKS = ("finer", "coarser")
 
 
-def _lost(mesh):
-    return {"elements_per_side": mesh.elements_per_side, "value": None, "error": None, "bracket": None,
-            "eigenvalues": None, "change": None}
+def _check_level(n, direction):
+    """Elements per side of the ``direction`` probe of an ``n``-per-side mesh (ParameterError if there is none)."""
+    if direction not in MESH_CHECKS:
+        raise ParameterError("mesh_check", direction, f"None, {' or '.join(repr(d) for d in MESH_CHECKS)}")
+    if direction == "finer":
+        finer = [k for k in IN_PLANE_LEVELS if k > n]
+        if not finer:
+            raise ParameterError("mesh_check", n, f"a mesh coarser than {IN_PLANE_LEVELS[-1]} per side")
+        return finer[0]
+    coarser = [k for k in IN_PLANE_LEVELS if k < n]
+    if n < MIN_ESTIMATED_LEVEL or not coarser:
+        raise ParameterError("mesh_check", direction, f"'finer' below {MIN_ESTIMATED_LEVEL} elements per side "
+                             f"(the coarser probe must be at least {IN_PLANE_LEVELS[0]})")
+    return coarser[-1]
 
 
-def _mesh_check(tracker, name, lo, hi, tol):
-    """The crossing of class ``name`` re-located on the next finer in-plane level, from the bracket ``lo, hi``."""
+def _lost(mesh, direction):
+    return {"direction": direction, "elements_per_side": mesh.elements_per_side, "value": None, "error": None,
+            "bracket": None, "eigenvalues": None, "change": None}
+
+
+def _mesh_error(check):
+    """Bound on the discretisation error of the mesh solved from its check (module docstring); None if lost."""
+    if check["change"] is None:
+        return None
+    return (COARSE_SAFETY if check["direction"] == "finer" else SAFETY) * abs(check["change"])
+
+
+def _mesh_check(tracker, name, lo, hi, tol, direction):
+    """The crossing of class ``name`` re-located on the neighbouring in-plane level, from the bracket ``lo, hi``."""
     s = lo.state
-    finer = replace(tracker.mesh, elements_per_side=_finer_level(s.elements_per_side))
-    ends = [BranchPoint(p.value, tracker.warm(p.value, p, mesh=finer, record=False)) for p in (lo, hi)]
+    probe = replace(tracker.mesh, elements_per_side=_check_level(s.elements_per_side, direction))
+    ends = [BranchPoint(p.value, tracker.warm(p.value, p, mesh=probe, record=False)) for p in (lo, hi)]
     rng = tracker.bounds
     width = hi.value - lo.value
-    # The finer mesh moves the zero; widen the bracket outwards until it changes sign again.
+    # The other mesh moves the zero; widen the bracket outwards until it changes sign again.
     for _ in range(6):
         if _lowest(ends[0].state, name) * _lowest(ends[1].state, name) < 0:
             break
@@ -455,12 +489,13 @@ def _mesh_check(tracker, name, lo, hi, tol):
         width *= 2
         target = min(max(ends[i].value + step, rng[0]), rng[1])
         if target == ends[i].value:
-            return _lost(finer)
-        ends[i] = BranchPoint(target, tracker.warm(target, ends[i], mesh=finer, record=False))
+            return _lost(probe, direction)
+        ends[i] = BranchPoint(target, tracker.warm(target, ends[i], mesh=probe, record=False))
     else:
-        return _lost(finer)
-    flo, fhi, _, _ = _refine(tracker, name, ends[0], ends[1], tol, mesh=finer, record=False)
-    return {"elements_per_side": finer.elements_per_side, "value": 0.5 * (flo.value + fhi.value),
+        return _lost(probe, direction)
+    flo, fhi, _, _ = _refine(tracker, name, ends[0], ends[1], tol, mesh=probe, record=False)
+    return {"direction": direction, "elements_per_side": probe.elements_per_side,
+            "value": 0.5 * (flo.value + fhi.value),
             "error": 0.5 * (fhi.value - flo.value), "bracket": [flo.value, fhi.value],
             "eigenvalues": [_lowest(flo.state, name), _lowest(fhi.state, name)],
             "change": _secant_zero(flo, fhi, name) - _secant_zero(lo, hi, name)}
@@ -529,7 +564,7 @@ def follow_bifurcated_branches(result, plate, bath=Bath(), mesh=MeshOptions(), *
 
 
 def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bounds, tol=1e-3,
-                        intervals=DEFAULT_INTERVALS, mesh_check=False, classes=None, **solve_kwargs):
+                        intervals=DEFAULT_INTERVALS, mesh_check=None, classes=None, **solve_kwargs):
     """Critical values of ``parameter`` in ``range`` where the symmetric state loses (or gains) stability.
 
     Parameters
@@ -548,8 +583,10 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
     intervals : int
         Continuation stations across the range, minus one, in [1, 100]; a crossing is found
         when it changes the sign of a class's lowest eigenvalue between two stations.
-    mesh_check : bool
-        Recompute each crossing on the next finer level of :data:`fem3d.accuracy.IN_PLANE_LEVELS`.
+    mesh_check : {None, "finer", "coarser"}
+        Locate each crossing again on the neighbouring level of
+        :data:`fem3d.accuracy.IN_PLANE_LEVELS` and add the discretisation error bound
+        to its ``error`` (module docstring); ``"coarser"`` needs at least 12 per side.
     classes : sequence of str, optional
         Reflection classes whose crossings are located (default: every class); a crossing of
         another class is not refined (its states still show its sign), which saves its solves.
@@ -583,6 +620,8 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
     valid = REFLECTION_CLASSES + ("full",)
     if classes is not None and (isinstance(classes, str) or not set(classes) <= set(valid) or not classes):
         raise ParameterError("classes", classes, f"a non-empty sequence of {', '.join(valid)}")
+    if mesh_check is not None:
+        _check_level(mesh.elements_per_side, mesh_check)
     tracker = _Tracker(plate, bath, mesh, parameter, (a, b), solve_kwargs)
     stations = [float(v) for v in np.linspace(a, b, intervals + 1)]
     # March from the end with fewer negative directions: a warm start from a stable symmetric
@@ -607,14 +646,21 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
             value = 0.5 * (lo.value + hi.value)
             near = lo if value - lo.value <= hi.value - value else hi
             mode_name, shape = mode_shape(near.state, name)
-            check = _mesh_check(tracker, name, lo, hi, tol) if mesh_check else None
-            critical.append(CriticalPoint(value, 0.5 * (hi.value - lo.value), name, (lo.value, hi.value),
+            check = None if mesh_check is None else _mesh_check(tracker, name, lo, hi, tol, mesh_check)
+            bracket = 0.5 * (hi.value - lo.value)
+            mesh_error = None if check is None else _mesh_error(check)
+            critical.append(CriticalPoint(value, bracket + (mesh_error or 0.0), name, (lo.value, hi.value),
                                           (_lowest(lo.state, name), _lowest(hi.state, name)), mode_name, shape,
-                                          steps, _secant_zero(lo, hi, name), near.state, check))
+                                          steps, _secant_zero(lo, hi, name), near.state, check, bracket,
+                                          mesh_error))
     critical.sort(key=lambda c: c.value)
     branch = sorted(tracker.points, key=lambda p: p.value)
     message = (f"{len(critical)} crossing(s) located to relative tolerance {tol:g}" if success
                else f"a crossing was not resolved to {tol:g} in {MAX_REFINEMENTS} steps")
+    lost = sum(c.mesh_check is not None and c.mesh_error is None for c in critical)
+    if lost:
+        message += (f"; the {mesh_check} mesh check lost {lost} crossing(s): their error is the bracket only, "
+                    "without the discretisation error")
     return BifurcationResult(parameter, (a, b), critical, branch, success, 0 if success else 1, message, tol,
                              tracker.solves, tracker.newton, tracker.failed, first.elements_per_side,
                              first.elements_per_layer, tracker.stability_time, time.perf_counter() - t0)

@@ -14,6 +14,9 @@ free plate with uniform ``K``: Airy function ``Phi`` with ``lap^2 Phi = -E h K``
 
 * Disk of radius ``R``: ``Phi = -E h K (R^2 - r^2)^2/64`` is exact and
   ``U_s = pi E h K^2 R^6/384``: ``Q = R^4/384 = (9/256) S^4``.
+* Ellipse of semi-axes ``a``, ``b``: ``Phi`` proportional to ``(1 - x^2/a^2 - y^2/b^2)^2`` is exact
+  (its bilaplacian is the constant ``24/a^4 + 16/(a^2 b^2) + 24/b^4``) and
+  ``Q = a^4 b^4 / (48 (3 a^4 + 2 a^2 b^2 + 3 b^4))``, the disk's ``R^4/384`` at ``a = b``.
 * Rectangle ``L1 x L2``: no closed form. ``Q`` is computed by the Ritz method
   on the complementary energy ``∫ (lap Phi)^2/(2Eh) + K Phi`` with
   ``Phi = (x^2-a^2)^2 (y^2-b^2)^2 sum c_mn P_2m(x/a) P_2n(y/b)`` (Legendre
@@ -51,9 +54,10 @@ from numpy.polynomial import Polynomial, legendre
 
 from ._validate import check_array
 from .errors import ParameterError
-from .models import check_real
+from .models import PLANFORMS, check_real
 
-__all__ = ["RitzState", "stretching_coefficient_disk", "stretching_coefficient_rectangle",
+__all__ = ["RitzState", "stretching_coefficient", "stretching_coefficient_disk", "stretching_coefficient_ellipse",
+           "stretching_coefficient_rectangle",
            "pitchfork_curvature", "ritz_equilibria", "ritz_curvatures", "ritz_energy"]
 
 _TERMS = 12
@@ -82,6 +86,42 @@ def stretching_coefficient_disk(radius):
     """
     r = check_array("radius", radius, 0, np.inf, lo_open=True, unit="m")
     return r**4 / 384.0
+
+
+def stretching_coefficient_ellipse(semi_axis_x, semi_axis_y):
+    """``Q = a^4 b^4 / (48 (3 a^4 + 2 a^2 b^2 + 3 b^4))`` (m^4) of an ellipse of semi-axes ``a``, ``b`` (exact).
+
+    >>> stretching_coefficient_ellipse(2.0, 2.0) == stretching_coefficient_disk(2.0)
+    True
+    """
+    a = check_array("semi_axis_x", semi_axis_x, 0, np.inf, lo_open=True, unit="m")
+    b = check_array("semi_axis_y", semi_axis_y, 0, np.inf, lo_open=True, unit="m")
+    a2, b2 = a * a, b * b
+    return a2 * a2 * b2 * b2 / (48.0 * (3.0 * a2 * a2 + 2.0 * a2 * b2 + 3.0 * b2 * b2))
+
+
+def stretching_coefficient(planform, length, width):
+    """``Q`` (m^4) of a planform of extent ``length x width`` (m): rectangle, disk or ellipse.
+
+    The planforms of :class:`platetheory.models.LayeredPlate`; a disk or an ellipse
+    has the diameters ``length`` and ``width`` (equal for a disk).
+
+    >>> round(stretching_coefficient("disk", 1e-2, 1e-2) * 1e12, 3)    # (5 mm)^4 / 384
+    1.628
+    >>> stretching_coefficient("hexagon", 1e-2, 1e-2)
+    Traceback (most recent call last):
+    ...
+    platetheory.errors.ParameterError: planform = 'hexagon' is invalid; valid: rectangle, disk, ellipse
+    """
+    if planform == "rectangle":
+        return stretching_coefficient_rectangle(length, width)
+    if planform == "disk":
+        if length != width:
+            raise ParameterError("width", width, f"equal to length = {length} m for a disk")
+        return stretching_coefficient_disk(0.5 * length)
+    if planform == "ellipse":
+        return stretching_coefficient_ellipse(0.5 * length, 0.5 * width)
+    raise ParameterError("planform", planform, ", ".join(PLANFORMS))
 
 
 def _legendre_basis():

@@ -8,6 +8,7 @@ and sees every exception; each subcommand keeps one subprocess smoke test
 import contextlib
 from dataclasses import dataclass
 import io
+import json
 import os
 import subprocess
 import sys
@@ -17,11 +18,15 @@ import pytest
 from comparison.cli import main
 from comparison.paper import appendix_b_plate
 
-APPENDIX_B_TOML = """\
+SQUARE_TOML = """\
 [plate]
 length = 1e-2
 width = 1e-2
 thickness = 7e-4
+"""
+"""The paper's dry square plate table (side 1 cm, h/L = 0.07), without layers."""
+
+APPENDIX_B_TOML = SQUARE_TOML + """\
 [[layer]]
 thickness_fraction = 0.4
 shear_modulus = 1e7
@@ -56,6 +61,13 @@ def run_cli(*args, cwd=None):
     finally:
         os.chdir(previous)
     return CliRun(code, out.getvalue(), err.getvalue())
+
+
+def run_cli_json(*args, cwd=None):
+    """Run ``gelsheets ARGS --json`` in this process; it must exit 0. Its parsed JSON output."""
+    run = run_cli(*args, "--json", cwd=cwd)
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout)
 
 
 def run_cli_subprocess(*args, cwd=None, timeout=120):

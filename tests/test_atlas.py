@@ -7,7 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from comparison import atlas
+from comparison import atlas, atlaspage
 from comparison.atlas import (AdaptiveGrid, ScalingFit, build_atlas, fit_through_origin, reduced_critical_values,
                               scaling_fits, shape_class)
 from comparison.paper import paper_plate
@@ -159,7 +159,8 @@ def fake_cell(point_dict):
 def fake_boundary(point_dict):
     p = point_dict["params"]
     y = p["y"]
-    critical = [] if y < 1.0 else [{"value": 0.7, "error": 0.001, "mode_class": "SS", "mode_name": "x2-y2",
+    critical = [] if y < 1.0 else [{"value": 0.7, "error": 0.003, "bracket_error": 0.001, "mesh_error": 0.002,
+                                    "mode_class": "SS", "mode_name": "x2-y2",
                                     "secant_value": 0.7, "state": {"kappa_1": -40.0, "kappa_2": -40.0}}]
     lam = [3.0, 1.0, 0.5, 2.0]  # softest near alpha 0.55 where there is no crossing
     points = [{"value": a, "negative_directions": int(a < 0.7 and bool(critical)), "stable": a >= 0.7 or not critical,
@@ -189,6 +190,38 @@ def test_build_atlas_with_fake_solvers_is_cached_and_resumable(tmp_path):
     again = build_atlas(str(out), quick=True, jobs=1, maps=["ar-1e7"], models=FAST, figures=False,
                         cell_solver=_must_not_run, boundary_solver=_must_not_run)
     assert again.solves == 0 and [c["shape_class"] for c in again.maps[0].cells] == [c["shape_class"] for c in m.cells]
+
+
+def fake_crossing(point_dict):
+    r = fake_boundary({**point_dict, "params": {**point_dict["params"], "y": 1.0}})
+    return {**r, "params": point_dict["params"]}
+
+
+def test_planform_stations_join_the_scaling_test_without_cells(tmp_path):
+    names = ["hl-disk-1e7", "ar-ellipse-1e7"]
+    r = build_atlas(str(tmp_path / "atlas"), quick=True, jobs=1, maps=names, models=FAST, figures=False,
+                    cell_solver=_must_not_run, boundary_solver=fake_crossing)
+    assert [m.spec.name for m in r.maps] == names and all(m.cells == [] and m.leaves == [] for m in r.maps)
+    assert r.solves == 2  # one station each, no cell
+    points = {p["family"]: p for p in r.scaling_points}
+    assert set(points) == {"disk, G_b 1e7", "ellipse, G_b 1e7"}
+    disk = paper_plate(1e7, 0.7, planform="disk")
+    assert points["disk, G_b 1e7"]["aspect_ratio"] == 1.0 and disk.planform == "disk"
+    assert points["ellipse, G_b 1e7"]["aspect_ratio"] == 0.5
+    rows = {(row["family"], row["prediction"]): row for row in r.critical}
+    assert rows["disk, G_b 1e7", "Ritz pitchfork dry"]["reduced"] is not None
+
+
+def test_disk_ritz_pitchfork_is_the_32_27_law():
+    """For a disk the Ritz pitchfork (dry lengths) is |kappa_o| h = (32/27) (h/S)^2 with the disk's S."""
+    from platetheory.curvature import natural_curvature
+
+    disk = paper_plate(1e7, 0.7, planform="disk")
+    (alpha, *_) = reduced_critical_values(disk, model=FAST[0])["Ritz pitchfork dry"]
+    at = paper_plate(1e7, alpha, planform="disk")
+    h = at.thickness
+    assert abs(natural_curvature(at, model=FAST[0])) * h == pytest.approx(32 / 27 * (h / at.shape_factor) ** 2,
+                                                                           rel=1e-6)
 
 
 def _must_not_run(point_dict):
@@ -241,9 +274,9 @@ def test_cli_rejects_bad_input_before_solving(argv, option, capsys, tmp_path, mo
 
 
 def test_atlas_section_reads_a_built_atlas(tmp_path):
-    assert atlas.atlas_section(str(tmp_path / "none")) is None
+    assert atlaspage.atlas_section(str(tmp_path / "none")) is None
     out = tmp_path / "report" / "atlas"
-    title, body = atlas.atlas_section(str(out), build=True, quick=True, jobs=1, maps=["ar-1e7"], models=FAST,
+    title, body = atlaspage.atlas_section(str(out), build=True, quick=True, jobs=1, maps=["ar-1e7"], models=FAST,
                                       figures=False, cell_solver=fake_cell, boundary_solver=fake_boundary)
     assert "atlas" in title.lower() and "(3.14) dry h, S" in body and "<table" in body
 

@@ -6,7 +6,6 @@ opposite signs on either side of the reported value, the branch followed is the
 symmetric one, and the warm start across a dilation is exact for a uniform one.
 """
 
-import json
 import math
 import sys
 
@@ -14,7 +13,7 @@ import numpy as np
 import pytest
 
 from comparison.paper import STIFF_MODULUS, paper_plate
-from conftest import APPENDIX_B_TOML, run_cli, run_cli_subprocess
+from conftest import APPENDIX_B_TOML, run_cli, run_cli_json, run_cli_subprocess
 from fem3d import MeshOptions, solve_steady_state
 from fem3d.bifurcation import dilated_start, follow_bifurcated_branches, locate_bifurcations, with_parameter
 from platetheory.errors import ParameterError
@@ -28,7 +27,7 @@ TOL = 0.01
 def square_1e7():
     """G_b 1e7 square over alpha 0.6-0.7: the dome is stable at 0.7, has SS and AA negative directions at 0.6."""
     return locate_bifurcations(paper_plate(STIFF_MODULUS, 0.7), mesh=MESH, parameter="alpha", bounds=(0.6, 0.7),
-                               tol=TOL, intervals=1, mesh_check=True)
+                               tol=TOL, intervals=1, mesh_check="finer")
 
 
 def test_crossings_in_the_bracket(square_1e7):
@@ -39,9 +38,9 @@ def test_crossings_in_the_bracket(square_1e7):
     assert names == {"SS": "x2-y2", "AA": "twist"}
     for c in r.critical:
         assert 0.6 < c.value < 0.7
-        assert c.error <= TOL * c.value
+        assert c.bracket_error <= TOL * c.value
         lo, hi = c.bracket
-        assert c.value - c.error == pytest.approx(lo) and c.value + c.error == pytest.approx(hi)
+        assert c.value - c.bracket_error == pytest.approx(lo) and c.value + c.bracket_error == pytest.approx(hi)
         assert c.eigenvalues[0] * c.eigenvalues[1] < 0
 
 
@@ -59,12 +58,17 @@ def test_eigenvalue_changes_sign_across_the_critical_value(square_1e7):
 def test_mesh_check_finds_the_crossing_on_the_finer_mesh(square_1e7):
     for c in square_1e7.critical:
         check = c.mesh_check
-        assert check["elements_per_side"] == 12
+        assert check["elements_per_side"] == 12 and check["direction"] == "finer"
         lo, hi = check["bracket"]
         assert check["eigenvalues"][0] < 0 < check["eigenvalues"][1] and 0.6 <= lo < hi <= 0.7
         assert c.bracket[0] <= c.secant_value <= c.bracket[1]
         # 8 -> 12 per side moves the crossings by about 0.25 % (docs/bifurcation.md); 1 % is a bound.
         assert abs(check["change"]) < 0.01 * c.value
+        # the coarser of two levels of ratio 1.5 errs by at most 3 times their difference (p >= 1)
+        assert c.mesh_error == pytest.approx(3.0 * abs(check["change"]), rel=1e-12)
+        assert c.error == pytest.approx(c.bracket_error + c.mesh_error, rel=1e-12)
+        # the error bar covers the finer mesh's crossing (its secant estimate)
+        assert abs(c.secant_value + check["change"] - c.value) <= c.error
 
 
 def test_branch_is_symmetric_and_verdicts_consistent(square_1e7):
@@ -93,10 +97,7 @@ def test_bifurcated_branch_is_a_stable_roll_below_the_saddle(square_1e7):
 def test_no_crossing_gives_empty_critical(tmp_path):
     scene = tmp_path / "square.toml"
     scene.write_text(APPENDIX_B_TOML + "[mesh]\nelements_per_side = 8\n")
-    run = run_cli("bifurcation", scene, "--parameter", "alpha", "--range", "0.8", "1.0", "--intervals", "2",
-                  "--json")
-    assert run.returncode == 0, run.stderr
-    r = json.loads(run.stdout)
+    r = run_cli_json("bifurcation", scene, "--parameter", "alpha", "--range", "0.8", "1.0", "--intervals", "2")
     assert r["parameter"] == "alpha" and r["critical"] == []
     points = r["branches"][0]["points"]
     assert [p["value"] for p in points] == pytest.approx([0.8, 0.9, 1.0])
@@ -153,6 +154,8 @@ def test_with_parameter_errors_name_the_parameter(plate, name, value, match):
 @pytest.mark.parametrize("kwargs, name", [
     ({"bounds": (0.7, 0.6)}, "bounds"), ({"bounds": (0.6,)}, "bounds"), ({"tol": 0.5}, "tol"),
     ({"intervals": 0}, "intervals"), ({"parameter": "alpah"}, "parameter"),
+    ({"mesh_check": "sideways"}, "mesh_check"),
+    ({"mesh_check": "coarser"}, "mesh_check"),  # 8 per side has no coarser level in the asymptotic range
 ])
 def test_api_errors(kwargs, name):
     args = {"parameter": "alpha", "bounds": (0.6, 0.7), **kwargs}
@@ -173,6 +176,7 @@ def no_fem(monkeypatch):
     (["--parameter", "alpha", "--range", "0.3", "nan"], "--range"),
     (["--parameter", "alpha", "--range", "0.3", "1", "--tol", "0"], "--tol"),
     (["--parameter", "alpha", "--range", "0.3", "1", "--intervals", "x"], "--intervals"),
+    (["--parameter", "alpha", "--range", "0.3", "1", "--mesh-check", "sideways"], "--mesh-check"),
 ])
 def test_cli_rejects_before_importing_the_solver(no_fem, args, option):
     run = run_cli("bifurcation", "appendix_b", *args)

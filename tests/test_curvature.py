@@ -1,4 +1,4 @@
-"""Natural curvature of a bilayer by every model (notes §4, paper section 3.3)."""
+"""Natural curvature of a bilayer by every model (docs/theory.md §4, paper section 3.3)."""
 import pytest
 from hypothesis import given, settings, strategies as st
 
@@ -8,14 +8,14 @@ from platetheory.curvature import (CURVATURE_MODELS, drained_moduli, natural_cur
 
 REF = bilayer(1e7, 0.7, 0.6, 7e-4, 1e-2, 1e-2)
 
-# notes §4 values; the target is ~0.1 %. The nonlinear strips come out 0.03-0.04 % above the notes'
-# figures (69.712 vs 69.69, 69.649 vs 69.62), within that tolerance.
-NOTES = {"nonlinear-drained-beam": 69.69, "nonlinear-drained-plate": 69.62,
+# Independently computed values; the target is ~0.1 %. The nonlinear strips come out 0.03-0.04 % above
+# those figures (69.712 vs 69.69, 69.649 vs 69.62), within that tolerance.
+INDEPENDENT = {"nonlinear-drained-beam": 69.69, "nonlinear-drained-plate": 69.62,
          "drained-timoshenko": 71.65, "classical-timoshenko-dry": 98.3}
 
 
-@pytest.mark.parametrize("model, expected", NOTES.items())
-def test_reference_case_matches_notes(model, expected):
+@pytest.mark.parametrize("model, expected", INDEPENDENT.items())
+def test_reference_case_matches_independent_values(model, expected):
     assert natural_curvature(REF, model=model) == pytest.approx(expected, rel=1e-3)
 
 
@@ -24,7 +24,7 @@ def test_paper_value_within_one_percent():
 
 
 def test_asymptotic_timoshenko_reading():
-    # notes §4 quote 111.5 for "delta = alpha^(-1/5)": it is the fully asymptotic reading, E ratio alpha,
+    # 111.5 (docs/theory.md §4) is the value for "delta = alpha^(-1/5)": it is the fully asymptotic reading, E ratio alpha,
     # misfit alpha^(-1/5) - 1 and swollen thicknesses l_ob h_b, l_ob alpha^(-1/5) h_t (measured 111.501).
     delta, l_ob, h = 0.7**-0.2, 1.3317726, 7e-4
     k = timoshenko_curvature(1.0, l_ob * 0.4 * h, 0.7, l_ob * delta * 0.6 * h, delta - 1)

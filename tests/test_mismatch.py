@@ -1,4 +1,4 @@
-"""Swelling mismatch: exact, asymptotic, directional (paper 2.8, 2.11; notes §3)."""
+"""Swelling mismatch: exact, asymptotic, directional (paper 2.8, 2.11; docs/theory.md §3)."""
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
@@ -7,17 +7,17 @@ from platetheory import ParameterError
 from platetheory.mismatch import asymptotic_mismatch, directional_mismatch, swelling_mismatch
 from platetheory.swelling import free_swelling_stretch
 
-# The notes quote 4-5 significant digits; 5e-5 relative is half a unit of the last one.
+# The independent reference values have 4-5 significant digits; 5e-5 relative is half a unit of the last one.
 NOTE_RTOL = 5e-5
 
 
-def test_exact_mismatch_values_of_notes():
+def test_exact_mismatch_matches_independent_values():
     assert swelling_mismatch(1e5, 0.3) == pytest.approx(1.2536, rel=NOTE_RTOL)
     assert swelling_mismatch(1e7, 0.3) == pytest.approx(1.1755, rel=NOTE_RTOL)
 
 
 def test_paper_top_stretches_are_asymptotic():
-    # The paper's 3.5 and 1.68 are l_ob * alpha^(-1/5), not roots of (2.7) (notes §3).
+    # The paper's 3.5 and 1.68 are l_ob * alpha^(-1/5), not roots of (2.7) (docs/theory.md §3).
     l_ob = free_swelling_stretch(np.array([1e5, 1e7]))
     assert l_ob * asymptotic_mismatch(0.3) == pytest.approx([3.50, 1.69], abs=0.01)
 
@@ -53,7 +53,7 @@ def test_directional_inequalities(gamma):
     t = directional_mismatch(1e5, 0.7, gamma, "T")
     b = directional_mismatch(1e5, 0.7, gamma, "B")
     assert t.parallel < delta < t.perpendicular           # (2.12)
-    assert b.parallel > delta > b.perpendicular           # (2.13), second sign corrected (notes §3)
+    assert b.parallel > delta > b.perpendicular           # (2.13), second sign corrected (docs/theory.md §3)
     tb = directional_mismatch(1e5, 1.0, gamma, "TB")
     assert tb.parallel == pytest.approx(1.0) and tb.perpendicular == pytest.approx(1.0)
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from comparison.scene import parse_scene
-from conftest import APPENDIX_B_TOML, run_cli
+from conftest import APPENDIX_B_TOML, run_cli_json
 from fem3d import MeshOptions, solve_steady_state
 from fem3d.curvature import _patch_grid, field_at, midline_curvature
 from fem3d.mesh import MIN_OGRID_ELEMENTS, mesh_quality, plate_mesh
@@ -224,10 +224,7 @@ def test_disk_scene_through_gelsheets_bifurcation(tmp_path):
     # stable in every class, so no crossing, and the branch is the symmetric dome.
     scene = tmp_path / "disk.toml"
     scene.write_text(DISK_TOML + "[mesh]\nelements_per_side = 4\n")
-    run = run_cli("bifurcation", scene, "--parameter", "alpha", "--range", "0.8", "1.0", "--intervals", "1",
-                  "--json")
-    assert run.returncode == 0, run.stderr
-    r = json.loads(run.stdout)
+    r = run_cli_json("bifurcation", scene, "--parameter", "alpha", "--range", "0.8", "1.0", "--intervals", "1")
     assert r["critical"] == []
     points = r["branches"][0]["points"]
     assert [p["value"] for p in points] == pytest.approx([0.8, 1.0]) and all(p["stable"] for p in points)

@@ -1,4 +1,6 @@
-"""Uniform-curvature (Ritz) plate model: stretching coefficients, branches, pitchfork (notes §5)."""
+"""Uniform-curvature (Ritz) plate model: stretching coefficients, branches, pitchfork (docs/theory.md §7)."""
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
@@ -6,7 +8,8 @@ from scipy.optimize import minimize
 
 from platetheory import ParameterError
 from platetheory.ritz import (pitchfork_curvature, ritz_curvatures, ritz_energy, ritz_equilibria,
-                              stretching_coefficient_disk, stretching_coefficient_rectangle)
+                              stretching_coefficient, stretching_coefficient_disk, stretching_coefficient_ellipse,
+                              stretching_coefficient_rectangle)
 from platetheory.shape import shape_factor_disk
 
 H = 7e-4
@@ -174,3 +177,35 @@ def test_array_errors_name_parameter():
         stretching_coefficient_rectangle([1e-2, 1e-4], 1e-2)
     with pytest.raises(ParameterError, match="ritz_curvatures takes arrays"):
         ritz_equilibria([1.0, 2.0], H, 1e-10)
+
+
+@pytest.mark.parametrize("a, b", [(1.0, 1.0), (2.0, 1.0), (0.3, 1.7)])
+def test_ellipse_coefficient_is_the_airy_energy_by_quadrature(a, b):
+    """Q of an ellipse against U_s / (E h K^2 A) integrated numerically from its Airy function.
+
+    The traction-free Airy function of uniform K is Phi = -E h K f / D0 with
+    f = (1 - x^2/a^2 - y^2/b^2)^2 and D0 its (constant) bilaplacian; U_s =
+    (1/(2 E h)) * integral of (lap Phi)^2, here over the ellipse in polar-like
+    coordinates x = a r cos t, y = b r sin t (Jacobian a b r).
+    """
+    from scipy.integrate import dblquad
+
+    d0 = 24 / a**4 + 16 / (a * b) ** 2 + 24 / b**4
+
+    def lap_f(r, t):
+        x, y = a * r * math.cos(t), b * r * math.sin(t)
+        X = x * x / a**2 + y * y / b**2
+        # lap (1 - X)^2 = 2 |grad X|^2 - 2 (1 - X) lap X
+        grad2 = (2 * x / a**2) ** 2 + (2 * y / b**2) ** 2
+        return 2 * grad2 - 2 * (1 - X) * (2 / a**2 + 2 / b**2)
+
+    integral, _ = dblquad(lambda r, t: lap_f(r, t) ** 2 * a * b * r, 0, 2 * math.pi, 0, 1, epsabs=1e-13)
+    q = integral / (2 * d0**2) / (math.pi * a * b)
+    assert stretching_coefficient_ellipse(a, b) == pytest.approx(q, rel=1e-9)
+
+
+def test_planform_dispatch_and_its_errors():
+    assert stretching_coefficient("ellipse", 4.0, 2.0) == stretching_coefficient_ellipse(2.0, 1.0)
+    assert stretching_coefficient("rectangle", 2.0, 1.0) == stretching_coefficient_rectangle(2.0, 1.0)
+    with pytest.raises(ParameterError, match="width"):
+        stretching_coefficient("disk", 1.0, 2.0)

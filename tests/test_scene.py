@@ -6,6 +6,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings, strategies as st
 import pytest
 
+from conftest import SQUARE_TOML
 from fem3d.options import MeshOptions
 from comparison.scene import (BUILTIN_SCENES, Scene, builtin_scene, load_scene, parse_scene,
                               resolve_scene, scene_from_dict, scene_hash, scene_to_dict, scene_to_toml)
@@ -13,7 +14,7 @@ from platetheory.errors import ParameterError
 from platetheory.models import PLANFORMS, Bath, GelLayer, LayeredPlate
 
 ISSUE_EXAMPLE = """\
-[bath]            # optional; defaults of notes §1
+[bath]            # optional; the defaults (docs/theory.md §1)
 temperature = 293.0          # K
 chemical_potential = 0.0     # J/mol
 molar_volume = 1.8e-5        # m^3/mol
@@ -37,11 +38,7 @@ elements_per_layer = 2
 element = "hex2"
 """
 
-MINIMAL = """\
-[plate]
-length = 1e-2
-width = 1e-2
-thickness = 7e-4
+MINIMAL = SQUARE_TOML + """\
 [[layer]]
 thickness_fraction = 1
 shear_modulus = 1e6

@@ -1,4 +1,4 @@
-"""Shape factor S = ((2/9) <r^4>)^(1/4): closed forms and the exact polygon formula (notes §5)."""
+"""Shape factor S = ((2/9) <r^4>)^(1/4): closed forms and the exact polygon formula (docs/theory.md §5)."""
 import math
 
 import numpy as np
@@ -13,7 +13,7 @@ EXACT = 1e-12  # Green's theorem with a Gauss rule exact for the integrands: onl
 
 
 def test_closed_form_values():
-    # notes §5 quote 5 digits
+    # independently computed values, quoted to 5 digits
     assert shape_factor_rectangle(1.0, 1.0) == pytest.approx(0.30490, abs=5e-6)
     assert shape_factor_disk(1.0) == pytest.approx(0.52169, abs=5e-6)
     assert shape_factor_disk(1.0) == pytest.approx((2 / 27) ** 0.25, rel=EXACT)

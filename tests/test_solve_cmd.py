@@ -450,7 +450,7 @@ def test_end_to_end_small_mesh(good_scene, tmp_path, capsys, monkeypatch):
     assert set(keys) <= set(result)
     history = result["residual_history"]
     assert history[-1] < 1e-6 * history[0] and result["dofs"] > 0   # Newton's own evidence, not a flag
-    # the softer top swells more: the centre rises above the edges, negative curvatures (notes §1)
+    # the softer top swells more: the centre rises above the edges, negative curvatures (docs/theory.md §1)
     assert result["kappa_1"] < 0 and result["kappa_2"] < 0
     assert result["gaussian_curvature"] == pytest.approx(result["kappa_1"] * result["kappa_2"], rel=1e-6)
     assert result["volume_ratio_top"] > result["volume_ratio_bottom"] > 1

@@ -1,4 +1,4 @@
-"""Symbolic energy, stress and tangent (notes §1) against the numeric code, and the (2.8) limit."""
+"""Symbolic energy, stress and tangent (docs/theory.md §1) against the numeric code, and the (2.8) limit."""
 import numpy as np
 import pytest
 import sympy as sp

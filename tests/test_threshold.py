@@ -1,4 +1,4 @@
-"""Bifurcation threshold (3.14)/(3.15), regime verdict and inverse problems (notes §5)."""
+"""Bifurcation threshold (3.14)/(3.15), regime verdict and inverse problems (docs/theory.md §6)."""
 import math
 
 import pytest
@@ -18,14 +18,14 @@ def test_constant():
     assert BIFURCATION_CONSTANT == pytest.approx(1.21410, abs=5e-6)
 
 
-def test_literal_reading_values_of_notes():
-    # notes §5 quote 127.15 and 223.0: half a unit of the last digit
+def test_literal_reading_matches_independent_values():
+    # independently computed 127.15 and 223.0 (docs/calculator.md): half a unit of the last digit
     assert bifurcation_curvature(plate(1.0), "dry-revised") == pytest.approx(127.15, abs=0.005)
     assert bifurcation_curvature(plate(0.1), "dry-revised") == pytest.approx(223.0, abs=0.05)
 
 
 def test_every_reading_has_the_same_ar_ratio():
-    # notes §5: every eps = h/S reading gives the ratio 1.754 between AR 0.1 and 1 (paper: 2.438)
+    # every eps = h/S reading gives the ratio 1.754 between AR 0.1 and 1 (paper: 2.438)
     for reading in READINGS:
         ratio = bifurcation_curvature(plate(0.1), reading) / bifurcation_curvature(plate(1.0), reading)
         assert ratio == pytest.approx(1.754, abs=5e-4)

@@ -7,7 +7,7 @@ from .common import add_sweep_command
 __all__ = ["add_atlas", "run_atlas", "atlas_text"]
 
 #: Mirrors the names of :func:`comparison.atlas.atlas_maps`, so that the parser loads no finite-element code.
-_MAPS = ("ar-1e5", "hl-1e5", "ar-1e7", "hl-1e7", "fibre-T", "fibre-B", "fibre-TB")
+_MAPS = ("ar-1e5", "hl-1e5", "ar-1e7", "hl-1e7", "fibre-T", "fibre-B", "fibre-TB", "hl-disk-1e7", "ar-ellipse-1e7")
 
 
 def add_atlas(subparsers) -> argparse.ArgumentParser:
@@ -50,7 +50,7 @@ def atlas_text(r: dict) -> str:
              f"(the rest from the cache); {r['wall_time_s']:.1f} s"]
     for row in r["critical"]:
         reduced = "no root" if row["reduced"] is None else f"{row['reduced']:.4f} ({100 * row['rel_diff']:+.1f} %)"
-        lines.append(f"{row['family']:<12} {row['station']:<22} 3D {row['mode_class']} {row['fem']:.4f} "
+        lines.append(f"{row['family']:<16} {row['station']:<22} 3D {row['mode_class']} {row['fem']:.4f} "
                      f"+- {row['fem_error']:.1g}  {row['prediction']:<24} {reduced}")
     for f in r["scaling"]:
         extra = ", with unfolded" if f["includes_unfolded"] else ""

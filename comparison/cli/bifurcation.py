@@ -3,7 +3,7 @@
 Usage::
 
     gelsheets bifurcation SCENE --parameter NAME --range A B [--json] [--tol T]
-                                [--intervals N] [--mesh-check] [--follow] [--figure FILE.png]
+                                [--intervals N] [--mesh-check [finer|coarser]] [--follow] [--figure FILE.png]
 
 The symmetric state of the scene is followed by continuation across
 ``[A, B]`` and every sign change of a reflection class's lowest eigenvalue is
@@ -49,8 +49,10 @@ def add_bifurcation(subparsers):
                    help=f"relative tolerance on each critical value, in [1e-6, 0.1] (default {DEFAULT_TOLERANCE:g})")
     p.add_argument("--intervals", metavar="N", default="6",
                    help="continuation intervals across the range, an integer in [1, 100] (default 6)")
-    p.add_argument("--mesh-check", action="store_true",
-                   help="recompute each crossing on the next finer in-plane mesh level")
+    p.add_argument("--mesh-check", nargs="?", const="finer", default=None, metavar="finer|coarser",
+                   help="locate each crossing again on the next finer (default) or coarser in-plane mesh level "
+                        "and add the discretisation error bound to its error bar ('coarser' needs at least 12 "
+                        "per side)")
     p.add_argument("--follow", action="store_true",
                    help="switch onto the branches born at the first critical point (both signs of its mode) "
                         "and follow them across the rest of the range")
@@ -92,6 +94,8 @@ def _arguments(args):
         raise ParameterError("--intervals", args.intervals, "an integer in [1, 100]") from None
     if not 1 <= intervals <= 100:
         raise ParameterError("--intervals", args.intervals, "an integer in [1, 100]")
+    if args.mesh_check not in (None, "finer", "coarser"):
+        raise ParameterError("--mesh-check", args.mesh_check, "finer or coarser (no value: finer)")
     return args.parameter, (lo, hi), tol, intervals
 
 
@@ -121,8 +125,13 @@ def run_bifurcation(args):
             with_parameter(scene.plate, scene.bath, parameter, value)
         except ParameterError as exc:
             raise ParameterError("--range", " ".join(args.range), exc.valid) from None
-    result = locate_bifurcations(scene.plate, scene.bath, scene.mesh, parameter=parameter, bounds=bounds, tol=tol,
-                                 intervals=intervals, mesh_check=args.mesh_check)
+    try:
+        result = locate_bifurcations(scene.plate, scene.bath, scene.mesh, parameter=parameter, bounds=bounds,
+                                     tol=tol, intervals=intervals, mesh_check=args.mesh_check)
+    except ParameterError as exc:
+        if exc.name != "mesh_check":
+            raise
+        raise ParameterError("--mesh-check", args.mesh_check, exc.valid) from None
     if args.follow:
         t0 = time.perf_counter()
         result.bifurcated = follow_bifurcated_branches(result, scene.plate, scene.bath, scene.mesh, intervals=intervals)
@@ -151,9 +160,10 @@ def bifurcation_text(r):
                      f"({c['mode_name']}); state kappa_1 {s['kappa_1']:.5g}, kappa_2 {s['kappa_2']:.5g} 1/m")
         check = c["mesh_check"]
         if check is not None:
-            found = ("sign change not found" if check["value"] is None else
-                     f"{check['value']:.6g} +- {check['error']:.2g}, secant estimate moved by {check['change']:+.3g}")
-            lines.append(f"            on {check['elements_per_side']} per side: {found}")
+            found = ("sign change not found: the error bar is the bracket only" if check["value"] is None else
+                     f"{check['value']:.6g} +- {check['error']:.2g}, secant estimate moved by {check['change']:+.3g}; "
+                     f"error bar = bracket {c['bracket_error']:.2g} + mesh {c['mesh_error']:.2g}")
+            lines.append(f"            on {check['elements_per_side']} per side ({check['direction']}): {found}")
     if not r["critical"]:
         lines.append("critical    none: no reflection class changes sign in the range")
     for branch in r["branches"]:

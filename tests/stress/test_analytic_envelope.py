@@ -172,7 +172,7 @@ def test_mismatch_lies_between_1_and_the_asymptote(mu):
     asym = asymptotic_mismatch(alpha)
     np.testing.assert_allclose(asym**-5, alpha, rtol=1e-14)
     soft = alpha < 1
-    # Exact mismatch: > 1 (the softer top swells more) and below alpha^(-1/5) (notes §3).
+    # Exact mismatch: > 1 (the softer top swells more) and below alpha^(-1/5) (docs/theory.md §3).
     assert np.all(delta[soft] > 1.0) and np.all(delta[soft] < asym[soft])
     assert np.all(delta[~soft] == 1.0)
 
@@ -270,7 +270,7 @@ def _check_curvature_models(plate, bath):
 
 
 def _check_drained_moduli(G, chi, bath):
-    """``K_s = (l/3) d sigma_m/dl`` and ``sigma_m(l_o) = 0`` (notes §4), by a difference quotient."""
+    """``K_s = (l/3) d sigma_m/dl`` and ``sigma_m(l_o) = 0`` (docs/theory.md §4), by a difference quotient."""
     m = drained_moduli(G, chi, bath)
     rt, om = bath.gas_constant * bath.temperature, bath.molar_volume
 
