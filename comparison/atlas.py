@@ -231,11 +231,11 @@ QUICK = AtlasConfig("quick", 4, 3, {"aspect_ratio": 1, "slenderness": 1, "fibre"
                      "disk": (SLENDERNESS,), "ellipse": (0.5,)}, "finer")
 """The quick atlas: 8 per side, 4 x 3 coarse nodes refined once (the fibre maps not at all), SS crossings
 only, no fibre stations, mesh check on 12 per side."""
-FULL = AtlasConfig("full", 5, 4, {"aspect_ratio": 2, "slenderness": 2, "fibre": 1}, 12, 5e-3, 5, None,
-                   {"aspect_ratio": (0.3, 0.5, 0.7, 0.85, 1.0),
-                    "slenderness": (0.03, 0.05, SLENDERNESS, 0.1, 0.14, 0.2), "fibre": (1.0, FIBRE_STIFFNESS, 100.0),
-                    "disk": (0.04, SLENDERNESS, 0.12), "ellipse": (0.5, 0.7)}, "coarser")
-"""The full atlas: 12 per side, 5 x 4 coarse nodes refined twice, every class, stations on every map."""
+FULL = AtlasConfig("full", 5, 4, {"aspect_ratio": 1, "slenderness": 1, "fibre": 0}, 12, 5e-3, 5, ("SS", "AA"),
+                   {"aspect_ratio": (0.5, 0.75, 1.0), "slenderness": (0.03, 0.05, SLENDERNESS, 0.1, 0.14, 0.2),
+                    "fibre": (FIBRE_STIFFNESS,), "disk": (0.04, SLENDERNESS, 0.12), "ellipse": (0.5, 0.75)}, "coarser")
+"""The full atlas: 12 per side, 5 x 4 coarse nodes refined once (the fibre maps not at all), the SS and AA
+crossings (the dome's first losses of stability; SA and AS come far past them) to 5e-3, mesh check on 8 per side."""
 
 
 def atlas_maps(config=QUICK):
@@ -817,9 +817,10 @@ def scaling_points(maps, bath=Bath(), model=None):
     list of dict
         ``{"map", "family", "y", "alpha", "error", "kind"}`` (``kind`` ``"crossing"`` or
         ``"unfolded"``), ``slenderness``, ``aspect_ratio``, ``kappa_bar`` (``|kappa_o| h`` of
-        ``model``, default :data:`platetheory.curvature.DEFAULT_MODEL`, at the critical ``alpha``)
-        and ``eps2`` (reading -> its
-        ``eps^2 = kappa_ob h / C``); one point per distinct plate.
+        ``model``, default :data:`platetheory.curvature.DEFAULT_MODEL`, at the critical ``alpha``),
+        ``kappa_bar_error`` (half its change across ``alpha -+ error``: the critical value's error
+        bar carried over) and ``eps2`` (reading -> its ``eps^2 = kappa_ob h / C``); one point
+        per distinct plate.
     """
     from platetheory.curvature import DEFAULT_MODEL, natural_curvature
     from platetheory.threshold import bifurcation_curvature
@@ -833,15 +834,21 @@ def scaling_points(maps, bath=Bath(), model=None):
             if point is None:
                 continue
             plate = m.spec.plate_at(point["value"], st.y, bath)
-            key = (plate.layers, plate.length, plate.thickness)
+            key = plate  # one row per distinct plate (planform included): equal stations of two maps count once
             if key in seen:
                 continue
             seen.add(key)
             h = plate.thickness
+
+            def kappa_bar(alpha, y=st.y, spec=m.spec):
+                return abs(natural_curvature(spec.plate_at(alpha, y, bath), bath, model or DEFAULT_MODEL)) * h
+
+            lo, hi = point["value"] - point["error"], min(point["value"] + point["error"], 1.0)
             out.append({"map": m.spec.name, "family": m.spec.family, "y": st.y, "alpha": point["value"],
                         "error": point["error"], "kind": "crossing" if st.first else "unfolded",
                         "slenderness": plate.slenderness, "aspect_ratio": plate.aspect_ratio,
                         "kappa_bar": abs(natural_curvature(plate, bath, model or DEFAULT_MODEL)) * h,
+                        "kappa_bar_error": 0.5 * abs(kappa_bar(lo) - kappa_bar(hi)),
                         "eps2": {r: bifurcation_curvature(plate, r, bath) * h / BIFURCATION_CONSTANT
                                  for r in READINGS}})
     return out
@@ -881,7 +888,7 @@ def critical_table(maps, bath=Bath(), models=None):
             if st.first is None:
                 continue
             plate = m.spec.station_plate(st.y, bath)
-            key = (plate.layers, plate.length, plate.thickness)
+            key = plate  # one row per distinct plate (planform included): equal stations of two maps count once
             if key in seen:
                 continue
             seen.add(key)

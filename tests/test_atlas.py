@@ -198,13 +198,18 @@ def fake_crossing(point_dict):
 
 
 def test_planform_stations_join_the_scaling_test_without_cells(tmp_path):
-    names = ["hl-disk-1e7", "ar-ellipse-1e7"]
+    names = ["hl-1e7", "hl-disk-1e7", "ar-ellipse-1e7"]
     r = build_atlas(str(tmp_path / "atlas"), quick=True, jobs=1, maps=names, models=FAST, figures=False,
-                    cell_solver=_must_not_run, boundary_solver=fake_crossing)
-    assert [m.spec.name for m in r.maps] == names and all(m.cells == [] and m.leaves == [] for m in r.maps)
-    assert r.solves == 2  # one station each, no cell
+                    cell_solver=fake_cell, boundary_solver=fake_crossing)
+    square, *planforms = r.maps
+    assert [m.spec.name for m in planforms] == names[1:] and all(m.cells == m.leaves == [] for m in planforms)
+    assert r.solves == len(square.cells) + 3 + 2  # the square's cells and stations, one station per planform
     points = {p["family"]: p for p in r.scaling_points}
-    assert set(points) == {"disk, G_b 1e7", "ellipse, G_b 1e7"}
+    # the disk has the square's materials, side and thickness: it is still a plate of its own
+    assert set(points) == {"G_b 1e7", "disk, G_b 1e7", "ellipse, G_b 1e7"}
+    assert {row["family"] for row in r.critical} == set(points)
+    # near alpha 0.7, |kappa_o| h falls by about 4 % per 0.01 of alpha: about 1.2 % for +- 0.003
+    assert all(0 < p["kappa_bar_error"] < 0.02 * p["kappa_bar"] for p in r.scaling_points)
     disk = paper_plate(1e7, 0.7, planform="disk")
     assert points["disk, G_b 1e7"]["aspect_ratio"] == 1.0 and disk.planform == "disk"
     assert points["ellipse, G_b 1e7"]["aspect_ratio"] == 0.5

@@ -12,7 +12,7 @@ import sys
 import numpy as np
 import pytest
 
-from comparison.paper import STIFF_MODULUS, paper_plate
+from comparison.paper import SOFT_MODULUS, STIFF_MODULUS, paper_plate
 from conftest import APPENDIX_B_TOML, run_cli, run_cli_json, run_cli_subprocess
 from fem3d import MeshOptions, solve_steady_state
 from fem3d.bifurcation import dilated_start, follow_bifurcated_branches, locate_bifurcations, with_parameter
@@ -102,6 +102,30 @@ def test_no_crossing_gives_empty_critical(tmp_path):
     points = r["branches"][0]["points"]
     assert [p["value"] for p in points] == pytest.approx([0.8, 0.9, 1.0])
     assert all(p["stable"] for p in points) and r["wall_time_s"] > 0
+
+
+def test_thickness_crossing_of_the_soft_square():
+    """G_b 1e5, alpha 0.7: thinning the plate past h = 0.69 mm (8 per side) turns the dome into a saddle (SS)."""
+    r = locate_bifurcations(paper_plate(SOFT_MODULUS, 0.7), mesh=MESH, parameter="thickness", bounds=(6.4e-4, 7.4e-4),
+                            tol=TOL, intervals=1, classes=("SS",))
+    (c,) = r.critical
+    assert c.mode_class == "SS" and 6.4e-4 < c.value < 7.4e-4 and c.bracket_error <= TOL * c.value
+    signs = []
+    for value in (c.value * (1 - 2 * TOL), c.value * (1 + 2 * TOL)):
+        plate, bath = with_parameter(paper_plate(SOFT_MODULUS, 0.7), Bath(), "thickness", value)
+        signs.append(np.sign(solve_steady_state(plate, bath, MESH).lowest_eigenvalues["SS"]))
+    assert signs == [-1.0, 1.0]  # thinner plates bend past the threshold
+    for p in r.branch:
+        assert p.state.stable == (p.value > c.value) == all(lam > 0 for lam in p.state.lowest_eigenvalues.values())
+
+
+def test_aspect_ratio_has_no_crossing_and_a_stable_branch():
+    """Off the square the transition is unfolded (no x <-> y symmetry): no class changes sign in AR 1.2-1.6."""
+    r = locate_bifurcations(paper_plate(STIFF_MODULUS, 0.7), mesh=MESH, parameter="aspect_ratio", bounds=(1.2, 1.6),
+                            tol=TOL, intervals=1)
+    assert r.success and r.critical == []
+    for p in r.branch:
+        assert p.state.stable and all(lam > 0 for lam in p.state.lowest_eigenvalues.values())
 
 
 def test_uniform_dilation_warm_start_is_exact():
