@@ -23,7 +23,8 @@ The half-width of the final bracket (``bracket_error``) bounds where the zero of
 ``lambda_c`` lies on the mesh solved. Its discretisation error is estimated as
 in :mod:`fem3d.accuracy`: ``mesh_check`` locates the crossing again on the
 neighbouring level of :data:`fem3d.accuracy.IN_PLANE_LEVELS` (``"finer"``, or
-``"coarser"`` for a mesh of at least 12 per side), and the change ``d`` of the
+``"coarser"`` for a mesh of at least 12 per side; ``"auto"``, the default, takes
+the cheaper coarser level where it exists), and the change ``d`` of the
 secant estimate between the two meshes bounds the error of the mesh solved by
 ``COARSE_SAFETY d`` (it is the coarser of the two) or ``SAFETY d`` (the finer),
 for any convergence order ``p >= 1`` at the ladder's ratio 1.5. ``error`` is
@@ -441,14 +442,22 @@ def _refine(tracker, name, lo, hi, tol, mesh=None, record=True):
     return lo, hi, steps, True
 
 
-#: ``mesh_check`` directions: the neighbouring level of :data:`fem3d.accuracy.IN_PLANE_LEVELS` located again.
-MESH_CHECKS = ("finer", "coarser")
+#: ``mesh_check`` directions: the neighbouring level of :data:`fem3d.accuracy.IN_PLANE_LEVELS` located again
+#: (``"auto"``: coarser from :data:`fem3d.accuracy.MIN_ESTIMATED_LEVEL` per side on, else finer).
+MESH_CHECKS = ("auto", "finer", "coarser")
+
+
+def _direction(n, mesh_check):
+    """The probe direction of ``mesh_check`` on an ``n``-per-side mesh."""
+    if mesh_check not in MESH_CHECKS:
+        raise ParameterError("mesh_check", mesh_check, f"None or one of {', '.join(map(repr, MESH_CHECKS))}")
+    if mesh_check == "auto":
+        return "coarser" if n >= MIN_ESTIMATED_LEVEL else "finer"
+    return mesh_check
 
 
 def _check_level(n, direction):
     """Elements per side of the ``direction`` probe of an ``n``-per-side mesh (ParameterError if there is none)."""
-    if direction not in MESH_CHECKS:
-        raise ParameterError("mesh_check", direction, f"None, {' or '.join(repr(d) for d in MESH_CHECKS)}")
     if direction == "finer":
         finer = [k for k in IN_PLANE_LEVELS if k > n]
         if not finer:
@@ -564,7 +573,7 @@ def follow_bifurcated_branches(result, plate, bath=Bath(), mesh=MeshOptions(), *
 
 
 def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bounds, tol=1e-3,
-                        intervals=DEFAULT_INTERVALS, mesh_check=None, classes=None, **solve_kwargs):
+                        intervals=DEFAULT_INTERVALS, mesh_check="auto", classes=None, **solve_kwargs):
     """Critical values of ``parameter`` in ``range`` where the symmetric state loses (or gains) stability.
 
     Parameters
@@ -583,10 +592,12 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
     intervals : int
         Continuation stations across the range, minus one, in [1, 100]; a crossing is found
         when it changes the sign of a class's lowest eigenvalue between two stations.
-    mesh_check : {None, "finer", "coarser"}
+    mesh_check : {"auto", "finer", "coarser", None}
         Locate each crossing again on the neighbouring level of
         :data:`fem3d.accuracy.IN_PLANE_LEVELS` and add the discretisation error bound
-        to its ``error`` (module docstring); ``"coarser"`` needs at least 12 per side.
+        to its ``error`` (module docstring); ``"coarser"`` needs at least 12 per side,
+        ``"auto"`` takes it there and ``"finer"`` below; None: no check, ``error`` is the
+        bracket alone.
     classes : sequence of str, optional
         Reflection classes whose crossings are located (default: every class); a crossing of
         another class is not refined (its states still show its sign), which saves its solves.
@@ -620,8 +631,9 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
     valid = REFLECTION_CLASSES + ("full",)
     if classes is not None and (isinstance(classes, str) or not set(classes) <= set(valid) or not classes):
         raise ParameterError("classes", classes, f"a non-empty sequence of {', '.join(valid)}")
-    if mesh_check is not None:
-        _check_level(mesh.elements_per_side, mesh_check)
+    direction = None if mesh_check is None else _direction(mesh.elements_per_side, mesh_check)
+    if direction is not None:
+        _check_level(mesh.elements_per_side, direction)
     tracker = _Tracker(plate, bath, mesh, parameter, (a, b), solve_kwargs)
     stations = [float(v) for v in np.linspace(a, b, intervals + 1)]
     # March from the end with fewer negative directions: a warm start from a stable symmetric
@@ -646,7 +658,7 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
             value = 0.5 * (lo.value + hi.value)
             near = lo if value - lo.value <= hi.value - value else hi
             mode_name, shape = mode_shape(near.state, name)
-            check = None if mesh_check is None else _mesh_check(tracker, name, lo, hi, tol, mesh_check)
+            check = None if direction is None else _mesh_check(tracker, name, lo, hi, tol, direction)
             bracket = 0.5 * (hi.value - lo.value)
             mesh_error = None if check is None else _mesh_error(check)
             critical.append(CriticalPoint(value, bracket + (mesh_error or 0.0), name, (lo.value, hi.value),
@@ -659,7 +671,7 @@ def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bo
                else f"a crossing was not resolved to {tol:g} in {MAX_REFINEMENTS} steps")
     lost = sum(c.mesh_check is not None and c.mesh_error is None for c in critical)
     if lost:
-        message += (f"; the {mesh_check} mesh check lost {lost} crossing(s): their error is the bracket only, "
+        message += (f"; the {direction} mesh check lost {lost} crossing(s): their error is the bracket only, "
                     "without the discretisation error")
     return BifurcationResult(parameter, (a, b), critical, branch, success, 0 if success else 1, message, tol,
                              tracker.solves, tracker.newton, tracker.failed, first.elements_per_side,

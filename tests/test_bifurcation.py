@@ -107,7 +107,7 @@ def test_no_crossing_gives_empty_critical(tmp_path):
 def test_thickness_crossing_of_the_soft_square():
     """G_b 1e5, alpha 0.7: thinning the plate past h = 0.69 mm (8 per side) turns the dome into a saddle (SS)."""
     r = locate_bifurcations(paper_plate(SOFT_MODULUS, 0.7), mesh=MESH, parameter="thickness", bounds=(6.4e-4, 7.4e-4),
-                            tol=TOL, intervals=1, classes=("SS",))
+                            tol=TOL, intervals=1, classes=("SS",), mesh_check=None)
     (c,) = r.critical
     assert c.mode_class == "SS" and 6.4e-4 < c.value < 7.4e-4 and c.bracket_error <= TOL * c.value
     signs = []
@@ -186,6 +186,13 @@ def test_api_errors(kwargs, name):
     with pytest.raises(ParameterError) as info:
         locate_bifurcations(paper_plate(1e7, 0.7), mesh=MESH, **args)
     assert info.value.name == name
+
+
+def test_auto_mesh_check_takes_the_cheaper_coarser_level_where_it_is_in_the_asymptotic_range():
+    from fem3d.bifurcation import _check_level, _direction
+
+    assert [(_direction(n, "auto"), _check_level(n, _direction(n, "auto"))) for n in (4, 8, 12, 18)] == [
+        ("finer", 8), ("finer", 12), ("coarser", 8), ("coarser", 12)]
 
 
 @pytest.fixture

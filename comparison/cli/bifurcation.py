@@ -3,7 +3,7 @@
 Usage::
 
     gelsheets bifurcation SCENE --parameter NAME --range A B [--json] [--tol T]
-                                [--intervals N] [--mesh-check [finer|coarser]] [--follow] [--figure FILE.png]
+                                [--intervals N] [--mesh-check auto|finer|coarser|none] [--follow] [--figure FILE.png]
 
 The symmetric state of the scene is followed by continuation across
 ``[A, B]`` and every sign change of a reflection class's lowest eigenvalue is
@@ -49,10 +49,10 @@ def add_bifurcation(subparsers):
                    help=f"relative tolerance on each critical value, in [1e-6, 0.1] (default {DEFAULT_TOLERANCE:g})")
     p.add_argument("--intervals", metavar="N", default="6",
                    help="continuation intervals across the range, an integer in [1, 100] (default 6)")
-    p.add_argument("--mesh-check", nargs="?", const="finer", default=None, metavar="finer|coarser",
-                   help="locate each crossing again on the next finer (default) or coarser in-plane mesh level "
-                        "and add the discretisation error bound to its error bar ('coarser' needs at least 12 "
-                        "per side)")
+    p.add_argument("--mesh-check", default="auto", metavar="auto|finer|coarser|none",
+                   help="locate each crossing again on the next finer or coarser in-plane mesh level and add the "
+                        "discretisation error bound to its error bar ('coarser' needs at least 12 per side; "
+                        "default auto: coarser there, finer below; none: the error bar is the bracket only)")
     p.add_argument("--follow", action="store_true",
                    help="switch onto the branches born at the first critical point (both signs of its mode) "
                         "and follow them across the rest of the range")
@@ -94,8 +94,8 @@ def _arguments(args):
         raise ParameterError("--intervals", args.intervals, "an integer in [1, 100]") from None
     if not 1 <= intervals <= 100:
         raise ParameterError("--intervals", args.intervals, "an integer in [1, 100]")
-    if args.mesh_check not in (None, "finer", "coarser"):
-        raise ParameterError("--mesh-check", args.mesh_check, "finer or coarser (no value: finer)")
+    if args.mesh_check not in ("auto", "finer", "coarser", "none"):
+        raise ParameterError("--mesh-check", args.mesh_check, "auto, finer, coarser or none")
     return args.parameter, (lo, hi), tol, intervals
 
 
@@ -127,7 +127,8 @@ def run_bifurcation(args):
             raise ParameterError("--range", " ".join(args.range), exc.valid) from None
     try:
         result = locate_bifurcations(scene.plate, scene.bath, scene.mesh, parameter=parameter, bounds=bounds,
-                                     tol=tol, intervals=intervals, mesh_check=args.mesh_check)
+                                     tol=tol, intervals=intervals,
+                                     mesh_check=None if args.mesh_check == "none" else args.mesh_check)
     except ParameterError as exc:
         if exc.name != "mesh_check":
             raise
