@@ -14,14 +14,19 @@ follow the curve to third order in the element size.
 
 from dataclasses import dataclass
 import math
+from typing import TYPE_CHECKING
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from skfem import ElementHex2, MeshHex, MeshHex2
 
 from platetheory.errors import ParameterError
 
 from .options import MeshOptions
+
+if TYPE_CHECKING:
+    from platetheory.models import LayeredPlate
 
 __all__ = ["MeshOptions", "PlateMesh", "plate_mesh", "quarter_is_exact", "MeshResolutionWarning",
            "ASPECT_RATIO_WARN", "ASPECT_RATIO_MAX", "check_aspect_ratio", "MIN_OGRID_ELEMENTS", "MeshQuality",
@@ -130,7 +135,7 @@ class PlateMesh:
         return a * U, b * V
 
 
-def quarter_is_exact(plate):
+def quarter_is_exact(plate: "LayeredPlate") -> bool:
     """True when the plate is symmetric about ``x = 0`` and ``y = 0``.
 
     Reflections in those planes map the problem onto itself iff every fibre
@@ -142,7 +147,7 @@ def quarter_is_exact(plate):
     return True
 
 
-def plate_mesh(plate, options=MeshOptions()):
+def plate_mesh(plate: "LayeredPlate", options: MeshOptions = MeshOptions()) -> PlateMesh:
     """Build the structured mesh of ``plate`` for ``options``.
 
     Examples
@@ -159,6 +164,7 @@ def plate_mesh(plate, options=MeshOptions()):
     ell = plate.width
     a, b = 0.5 * plate.length / ell, 0.5 * plate.width / ell
     n = options.elements_per_side
+    assert n is not None  # MeshOptions fills in its defaults
     interfaces = np.asarray(plate.interfaces) / ell
     if plate.planform != "rectangle":
         return _ogrid_plate_mesh(plate, options, quarter, (a, b), interfaces)
@@ -175,7 +181,7 @@ def plate_mesh(plate, options=MeshOptions()):
     return PlateMesh(mesh, layer, quarter, ell, 0.5 * plate.thickness / ell, (a, b), interfaces)
 
 
-def check_aspect_ratio(element_size, thickness, side, elements_per_side):
+def check_aspect_ratio(element_size: float, thickness: float, side: float, elements_per_side: int) -> float:
     """Warn or refuse when elements are too wide for the plate's thickness (``MeshOptions`` docstring).
 
     Parameters
@@ -224,7 +230,7 @@ def _z_levels(interfaces, per_layer):
                           + [interfaces[-1:]])
 
 
-def square_to_disk(U, V):
+def square_to_disk(U: ArrayLike, V: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The elliptical grid map of the square ``[-1, 1]^2`` onto the unit disk, for sampling a round plate.
 
     ``x = u sqrt(1 - v^2/2)``, ``y = v sqrt(1 - u^2/2)``: smooth, the square's sides
@@ -345,7 +351,7 @@ class MeshQuality:
     area: float
 
 
-def mesh_quality(mesh):
+def mesh_quality(mesh: "MeshHex | MeshHex2") -> MeshQuality:
     """:class:`MeshQuality` of a :class:`skfem.MeshHex` or :class:`skfem.MeshHex2`.
 
     >>> q = mesh_quality(MeshHex.init_tensor(np.linspace(0, 1, 3), np.linspace(0, 2, 3), [0.0, 0.5]))

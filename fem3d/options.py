@@ -33,7 +33,7 @@ DEFAULT_ELEMENTS_PER_LAYER = 1
 """Elements through each layer when none is given."""
 
 
-def check_imperfection(name, value):
+def check_imperfection(name: str, value: object) -> float:
     """The amplitude of a cylindrical start imperfection as a float in [0, 1] (units of the plate width L2).
 
     The one validator of this parameter, for the solver, the sweeps and the command line.
@@ -44,7 +44,7 @@ def check_imperfection(name, value):
         raise ParameterError(name, value, f"{err.valid} (units of the plate width L2)") from None
 
 
-def check_tolerance(name, value):
+def check_tolerance(name: str, value: object) -> float:
     """A relative tolerance of the principal curvatures as a float in [1e-5, 0.5].
 
     The one validator of this parameter, for the tolerance loop, the scene and the command line.
