@@ -45,15 +45,22 @@ anywhere, so every accepted iterate keeps ``J > 1`` at every quadrature point
 (Armijo condition; halving, arc first, when no trial at ``t = 1`` passes).
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 import time
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 import scipy.sparse as sp
 
 from platetheory.errors import SolverError
 
-__all__ = ["ConvergenceError", "IterationRecord", "NewtonProgress", "NewtonResult", "minimize_energy", "arc_step"]
+if TYPE_CHECKING:
+    from .linsolve import LinearSolver
+
+__all__ = ["ConvergenceError", "IterationRecord", "NewtonProgress", "NewtonResult", "EnergyProblem",
+           "minimize_energy", "arc_step"]
 
 
 class ConvergenceError(SolverError):
@@ -175,12 +182,30 @@ class NewtonResult:
     records: list = field(default_factory=list, repr=False)
 
 
-def minimize_energy(problem, x0, linear_solver, maxiter=60, xtol=1e-10, *, escape_saddles=False, progress=None):
+class EnergyProblem(Protocol):
+    """What :func:`minimize_energy` needs of a problem; :class:`fem3d.assembly.SwellingProblem` is one."""
+
+    def energy(self, u: NDArray[np.float64]) -> float:
+        """Energy of the full DOF vector ``u`` (``+inf`` where it is not admissible)."""
+
+    def residual(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Gradient of the energy on the free DOFs."""
+
+    def residual_and_tangent(self, u: NDArray[np.float64]) -> tuple[NDArray[np.float64], sp.csr_matrix]:
+        """Gradient and Hessian of the energy on the free DOFs."""
+
+    def full_vector(self, u_free: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The full DOF vector of free-DOF values."""
+
+
+def minimize_energy(problem: EnergyProblem, x0: ArrayLike, linear_solver: "LinearSolver", maxiter: int = 60,
+                    xtol: float = 1e-10, *, escape_saddles: bool = False,
+                    progress: Callable[[NewtonProgress], object] | None = None) -> NewtonResult:
     """Minimise ``problem.energy`` over the free DOFs from ``x0``.
 
     Parameters
     ----------
-    problem : object
+    problem : EnergyProblem
         Has ``energy(u)``, ``residual(u)``, ``residual_and_tangent(u)`` and
         ``full_vector(x)`` (see :class:`fem3d.assembly.SwellingProblem`).
     x0 : ndarray
@@ -258,7 +283,8 @@ def minimize_energy(problem, x0, linear_solver, maxiter=60, xtol=1e-10, *, escap
     raise ConvergenceError("no convergence", maxiter, res.residual_history, res.records)
 
 
-def arc_step(d, a):
+def arc_step(d: NDArray[np.float64],
+             a: NDArray[np.float64] | None) -> Callable[[float, bool], NDArray[np.float64]]:
     """The search path ``dx(t) = t d + t^2 a / 2``, as ``path(t, curved) -> dx``.
 
     ``curved=False`` (or ``a is None``) gives the straight line ``t d``. The

@@ -7,6 +7,7 @@ from the smallest eigenvalues of the constrained tangent -> curvatures, volume
 ratios, timings in a :class:`SteadyState`.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 import os
 import time
@@ -16,17 +17,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from platetheory.errors import ParameterError
-from platetheory.models import Bath, check_real
+from platetheory.models import Bath, LayeredPlate, check_real
 from platetheory.swelling import fibre_free_swelling, free_swelling_stretch
 
 from .assembly import SwellingProblem
 from .contact import self_contact
 from .curvature import fe_curvature, fit_curvature, fit_midline_curvature, mid_surface_points
-from .linsolve import LINEAR_SOLVERS, default_linear_solver
+from .linsolve import LINEAR_SOLVERS, LinearSolver, default_linear_solver
 from .continuation import contrast_continuation, start_curvatures
 from .mesh import MeshOptions, plate_mesh, quarter_is_exact
 from .resources import check_resources, estimate_resources, peak_memory_mb
-from .newton import ConvergenceError, minimize_energy
+from .newton import ConvergenceError, NewtonProgress, minimize_energy
 from .stability import StabilityResult, analyse_stability
 
 __all__ = ["SteadyState", "solve_steady_state", "FIT_SAMPLES"]
@@ -390,9 +391,12 @@ def _deformed_aspect_ratio(problem, u):
     return float(np.linalg.norm(r[1] - r[0]) / np.linalg.norm(r[3] - r[2]))
 
 
-def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0.0, linear_solver=None,
-                       bent_start=True, continuation=True, stability=True, maxiter=60, start=None,
-                       escape_saddles=None, progress=None):
+def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptions = MeshOptions(), *,
+                       imperfection: float = 0.0, linear_solver: str | LinearSolver | None = None,
+                       bent_start: bool = True, continuation: bool = True, stability: bool = True, maxiter: int = 60,
+                       start: Callable[[NDArray[np.float64]], ArrayLike] | None = None,
+                       escape_saddles: bool | None = None,
+                       progress: Callable[[NewtonProgress], object] | None = None) -> SteadyState:
     """Steady swollen state of ``plate`` in ``bath`` by 3D finite elements.
 
     Parameters
@@ -446,6 +450,7 @@ def solve_steady_state(plate, bath=Bath(), mesh=MeshOptions(), *, imperfection=0
     if not isinstance(bath, Bath):
         raise ParameterError("bath", bath, "a platetheory.models.Bath")
     imperfection = check_real("imperfection", imperfection, 0.0, 1.0)
+    assert mesh.elements_per_side is not None and mesh.elements_per_layer is not None  # MeshOptions fills them in
     solver_name = linear_solver if isinstance(linear_solver, str) else "auto"
     if isinstance(linear_solver, str):
         if linear_solver not in LINEAR_SOLVERS:
