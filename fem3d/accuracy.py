@@ -41,7 +41,7 @@ import warnings
 import numpy as np
 
 from platetheory.errors import ParameterError
-from platetheory.models import Bath
+from platetheory.models import Bath, LayeredPlate
 
 from .curvature import fit_curvature
 from .mesh import MeshOptions
@@ -247,7 +247,8 @@ def _estimate(ladder, n, m):
     return ErrorEstimate(errors, e_h, e_z, e_fit, list(ladder.log)), v
 
 
-def estimate_error(plate, bath=Bath(), mesh=MeshOptions(), **solve_kwargs):
+def estimate_error(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptions = MeshOptions(),
+                   **solve_kwargs: Any) -> AccurateState:
     """Solve on ``mesh`` and estimate the discretisation error of every reported scalar.
 
     Costs two extra solves, warm-started from the first: on the next coarser in-plane
@@ -279,8 +280,9 @@ def estimate_error(plate, bath=Bath(), mesh=MeshOptions(), **solve_kwargs):
     return AccurateState(ladder.states[(n, m)], est, None, True, wall_time_s=time.perf_counter() - t0)
 
 
-def solve_to_tolerance(plate, bath=Bath(), tolerance=1e-2, *, mesh=MeshOptions(), max_dofs=DEFAULT_MAX_DOFS,
-                       **solve_kwargs):
+def solve_to_tolerance(plate: LayeredPlate, bath: Bath = Bath(), tolerance: float = 1e-2, *,
+                       mesh: MeshOptions = MeshOptions(), max_dofs: int = DEFAULT_MAX_DOFS,
+                       **solve_kwargs: Any) -> AccurateState:
     """Refine until the estimated relative error of the principal curvatures is below ``tolerance``.
 
     Starts on ``mesh`` (default 12 elements per side, 1 per layer); after each
@@ -313,6 +315,7 @@ def solve_to_tolerance(plate, bath=Bath(), tolerance=1e-2, *, mesh=MeshOptions()
     stability = solve_kwargs.pop("stability", True)
     ladder = _Ladder(plate, bath, mesh.element, dict(solve_kwargs, symmetry=mesh.symmetry))
     n, m = mesh.elements_per_side, mesh.elements_per_layer
+    assert n is not None and m is not None  # MeshOptions fills in its defaults
     n = max(n, MIN_ESTIMATED_LEVEL)
     history, reason = [], ""
     previous = None

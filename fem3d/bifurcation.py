@@ -36,20 +36,23 @@ gradient only, so a uniform dilation maps equilibria exactly onto equilibria;
 a dilation in one direction is the nearest such map.
 """
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 import math
 import time
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from platetheory.errors import ParameterError
-from platetheory.models import Bath, check_real
+from platetheory.models import Bath, LayeredPlate, check_real
 
 from .accuracy import COARSE_SAFETY, IN_PLANE_LEVELS, MIN_ESTIMATED_LEVEL, SAFETY
 from .branches import mode_at, switch_branch
 from .mesh import MeshOptions
 from .newton import ConvergenceError
-from .solve import solve_steady_state
+from .solve import SteadyState, solve_steady_state
 from .stability import REFLECTION_CLASSES
 
 __all__ = ["PARAMETERS", "BifurcationResult", "CriticalPoint", "BranchPoint", "Branch", "check_parameter",
@@ -238,7 +241,7 @@ def _replace_layers(plate, layers):
     return replace(plate, layers=tuple(layers))
 
 
-def check_parameter(plate, name):
+def check_parameter(plate: LayeredPlate, name: str) -> None:
     """Raise unless scene parameter ``name`` applies to ``plate``.
 
     Raises
@@ -255,7 +258,7 @@ def check_parameter(plate, name):
         raise ParameterError(name, "a scene without fibres", "a scene with a fibre_direction in at least one layer")
 
 
-def with_parameter(plate, bath, name, value):
+def with_parameter(plate: LayeredPlate, bath: Bath, name: str, value: float) -> tuple[LayeredPlate, Bath]:
     """``(plate, bath)`` with scene parameter ``name`` set to ``value`` (SI).
 
     ``alpha`` sets the top modulus to ``alpha G_b``; ``beta`` the top layer's
@@ -312,7 +315,7 @@ def with_parameter(plate, bath, name, value):
         raise ParameterError(name, value, f"a value for which the scene stays valid ({exc})") from None
 
 
-def dilated_start(state, scale):
+def dilated_start(state: SteadyState, scale: ArrayLike) -> Callable[[ArrayLike], NDArray[np.float64]]:
     """Warm start for a plate dilated by ``scale = (sx, sy, sz)``: ``u'(X) = D u(D^-1 X)``.
 
     Exact for a uniform dilation (the energy depends on the deformation gradient
@@ -328,7 +331,7 @@ def _dims(plate):
     return np.array([plate.length, plate.width, plate.thickness])
 
 
-def mode_shape(state, mode_class):
+def mode_shape(state: SteadyState, mode_class: str) -> tuple[str, dict[str, float]]:
     """``(name, {"x2", "y2", "xy"})`` of the lowest mode of class ``mode_class`` of ``state``.
 
     The mode's normal displacement on the dry mid-plane of the full plate is fitted
@@ -339,6 +342,7 @@ def mode_shape(state, mode_class):
     the name of the largest quadratic term.
     """
     verdict = state.stability
+    assert verdict is not None, "a state solved with stability=True"
     cls = next(c for c in verdict.classes if c.name == mode_class)
     problem = state.problem
     pm = problem.plate_mesh
@@ -529,8 +533,9 @@ def _follow(tracker, critical, far_end, intervals, amplitude):
     return branches
 
 
-def follow_bifurcated_branches(result, plate, bath=Bath(), mesh=MeshOptions(), *, intervals=DEFAULT_INTERVALS,
-                               amplitude=0.02, **solve_kwargs):
+def follow_bifurcated_branches(result: BifurcationResult, plate: LayeredPlate, bath: Bath = Bath(),
+                               mesh: MeshOptions = MeshOptions(), *, intervals: int = DEFAULT_INTERVALS,
+                               amplitude: float = 0.02, **solve_kwargs: Any) -> list[Branch]:
     """Switch onto the branches born at ``result``'s first critical point and follow them over the range.
 
     The first critical point is the one nearest the stable end of the symmetric branch; the
@@ -563,8 +568,10 @@ def follow_bifurcated_branches(result, plate, bath=Bath(), mesh=MeshOptions(), *
     return _follow(tracker, first, far_end, intervals, amplitude)
 
 
-def locate_bifurcations(plate, bath=Bath(), mesh=MeshOptions(), *, parameter, bounds, tol=1e-3,
-                        intervals=DEFAULT_INTERVALS, mesh_check=None, classes=None, **solve_kwargs):
+def locate_bifurcations(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptions = MeshOptions(), *,
+                        parameter: str, bounds: tuple[float, float], tol: float = 1e-3,
+                        intervals: int = DEFAULT_INTERVALS, mesh_check: str | None = None,
+                        classes: Sequence[str] | None = None, **solve_kwargs: Any) -> BifurcationResult:
     """Critical values of ``parameter`` in ``range`` where the symmetric state loses (or gains) stability.
 
     Parameters

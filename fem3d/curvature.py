@@ -210,7 +210,8 @@ def deformed_points(problem: "SwellingProblem", u: NDArray[np.float64], X: NDArr
 _GRIDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def field_at(problem, U, X, Y, Z):
+def field_at(problem: "SwellingProblem", U: NDArray[np.float64], X: NDArray[np.float64], Y: NDArray[np.float64],
+             Z: NDArray[np.float64]) -> NDArray[np.float64]:
     """The finite-element field ``U`` (nodal rows, shape (nnodes, c)) at material points, shape (n, c).
 
     Evaluated exactly from the polynomial of the element holding each point. A

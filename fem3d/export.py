@@ -9,11 +9,19 @@ at their deformed positions (dry position plus displacement), so ParaView shows
 the swollen shape as it opens, without a "Reflect" or "Warp By Vector" filter.
 """
 
+from collections.abc import Mapping
+import os
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import NDArray
 from skfem import MeshHex
 
 from platetheory.errors import ParameterError
 from platetheory.files import atomic_path
+
+if TYPE_CHECKING:
+    from .assembly import SwellingProblem
 
 __all__ = ["write_vtu", "REFERENCES", "MIRROR_SIGNS"]
 
@@ -74,8 +82,9 @@ def _volume_ratio(sub, u):
     return np.linalg.det(F), corners[2].mean(axis=0)
 
 
-def write_vtu(path, problem, displacement, fields=None, *, reference="deformed", full_plate=True,
-              field_classes=None):
+def write_vtu(path: str | os.PathLike[str], problem: "SwellingProblem", displacement: NDArray[np.float64],
+              fields: Mapping[str, NDArray[np.float64]] | None = None, *, reference: str = "deformed",
+              full_plate: bool = True, field_classes: Mapping[str, str] | None = None) -> None:
     """Write the plate and its displacement to ``path`` (VTU, metres).
 
     Point data: ``displacement`` (m). Cell data: ``J`` (volume ratio of the
