@@ -1,8 +1,10 @@
 """Array-aware input validation built on :func:`platetheory.models.check_real`."""
 
 import math
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .errors import ParameterError
 from .models import check_real
@@ -10,7 +12,8 @@ from .models import check_real
 __all__ = ["check_array"]
 
 
-def check_array(name, value, lo=-math.inf, hi=math.inf, *, lo_open=False, hi_open=False, unit=""):
+def check_array(name: str, value: ArrayLike, lo: float = -math.inf, hi: float = math.inf, *, lo_open: bool = False,
+                hi_open: bool = False, unit: str = "") -> float | NDArray[np.float64]:
     """Return ``value`` as a float (scalar input) or float array, validated like ``check_real``.
 
     The first offending element is passed to :func:`check_real`, so the error
@@ -23,7 +26,7 @@ def check_array(name, value, lo=-math.inf, hi=math.inf, *, lo_open=False, hi_ope
     ...
     platetheory.errors.ParameterError: alpha = 2.0 is invalid; valid: finite real in [0, 1]
     """
-    kwargs = dict(lo_open=lo_open, hi_open=hi_open, unit=unit)
+    kwargs: dict[str, Any] = dict(lo_open=lo_open, hi_open=hi_open, unit=unit)
     if np.ndim(value) == 0 and not isinstance(value, np.ndarray):
         return check_real(name, value, lo, hi, **kwargs)
     arr = np.asarray(value)

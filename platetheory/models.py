@@ -311,7 +311,9 @@ class LayeredPlate:
 
 def bilayer(bottom_modulus: float, alpha: float, beta: float, thickness: float, length: float = 1e-2,
             width: float = 1e-2, *, chi: float = 0.4, chi_top: float | None = None,
-            top_fibres=None, bottom_fibres=None, fibre_stiffness=0.0, planform: str = "rectangle"):
+            top_fibres: tuple[float, float, float] | None = None,
+            bottom_fibres: tuple[float, float, float] | None = None, fibre_stiffness: float = 0.0,
+            planform: str = "rectangle") -> "LayeredPlate":
     """The paper's bilayer: bottom ``G_b``, top ``G_t = alpha G_b`` of thickness ``beta h``.
 
     Parameters

@@ -21,6 +21,7 @@ Any simple polygon is handled exactly by Green's theorem.
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._validate import check_array
 from .errors import ParameterError
@@ -29,7 +30,7 @@ __all__ = ["shape_factor", "mean_r4_rectangle", "shape_factor_rectangle", "mean_
            "shape_factor_ellipse", "MEAN_R4_COEFFICIENTS", "polygon_moments", "PolygonMoments", "shape_factor_polygon"]
 
 
-def shape_factor(mean_r4):
+def shape_factor(mean_r4: ArrayLike) -> float | np.ndarray:
     """``S = ((2/9) <r^4>)^(1/4)`` (m) from the polar fourth moment ``<r^4>`` (m^4), section 3.3.
 
     >>> round(shape_factor(4.5), 6)
@@ -45,7 +46,7 @@ MEAN_R4_COEFFICIENTS = {"rectangle": (1.0 / 80.0, 1.0 / 72.0), "disk": _ELLIPSE_
 each planform (the full axes of an ellipse; a disk is the ellipse ``L1 = L2``)."""
 
 
-def mean_r4_rectangle(length, width):
+def mean_r4_rectangle(length: ArrayLike, width: ArrayLike) -> float | np.ndarray:
     """``<r^4> = (L1^4 + L2^4)/80 + L1^2 L2^2/72`` (m^4) of an ``L1 x L2`` rectangle (docs/theory.md §5).
 
     >>> round(mean_r4_rectangle(2.0, 2.0), 6)
@@ -57,7 +58,7 @@ def mean_r4_rectangle(length, width):
     return c4 * (l1**4 + l2**4) + c22 * l1**2 * l2**2
 
 
-def shape_factor_rectangle(length, width):
+def shape_factor_rectangle(length: ArrayLike, width: ArrayLike) -> float | np.ndarray:
     """Shape factor (m) of an ``L1 x L2`` rectangle, vectorised (docs/theory.md §5).
 
     >>> round(shape_factor_rectangle(0.01, 0.01) / 0.01, 5)
@@ -66,7 +67,7 @@ def shape_factor_rectangle(length, width):
     return shape_factor(mean_r4_rectangle(length, width))
 
 
-def mean_r4_ellipse(semi_axis_a, semi_axis_b):
+def mean_r4_ellipse(semi_axis_a: ArrayLike, semi_axis_b: ArrayLike) -> float | np.ndarray:
     """``<r^4> = (a^4 + b^4)/8 + a^2 b^2/12`` (m^4) of an ellipse with semi-axes ``a``, ``b`` (docs/theory.md §5).
 
     >>> float(mean_r4_ellipse(1.0, 1.0)) == 1 / 3
@@ -78,7 +79,7 @@ def mean_r4_ellipse(semi_axis_a, semi_axis_b):
     return 16.0 * (c4 * (a**4 + b**4) + c22 * a**2 * b**2)
 
 
-def shape_factor_ellipse(semi_axis_a, semi_axis_b):
+def shape_factor_ellipse(semi_axis_a: ArrayLike, semi_axis_b: ArrayLike) -> float | np.ndarray:
     """Shape factor (m) of an ellipse with semi-axes ``a``, ``b`` (:func:`mean_r4_ellipse`).
 
     >>> bool(np.isclose(shape_factor_ellipse(1.0, 1.0), shape_factor_disk(1.0)))
@@ -87,7 +88,7 @@ def shape_factor_ellipse(semi_axis_a, semi_axis_b):
     return shape_factor(mean_r4_ellipse(semi_axis_a, semi_axis_b))
 
 
-def shape_factor_disk(radius):
+def shape_factor_disk(radius: ArrayLike) -> float | np.ndarray:
     """Shape factor (m) of a disk: ``S = (2/27)^(1/4) R = 0.52169 R`` (docs/theory.md §5).
 
     >>> round(shape_factor_disk(2.0), 4)
@@ -160,7 +161,7 @@ def _check_simple(v):
             raise ParameterError("vertices", v.tolist(), "a simple (non-self-intersecting) polygon")
 
 
-def polygon_moments(vertices):
+def polygon_moments(vertices: ArrayLike) -> PolygonMoments:
     """Area, centroid and ``<r^4>`` of a simple polygon, exact by Green's theorem.
 
     Area integrals become edge integrals, ``∫ x^4 dA = ∮ x^5/5 dy``,
@@ -196,11 +197,11 @@ def polygon_moments(vertices):
     return PolygonMoments(abs(area), (cx, cy), float(i4 / area))
 
 
-def shape_factor_polygon(vertices):
+def shape_factor_polygon(vertices: ArrayLike) -> float:
     """Shape factor (m) of a simple polygon about its centroid (exact; see :func:`polygon_moments`).
 
     >>> square = [(0, 0), (1, 0), (1, 1), (0, 1)]
     >>> bool(np.isclose(shape_factor_polygon(square), shape_factor_rectangle(1, 1)))
     True
     """
-    return shape_factor(polygon_moments(vertices).mean_r4)
+    return float(shape_factor(polygon_moments(vertices).mean_r4))

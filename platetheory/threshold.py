@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._validate import check_array
 from .curvature import DEFAULT_MODEL, is_flat, natural_curvature
@@ -72,7 +73,7 @@ in cross-section, is 1.43).
 """
 
 
-def revision_factor(alpha, beta):
+def revision_factor(alpha: ArrayLike, beta: ArrayLike) -> float | np.ndarray:
     """``f(alpha, beta) = 1 - beta + beta alpha^(-1/5)`` of (3.15), vectorised.
 
     >>> round(float(revision_factor(0.7, 0.6)), 5)
@@ -83,7 +84,7 @@ def revision_factor(alpha, beta):
     return 1.0 - b + b * a**-0.2
 
 
-def dimensionless_threshold(eps):
+def dimensionless_threshold(eps: ArrayLike) -> float | np.ndarray:
     """``kappa_bar_ob = C eps^2`` of (3.14), ``eps = h/S``, vectorised.
 
     >>> round(float(dimensionless_threshold(1.0)), 5)
