@@ -73,10 +73,10 @@ def start_curvatures(kappa: float, thickness: float, length: float, width: float
     """
     if kappa == 0.0:
         return 0.0, 0.0
-    states = ritz_equilibria(abs(kappa), thickness, stretching_coefficient_rectangle(length, width))
+    states = ritz_equilibria(abs(kappa), thickness, float(stretching_coefficient_rectangle(length, width)))
     sign = math.copysign(1.0, kappa)
     if len(states) == 1:
-        return sign * states[0].kappa_1, sign * states[0].kappa_2
+        return sign * float(states[0].kappa_1), sign * float(states[0].kappa_2)
     if not seeded:
         return kappa, kappa
     return (0.0, kappa) if sign < 0 else (kappa, 0.0)

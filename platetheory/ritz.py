@@ -51,6 +51,7 @@ import math
 
 import numpy as np
 from numpy.polynomial import Polynomial, legendre
+from numpy.typing import ArrayLike
 
 from ._validate import check_array
 from .errors import ParameterError
@@ -72,13 +73,13 @@ class RitzState:
     the broadcast shape from :func:`ritz_curvatures` given arrays.
     """
 
-    kappa_1: float
-    kappa_2: float
-    branch: str  # "sphere" or "asymmetric"
-    stable: bool
+    kappa_1: float | np.ndarray
+    kappa_2: float | np.ndarray
+    branch: str | np.ndarray  # "sphere" or "asymmetric"
+    stable: bool | np.ndarray
 
 
-def stretching_coefficient_disk(radius):
+def stretching_coefficient_disk(radius: ArrayLike) -> float | np.ndarray:
     """``Q = R^4/384`` (m^4): ``U_s = Q E h K^2 A`` for a disk (exact; docs/theory.md §7).
 
     >>> stretching_coefficient_disk(2.0) == 16 / 384
@@ -88,7 +89,7 @@ def stretching_coefficient_disk(radius):
     return r**4 / 384.0
 
 
-def stretching_coefficient_ellipse(semi_axis_x, semi_axis_y):
+def stretching_coefficient_ellipse(semi_axis_x: ArrayLike, semi_axis_y: ArrayLike) -> float | np.ndarray:
     """``Q = a^4 b^4 / (48 (3 a^4 + 2 a^2 b^2 + 3 b^4))`` (m^4) of an ellipse of semi-axes ``a``, ``b`` (exact).
 
     >>> stretching_coefficient_ellipse(2.0, 2.0) == stretching_coefficient_disk(2.0)
@@ -100,7 +101,7 @@ def stretching_coefficient_ellipse(semi_axis_x, semi_axis_y):
     return a2 * a2 * b2 * b2 / (48.0 * (3.0 * a2 * a2 + 2.0 * a2 * b2 + 3.0 * b2 * b2))
 
 
-def stretching_coefficient(planform, length, width):
+def stretching_coefficient(planform: str, length: float, width: float) -> float | np.ndarray:
     """``Q`` (m^4) of a planform of extent ``length x width`` (m): rectangle, disk or ellipse.
 
     The planforms of :class:`platetheory.models.LayeredPlate`; a disk or an ellipse
@@ -156,7 +157,7 @@ def _rectangle_coefficient(aspect_ratio):
     return float(0.5 * load @ np.linalg.solve(stiffness, load) / aspect_ratio)
 
 
-def stretching_coefficient_rectangle(length, width):
+def stretching_coefficient_rectangle(length: ArrayLike, width: ArrayLike) -> float | np.ndarray:
     """``Q`` (m^4) with ``U_s = Q E h K^2 A`` for an ``L1 x L2`` rectangle of uniform Gaussian curvature.
 
     Ritz solution of the traction-free Airy problem (module docstring), a
@@ -173,7 +174,7 @@ def stretching_coefficient_rectangle(length, width):
     l1 = check_array("length", length, 0, math.inf, lo_open=True, unit="m")
     l2 = check_array("width", width, 0, math.inf, lo_open=True, unit="m")
     ar = check_array("aspect_ratio", np.divide(l1, l2), *_AR_RANGE)
-    if np.ndim(ar) == 0:
+    if isinstance(ar, float):
         return _rectangle_coefficient(ar) * l2**4
     unique, index = np.unique(ar, return_inverse=True)
     return np.array([_rectangle_coefficient(x) for x in unique])[index.reshape(ar.shape)] * l2**4
@@ -195,7 +196,8 @@ def _scalar_inputs(natural_curvature, thickness, stretching_coefficient, poisson
     return inputs
 
 
-def ritz_energy(kappa_1, kappa_2, natural_curvature, thickness, stretching_coefficient, poisson_ratio=0.5):
+def ritz_energy(kappa_1: ArrayLike, kappa_2: ArrayLike, natural_curvature: ArrayLike, thickness: ArrayLike,
+                stretching_coefficient: ArrayLike, poisson_ratio: float = 0.5) -> float | np.ndarray:
     """Energy per unit area divided by Young's modulus, ``e/E`` (m), vectorised.
 
     ``e/E = h^3/(24 (1-nu^2)) [(k1-ko)^2 + (k2-ko)^2 + 2 nu (k1-ko)(k2-ko)] + Q h (k1 k2)^2``.
@@ -209,7 +211,7 @@ def ritz_energy(kappa_1, kappa_2, natural_curvature, thickness, stretching_coeff
     return h**3 / (24.0 * (1.0 - nu**2)) * (d1**2 + d2**2 + 2.0 * nu * d1 * d2) + q * h * (k1 * k2) ** 2
 
 
-def pitchfork_curvature(thickness, stretching_coefficient, poisson_ratio=0.5):
+def pitchfork_curvature(thickness: float, stretching_coefficient: float, poisson_ratio: float = 0.5) -> float:
     """Natural curvature (1/m) at which the sphere branch loses stability: ``2 sqrt(K_c)/(1+nu)``.
 
     ``K_c = h^2 / (24 Q (1 + nu))``. For a disk with ``nu = 1/2`` this is
@@ -242,7 +244,8 @@ def _sphere_curvature(ko, h, q, nu):
     return k
 
 
-def ritz_equilibria(natural_curvature, thickness, stretching_coefficient, poisson_ratio=0.5):
+def ritz_equilibria(natural_curvature: float, thickness: float, stretching_coefficient: float,
+                    poisson_ratio: float = 0.5) -> tuple[RitzState, ...]:
     """All equilibria of the uniform-curvature model with ``kappa_1 >= kappa_2``, for one plate (scalars).
 
     Returns the sphere branch (stable up to the pitchfork) and, beyond the
@@ -266,7 +269,8 @@ def ritz_equilibria(natural_curvature, thickness, stretching_coefficient, poisso
     return sphere, RitzState(k1, k_c2 / k1, "asymmetric", True)
 
 
-def ritz_curvatures(natural_curvature, thickness, stretching_coefficient, poisson_ratio=0.5):
+def ritz_curvatures(natural_curvature: ArrayLike, thickness: ArrayLike, stretching_coefficient: ArrayLike,
+                    poisson_ratio: float = 0.5) -> RitzState:
     """Minimum-energy state of the uniform-curvature model (the stable equilibrium), vectorised.
 
     The sphere ``kappa_1 = kappa_2`` up to the pitchfork
