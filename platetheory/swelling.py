@@ -6,7 +6,10 @@ variable keeps both the bracket and the relative accuracy uniform over that
 range (docs/theory.md §2).
 """
 
+from collections.abc import Callable
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ._validate import check_array
 from .errors import NoSolutionError, ParameterError
@@ -21,7 +24,8 @@ MODULUS_RANGE = (1.0, 1e10)
 CHI_RANGE = (0.0, 1.5)
 
 
-def chemical_potential(volume_ratio, chi=0.4, bath=Bath()):
+def chemical_potential(volume_ratio: ArrayLike, chi: float | np.ndarray = 0.4,
+                       bath: Bath = Bath()) -> float | np.ndarray:
     """Chemical potential of the solvent in the gel, eq. (2.4).
 
     ``mu_hat(J) = R T [ln((J - 1)/J) + 1/J + chi/J^2]``.
@@ -51,7 +55,8 @@ def chemical_potential(volume_ratio, chi=0.4, bath=Bath()):
     return bath.molar_thermal_energy * (np.log1p(-1.0 / J) + 1.0 / J + chi / J**2)
 
 
-def reduced_chemical_potential(s, chi):
+def reduced_chemical_potential(s: float | np.ndarray, chi: float | np.ndarray) -> tuple[
+        float | np.ndarray, float | np.ndarray, float | np.ndarray, float | np.ndarray, float | np.ndarray]:
     """``mu_hat / (R T)`` and its derivative in ``s = ln(J - 1)``, free of cancellation near ``J = 1``.
 
     Also returns ``1/J`` and ``(J - 1)/J`` for the caller's elastic term.
@@ -68,7 +73,9 @@ def reduced_chemical_potential(s, chi):
     return value, slope, size, inv_J, excess_over_J
 
 
-def bracketed_newton(fun, lo, hi, x0, args, xtol=1e-14, maxiter=200):
+def bracketed_newton(fun: Callable[..., tuple[np.ndarray, np.ndarray, np.ndarray]], lo: float | np.ndarray,
+                     hi: float | np.ndarray, x0: np.ndarray, args: tuple[object, ...], xtol: float = 1e-14,
+                     maxiter: int = 200) -> NDArray[np.float64]:
     """Vectorised Newton for ``fun(x, *args) = (f, df/dx, size) = 0`` kept inside ``[lo, hi]``.
 
     ``size`` is the sum of the magnitudes of the terms of ``f``: once ``|f|`` is
@@ -178,7 +185,7 @@ def _bracketed_log_excess(g, chi, m):
     return bracketed_newton(_isotropic_residual, s_lo, s_hi, x0, args)
 
 
-def free_swelling_stretch(shear_modulus, chi=0.4, bath=Bath()):
+def free_swelling_stretch(shear_modulus: ArrayLike, chi: ArrayLike = 0.4, bath: Bath = Bath()) -> float | np.ndarray:
     """Isotropic free-swelling stretch ``l_o`` of a gel in a bath, eq. (2.7).
 
     Solves ``R T [ln((l^3-1)/l^3) + 1/l^3 + chi/l^6] + G Omega / l = mu_e`` exactly
@@ -224,7 +231,8 @@ def free_swelling_stretch(shear_modulus, chi=0.4, bath=Bath()):
     return stretch if stretch.ndim else float(stretch)
 
 
-def fibre_free_swelling(shear_modulus, fibre_stiffness, chi=0.4, bath=Bath()):
+def fibre_free_swelling(shear_modulus: ArrayLike, fibre_stiffness: ArrayLike, chi: ArrayLike = 0.4,
+                        bath: Bath = Bath()) -> tuple[float, float] | tuple[np.ndarray, np.ndarray]:
     """Free-swelling stretches of a fibre-reinforced gel, eq. (2.9).
 
     With ``F = l_par e (x) e + l_perp (I - e (x) e)``:

@@ -16,9 +16,12 @@ with ``dW/dJ = (mu_hat(J) - mu_e)/Omega = -p``, so ``P = dW/dF`` is the stress
 ['G', 'Omega', 'R', 'T', 'chi', 'mu_e']
 """
 
+from collections.abc import Callable
 import functools
+from typing import TypeVar
 
 import numpy as np
+from numpy.typing import NDArray
 import sympy as sp
 
 __all__ = ["energy_expression", "first_piola_expression", "tangent_expression", "numeric_functions",
@@ -29,8 +32,10 @@ _E = sp.Matrix(sp.symbols("e1:4", real=True))
 _F = sp.Matrix(3, 3, lambda i, j: sp.Symbol(f"F{i + 1}{j + 1}", real=True))
 _J = sp.Symbol("J", positive=True)
 
+_Derived = TypeVar("_Derived")
 
-def _once_per_flag(derive):
+
+def _once_per_flag(derive: Callable[[bool], _Derived]) -> Callable[..., _Derived]:
     """Cache ``derive(fibres)`` by ``bool(fibres)``: a derivation takes seconds, sympy objects are immutable."""
     cached = functools.lru_cache(maxsize=None)(derive)
 
@@ -50,7 +55,7 @@ def _volumetric(J):
     return (_R * _T / _OMEGA * ((J - 1) * sp.log(1 - 1 / J) + _CHI * (1 - 1 / J)) - _MU / _OMEGA * (J - 1))
 
 
-def chemical_potential_expression():
+def chemical_potential_expression() -> tuple[sp.Expr, sp.Symbol]:
     """``(mu_hat(J), J)``: ``mu_hat = mu_e + Omega dW_vol/dJ``, which must equal (2.4).
 
     >>> mu, J = chemical_potential_expression()
@@ -62,7 +67,7 @@ def chemical_potential_expression():
 
 
 @_once_per_flag
-def energy_expression(fibres=False):
+def energy_expression(fibres: bool = False) -> tuple[sp.Expr, sp.Matrix, tuple[sp.Symbol, ...]]:
     """``(W, F, params)``: the energy of docs/theory.md §1 as a sympy expression in the 9 entries of ``F``.
 
     Parameters
@@ -79,14 +84,14 @@ def energy_expression(fibres=False):
 
 
 @_once_per_flag
-def first_piola_expression(fibres=False):
+def first_piola_expression(fibres: bool = False) -> sp.Matrix:
     """``P = dW/dF`` as a 3 x 3 sympy Matrix (first Piola stress, Pa)."""
     w, F, _ = energy_expression(fibres)
     return sp.Matrix(3, 3, lambda i, j: sp.diff(w, F[i, j]))
 
 
 @_once_per_flag
-def tangent_expression(fibres=False):
+def tangent_expression(fibres: bool = False) -> sp.Array:
     """``A_iJkL = d^2 W / dF_iJ dF_kL`` as a rank-4 sympy Array."""
     P = first_piola_expression(fibres)
     return sp.Array([[[[sp.diff(P[i, j], _F[k, m]) for m in range(3)] for k in range(3)]
@@ -94,7 +99,9 @@ def tangent_expression(fibres=False):
 
 
 @_once_per_flag
-def numeric_functions(fibres=False):
+def numeric_functions(fibres: bool = False) -> tuple[Callable[..., NDArray[np.float64]],
+                                                     Callable[..., NDArray[np.float64]],
+                                                     Callable[..., NDArray[np.float64]]]:
     """NumPy callables ``(energy, first_piola, tangent)``, each ``f(F, *params)`` with ``F`` a 3x3 array.
 
     ``params`` are ``(G, R, T, Omega, chi, mu_e)`` and, with fibres, ``(gamma, e1, e2, e3)``.
@@ -115,7 +122,7 @@ def numeric_functions(fibres=False):
     return wrap(w), wrap(P), wrap(A)
 
 
-def asymptotic_mismatch_limit():
+def asymptotic_mismatch_limit() -> tuple[sp.Expr, sp.Expr]:
     """Leading-order free-swelling stretch for ``1/l^3 -> 0`` and the mismatch it implies, (2.8).
 
     With ``u = 1/l`` and ``g = G Omega/(R T)``, (2.7) at ``mu_e = 0`` reads
