@@ -89,11 +89,12 @@ def atlas_section(out, page_dir=None, *, build=False, **build_kwargs):
     fits = [f for f in data["scaling"] if not f["includes_unfolded"]]
     if fits:
         parts.append("<h3>Scaling test: critical |kappa_o| h = C eps^2</h3>"
-                     "<p>The constant C fitted through the origin over the 3D critical points, the relative "
-                     "spread of |kappa_o| h / eps^2 about it, and C against the printed 1.2141 of (3.14) and the "
-                     "Ritz 32/27, in percent.</p>" + row_io.to_html(
+                     "<p>The constant C fitted through the origin over the 3D critical points; the relative "
+                     "spread: the standard deviation of the points' own ratios |kappa_o| h / eps^2 over C (a "
+                     "reading that collapses the data has a small one); C against the printed 1.2141 of (3.14) "
+                     "and the Ritz 32/27, in percent.</p>" + row_io.to_html(
                          [{"reading of eps^2": f["variable"], "C": f"{f['constant']:.4g}",
-                           "spread": f"{100 * f['spread']:.1f} %", "points": f["points"],
+                           "relative spread": f"{100 * f['spread'] / f['constant']:.1f} %", "points": f["points"],
                            "C vs 1.2141": f"{100 * f['vs_printed']:+.1f} %",
                            "C vs 32/27": f"{100 * f['vs_ritz']:+.1f} %"} for f in fits]))
     figdir = os.path.join(out, "figures")
