@@ -122,7 +122,7 @@ def scaling_figure(path, points, fits):
     ----------
     path : str
     points : list of dict
-        :func:`comparison.atlas.scaling_points`.
+        :func:`comparison.atlas.scaling_points` (error bars: ``kappa_bar_error``).
     fits : list of dict
         :meth:`comparison.atlas.ScalingFit.to_dict` of each fit.
     """
@@ -136,9 +136,10 @@ def scaling_figure(path, points, fits):
                 for kind, mfc in (("crossing", None), ("unfolded", "white")):
                     sel = [p for p in points if p["family"] == family and p["kind"] == kind]
                     if sel:
-                        ax.plot([p["eps2"][reading] for p in sel], [p["kappa_bar"] for p in sel], "o",
-                                color=f"C{k}", mfc=mfc or f"C{k}",
-                                label=f"{family}{'' if kind == 'crossing' else ' (unfolded)'}")
+                        ax.errorbar([p["eps2"][reading] for p in sel], [p["kappa_bar"] for p in sel],
+                                    yerr=[p["kappa_bar_error"] for p in sel], fmt="o", color=f"C{k}",
+                                    mfc=mfc or f"C{k}", capsize=2, elinewidth=0.8,
+                                    label=f"{family}{'' if kind == 'crossing' else ' (unfolded)'}")
             xs = np.array([0.0, top])
             fit = next((f for f in fits if f["variable"] == reading and not f["includes_unfolded"]), None)
             if fit:
