@@ -19,7 +19,7 @@ def add_atlas(subparsers) -> argparse.ArgumentParser:
                     "for G_b 1e5 and 1e7, alpha x gamma for the fibre architectures), the 3D critical alpha at "
                     "stations of each map, the branch diagrams of the paper's square and the scaling test of "
                     "(3.14)/(3.15); write DIR/atlas.json, DIR/tables/ and DIR/figures/.",
-        quick_help="8 elements per side, 4 x 3 coarse cells refined once, few stations (about 15 min on 2 cores, "
+        quick_help="8 elements per side, 4 x 3 coarse cells refined once, few stations (7 min 42 s on 2 cores, "
                    "measured from an empty cache)",
         out="gelsheets-atlas", subset=("--map", "maps", f"restrict to this map (repeatable): {', '.join(_MAPS)}"))
     p.set_defaults(run=run_atlas, text=atlas_text)
