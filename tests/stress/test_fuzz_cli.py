@@ -198,8 +198,11 @@ def test_interrupted_solve_leaves_the_earlier_vtu_intact(tmp_path):
     (tmp_path / "scene.toml").write_text(_no_fibres(GOOD).replace("elements_per_side = 4", "elements_per_side = 16"))
     earlier = tmp_path / "out.vtu"
     earlier.write_text("earlier result")
+    # A shell that starts pytest in the background leaves SIGINT ignored, and children inherit that:
+    # restore the default so that the interrupt reaches the solve.
     proc = subprocess.Popen([sys.executable, "-m", "comparison.cli", "solve", "scene.toml", "--vtu", "out.vtu"],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(2.0)
     proc.send_signal(signal.SIGINT)
     proc.communicate(timeout=120)
