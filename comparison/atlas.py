@@ -50,7 +50,7 @@ from .scene import Scene, scene_from_dict
 from .sweep import SweepPoint, executor_for, run_sweep
 
 __all__ = ["ATLAS_VERSION", "SHAPE_CLASSES", "NO_STABLE_STATE", "DIAGONAL_ANGLE_DEG", "RITZ_DISK_CONSTANT",
-           "PREDICTIONS", "shape_class", "mirror_symmetric", "Axis", "MapSpec", "AtlasConfig", "QUICK", "FULL",
+           "PREDICTIONS", "shape_class", "Axis", "MapSpec", "AtlasConfig", "QUICK", "FULL",
            "ALPHA_AXIS", "BOUNDARY_BOUNDS", "atlas_maps", "AdaptiveGrid", "solve_cell", "solve_boundary",
            "MaterialTable", "material_table", "REDUCED_PARAMETERS", "reduced_critical_values", "diagram_overlays",
            "BoundaryStation", "AtlasMap", "ScalingFit", "fit_through_origin", "scaling_points", "scaling_fits",
@@ -957,11 +957,6 @@ def _region(kind):
     return "dome" if kind == "flat" else kind
 
 
-def mirror_symmetric(plate):
-    """True when ``x <-> y`` maps ``plate`` onto itself (a square without fibres)."""
-    return plate.length == plate.width and all(layer.fibre_direction is None for layer in plate.layers)
-
-
 def _cell(point, entry):
     fem = entry["fem"]
     base = {"x": point.params["x"], "y": point.params["y"]}
@@ -971,7 +966,7 @@ def _cell(point, entry):
     cell = {**base, **{k: fem[k] for k in ("shape_class", "stable", "kappa_1", "kappa_2", "energy", "switched")},
             "error": None}
     # the two rolls of a mirror-symmetric plate are mirror images of equal energy: one class
-    if cell["shape_class"] == "roll along y" and mirror_symmetric(point.scene.plate):
+    if cell["shape_class"] == "roll along y" and point.scene.plate.xy_symmetric:
         cell["shape_class"] = "roll along x"
     cell["state_class"] = cell["shape_class"]
     if fem["stable"] is False and cell["shape_class"] != "self-contact":

@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from platetheory.curvature import is_flat
 from platetheory.errors import ParameterError
 from platetheory.models import Bath, LayeredPlate, check_real
 
@@ -405,6 +406,18 @@ class _Tracker:
         return state
 
 
+def _on_symmetric_branch(state, plate):
+    """False for a state of an x <-> y symmetric plate that breaks that symmetry (a roll, not the dome).
+
+    The asymmetry ``max(|kappa_1 - kappa_2|, 2 |kappa_xy|)`` may be roundoff (1e-3 of the curvature)
+    or below the flat tolerance (:func:`platetheory.curvature.is_flat`).
+    """
+    if not plate.xy_symmetric:
+        return True
+    asymmetry = max(abs(state.kappa_1 - state.kappa_2), 2 * abs(state.kappa_xy))
+    return asymmetry <= 1e-3 * max(abs(state.kappa_1), abs(state.kappa_2)) or is_flat(asymmetry, plate.width)
+
+
 def _lowest(state, name):
     lam = state.lowest_eigenvalues.get(name)
     return math.nan if lam is None else lam
@@ -644,11 +657,17 @@ def locate_bifurcations(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOpti
     tracker = _Tracker(plate, bath, mesh, parameter, (a, b), solve_kwargs)
     stations = [float(v) for v in np.linspace(a, b, intervals + 1)]
     # March from the end with fewer negative directions: a warm start from a stable symmetric
-    # state keeps the symmetric branch, whereas a cold start far past a bifurcation may not.
+    # state keeps the symmetric branch, whereas a cold start far past a bifurcation may not. On a
+    # plate that x <-> y maps onto itself, a cold start past the bifurcation may even converge to a
+    # (stable) roll, which the quarter model allows: that end is off the branch.
+    def off_branch(state, value):
+        return not _on_symmetric_branch(state, with_parameter(plate, bath, parameter, value)[0])
+
     first = tracker.cold(stations[0])
-    if first.negative_directions:
+    if first.negative_directions or off_branch(first, stations[0]):
         last = tracker.cold(stations[-1])
-        if last.negative_directions < first.negative_directions:
+        rank = [(off_branch(s, v), s.negative_directions) for s, v in ((first, stations[0]), (last, stations[-1]))]
+        if rank[1] < rank[0]:
             tracker.points.pop(0)
             stations.reverse()
         else:

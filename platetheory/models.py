@@ -308,6 +308,18 @@ class LayeredPlate:
             return "multilayer, fibres"
         return {(False, True): "T", (True, False): "B", (True, True): "TB"}[fibred]
 
+    @property
+    def xy_symmetric(self) -> bool:
+        """True when the swap ``x <-> y`` maps the plate onto itself: equal sides (a square or a disk), no fibres.
+
+        Only such a plate has a dome whose loss of stability is a pitchfork, with the two rolls
+        mirror images of each other.
+
+        >>> bilayer(1e7, 0.7, 0.6, 7e-4).xy_symmetric, bilayer(1e7, 0.7, 0.6, 7e-4, 2e-2).xy_symmetric
+        (True, False)
+        """
+        return self.length == self.width and not any(layer.has_fibres for layer in self.layers)
+
 
 def bilayer(bottom_modulus: float, alpha: float, beta: float, thickness: float, length: float = 1e-2,
             width: float = 1e-2, *, chi: float = 0.4, chi_top: float | None = None,

@@ -188,6 +188,24 @@ def test_api_errors(kwargs, name):
     assert info.value.name == name
 
 
+def test_a_roll_of_a_square_is_off_the_symmetric_branch():
+    """A cold start past the bifurcation may converge to a roll (the quarter model allows it): not a march start."""
+    from types import SimpleNamespace
+
+    from fem3d.bifurcation import _on_symmetric_branch
+
+    def state(k1, k2, kxy=0.0):
+        return SimpleNamespace(kappa_1=k1, kappa_2=k2, kappa_xy=kxy)
+
+    square, narrow = paper_plate(SOFT_MODULUS, 0.7), paper_plate(SOFT_MODULUS, 0.7, aspect_ratio=0.5)
+    # the roll a 12-per-side cold solve of the 0.3 mm soft square reached
+    assert not _on_symmetric_branch(state(-125.69, 2.978), square)
+    assert not _on_symmetric_branch(state(-40.0, -40.0, 5.0), square)  # a twist
+    assert _on_symmetric_branch(state(-40.0, -40.0 * (1 + 1e-6)), square)
+    assert _on_symmetric_branch(state(1e-9, -3e-9), square)  # flat, roundoff
+    assert _on_symmetric_branch(state(-125.69, 2.978), narrow)  # no x <-> y symmetry to break
+
+
 def test_auto_mesh_check_takes_the_cheaper_coarser_level_where_it_is_in_the_asymptotic_range():
     from fem3d.bifurcation import _check_level, _direction
 
