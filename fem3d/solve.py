@@ -311,23 +311,33 @@ def _strip_curvature(Fo, thickness, moduli):
     return -strip_curvature(Fo, thickness, moduli)
 
 
-def _bent_start(problem, plate, bath, bend, imperfection):
-    """Per-layer free swelling, bent into the strip estimate's shape times ``bend`` (free DOFs)."""
+def _bent_start(problem, plate, bath, bend, imperfection, volume_ratios=None):
+    """Per-layer free swelling, bent into the strip estimate's shape times ``bend`` (free DOFs).
+
+    The stack shares one in-plane stretch, set by the force balance of the linear
+    laminate, bending included: ``sum_l G_l h_l ((I - t_l k) F - Fo_l) = 0`` with
+    ``t_l`` the offset of layer ``l``'s centre from the middle surface. A stiff layer
+    thus sets the stretch of the stack, as at equilibrium, instead of being stretched
+    to a thickness-weighted mean. Each node sits on the normal of the bent middle
+    surface at the offset that gives its layer's free-swelling ``J`` (or ``volume_ratios``,
+    per layer), so that ``J`` is exact at the nodes for any bend (:func:`_normal_offsets`).
+    """
     Fo = _layer_free_swelling(plate, bath)
-    frac = np.array([x.thickness_fraction for x in plate.layers])
-    inplane = np.einsum("l,lij->ij", frac, Fo[:, :2, :2])
+    J_free = np.linalg.det(Fo)
+    J_start = J_free if volume_ratios is None else np.asarray(volume_ratios, dtype=float)
     X = problem.basis.doflocs
     interfaces = problem.plate_mesh.interfaces
     lay = np.clip(np.searchsorted(interfaces, X[2], side="right") - 1, 0, len(plate.layers) - 1)
-    zeta_nodes = np.concatenate([[0.0], np.cumsum(Fo[:, 2, 2] * np.diff(interfaces))])
-    zeta = zeta_nodes[lay] + Fo[lay, 2, 2] * (X[2] - interfaces[lay])
-    xs, ys = inplane @ X[:2]
-    hz = np.diff(zeta_nodes)  # swollen layer thicknesses
+    dry = np.diff(interfaces)
+    hz = Fo[:, 2, 2] * dry  # free-swollen layer thicknesses
+    zeta_nodes = np.concatenate([[0.0], np.cumsum(hz)])
     zeta_mid = np.interp(problem.plate_mesh.mid_height, interfaces, zeta_nodes)
+    moduli = np.array([x.shear_modulus for x in plate.layers]) / np.cbrt(J_free)
+    weight = moduli * hz
+    inplane = np.einsum("l,lij->ij", weight, Fo[:, :2, :2]) / weight.sum()
     a, b = problem.plate_mesh.half_extent
     axes = np.eye(2)  # principal directions of the start's curvature (columns)
     if bend:
-        moduli = np.array([x.shear_modulus for x in plate.layers]) / np.cbrt(np.linalg.det(Fo))
         # The strip estimate is linear in the mismatch, so it maps the in-plane mismatch
         # tensor to a curvature tensor; oblique fibres give it off-diagonal terms (a twist).
         mismatch = Fo[:, :2, :2] @ np.linalg.inv(inplane) - np.eye(2)
@@ -338,23 +348,91 @@ def _bent_start(problem, plate, bath, bend, imperfection):
         elif np.allclose(Fo[:, :2, :2], Fo[:, :1, :1] * np.eye(2)):  # isotropic in-plane mismatch
             k1, k2 = start_curvatures(k1, hz.sum(), 2 * a * inplane[0, 0], 2 * b * inplane[1, 1], imperfection > 0)
         k1, k2 = bend * k1, bend * k2
+        # At offset t from the middle surface the in-plane stretch is (I - t k) F.
+        offset = 0.5 * (zeta_nodes[:-1] + zeta_nodes[1:]) - zeta_mid
+        curv = axes @ np.diag([k1, k2]) @ axes.T
+        balance = np.einsum("l,lij->ij", weight, np.eye(2) - offset[:, None, None] * curv)
+        inplane = np.linalg.solve(balance, weight.sum() * inplane)
     else:
         k1 = k2 = 0.0
-    xs, ys = axes.T @ np.vstack([xs, ys])
-    # Mid-surface r = (sin(k1 x)/k1, sin(k2 y)/k2, zeta_m + (1-cos k1 x)/k1 + (1-cos k2 y)/k2),
+    # Swollen volume per unit area of the middle surface below each node, layer by layer.
+    volume_nodes = np.concatenate([[0.0], np.cumsum(J_start * dry)]) / np.linalg.det(inplane)
+    volume = volume_nodes[lay] + J_start[lay] / np.linalg.det(inplane) * (X[2] - interfaces[lay])
+    volume_mid = np.interp(problem.plate_mesh.mid_height, interfaces, volume_nodes)
+    # The last column is the bottom of the centre, the constrained origin.
+    xs, ys = np.hstack([axes.T @ (inplane @ X[:2]), np.zeros((2, 1))])
+    # Mid-surface r = (sin(k1 x)/k1, sin(k2 y)/k2, (1-cos k1 x)/k1 + (1-cos k2 y)/k2),
     # written with sinc so that k -> 0 is the flat plate.
     sx, sy = np.sinc(k1 * xs / np.pi), np.sinc(k2 * ys / np.pi)
     hx, hy = np.sinc(k1 * xs / (2 * np.pi)) ** 2, np.sinc(k2 * ys / (2 * np.pi)) ** 2
-    r = np.vstack([xs * sx, ys * sy, zeta_mid + 0.5 * k1 * xs**2 * hx + 0.5 * k2 * ys**2 * hy])
-    n = np.vstack([-np.sin(k1 * xs) * np.cos(k2 * ys), -np.cos(k1 * xs) * np.sin(k2 * ys),
-                   np.cos(k1 * xs) * np.cos(k2 * ys)])
-    n /= np.linalg.norm(n, axis=0)
-    r[:2], n[:2] = axes @ r[:2], axes @ n[:2]
-    pos = r + (zeta - zeta_mid) * n
+    r = np.vstack([xs * sx, ys * sy, 0.5 * k1 * xs**2 * hx + 0.5 * k2 * ys**2 * hy])
+    c1, s1, c2, s2 = np.cos(k1 * xs), np.sin(k1 * xs), np.cos(k2 * ys), np.sin(k2 * ys)
+    zero = np.zeros_like(xs)
+    tangents = np.array([[c1, zero, s1], [zero, c2, s2]])
+    normal_derivatives = np.array([k1 * np.array([-c1 * c2, s1 * s2, -s1 * c2]),
+                                   k2 * np.array([s1 * s2, -c1 * c2, -c1 * s2])])
+    t, n = _normal_offsets(tangents, normal_derivatives, np.append(volume - volume_mid, -volume_mid))
+    pos = r + t * n
+    pos[2] -= pos[2, -1]
+    pos = pos[:, :-1]
+    pos[:2] = axes @ pos[:2]
     pos[2] += imperfection * (X[0] / a) ** 2
     # Constrained DOFs take the start's values, which vanish by construction
     # (no in-plane shear of the start, origin fixed): only free DOFs are kept.
     return (pos - X).T.ravel()[problem.free]
+
+
+def _normal_offsets(tangents, normal_derivatives, volume):
+    """Offsets ``t`` along the unit normal ``n`` of a surface that sweep the swollen ``volume``.
+
+    With ``r_x, r_y`` the surface's tangents (``tangents``, shape (2, 3, n)) and
+    ``N = r_x x r_y`` (``normal_derivatives``: ``N_x, N_y``), the map
+    ``r + t n`` has volume ratio ``t_Z a(t)``, ``a(t) = (r_x + t n_x) x (r_y + t n_y) . n
+    = A0 + A1 t + A2 t^2``; ``int_0^t a = volume`` is a cubic in ``t``, monotone where
+    ``a > 0`` (offsets inside the radii of curvature), solved by Newton from the flat
+    root. Returns ``(t, n)``; ``t`` is NaN where the bend folds the sheet (``a <= 0``),
+    which the energy rejects (``J <= 1``).
+    """
+    N = np.cross(tangents[0], tangents[1], axis=0)
+    m = np.linalg.norm(N, axis=0)
+    n = N / m
+    nx, ny = ((Nd - n * np.sum(n * Nd, axis=0)) / m for Nd in normal_derivatives)
+    rx, ry = tangents
+    A0 = m
+    A1 = np.sum((np.cross(rx, ny, axis=0) + np.cross(nx, ry, axis=0)) * n, axis=0)
+    A2 = np.sum(np.cross(nx, ny, axis=0) * n, axis=0)
+    t = volume / A0
+    for _ in range(50):
+        slope = A0 + t * (A1 + t * A2)
+        step = (t * (A0 + t * (A1 / 2 + t * A2 / 3)) - volume) / slope
+        t = t - step
+        if np.all(np.abs(step) <= 1e-15 * (1.0 + np.abs(t))):
+            break
+    folded = ~(A0 + t * (A1 + t * A2) > 0)
+    return np.where(folded, np.nan, t), n
+
+
+def _admissible_start(problem, plate, bath, bend, imperfection):
+    """:func:`_bent_start`, with ``J`` raised in the layers where the discrete start comes near ``J = 1``.
+
+    The start's ``J`` is exact at the nodes only: between them the quadratic elements
+    interpolate the bend with an error of order (curvature x element size)^2, more than
+    ``J - 1`` of a nearly dry stiff layer (1.5e-4 for ``G = 1e9``: the start at half the
+    strip curvature, 4 elements per side, spans ``J - 1`` in -4e-3..4e-3). A layer whose
+    smallest ``J - 1`` at the quadrature points is below half its free value starts at its
+    free ``J`` plus 1.5 times that shortfall (1.1-3 times gave 34-58 Newton iterations
+    on that plate, without a trend).
+    """
+    x0 = _bent_start(problem, plate, bath, bend, imperfection)
+    J_free = np.linalg.det(_layer_free_swelling(plate, bath))
+    J = np.linalg.det(problem.deformation_gradient(problem.full_vector(x0)))
+    lay = problem.plate_mesh.layer_of_element
+    J_min = np.array([J[lay == i].min() for i in range(len(J_free))])
+    short = J_min - 1 <= 0.5 * (J_free - 1)
+    if not np.any(short):
+        return x0
+    target = np.where(short, J_free + 1.5 * (J_free - J_min), J_free)
+    return _bent_start(problem, plate, bath, bend, imperfection, target)
 
 
 def _stability_fields(verdict):
@@ -472,8 +550,10 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
             # The linear estimate over-bends strongly mismatched stacks until J < 1 inside: the
             # bending is halved, down to 1/16, then the start is flat. (Going flat at once cost the
             # G_b 1e9 / alpha 0.05 plate 134 Newton iterations and a contrast continuation; halving, 56.)
+            # A halved start has its nearly dry layers' J raised until admissible: halving the
+            # J-exact start alone reaches 1/16 on that plate, and continuation (139 iterations).
             bend = bend / 2 if bend > 1 / 16 else 0.0
-            x0 = _bent_start(problem, plate, bath, bend, imperfection)
+            x0 = _admissible_start(problem, plate, bath, bend, imperfection)
     try:
         res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter, escape_saddles=escape,
                               progress=progress)
