@@ -361,16 +361,7 @@ def _bent_start(problem, plate, bath, bend, imperfection, volume_ratios=None):
     volume_mid = np.interp(problem.plate_mesh.mid_height, interfaces, volume_nodes)
     # The last column is the bottom of the centre, the constrained origin.
     xs, ys = np.hstack([axes.T @ (inplane @ X[:2]), np.zeros((2, 1))])
-    # Mid-surface r = (sin(k1 x)/k1, sin(k2 y)/k2, (1-cos k1 x)/k1 + (1-cos k2 y)/k2),
-    # written with sinc so that k -> 0 is the flat plate.
-    sx, sy = np.sinc(k1 * xs / np.pi), np.sinc(k2 * ys / np.pi)
-    hx, hy = np.sinc(k1 * xs / (2 * np.pi)) ** 2, np.sinc(k2 * ys / (2 * np.pi)) ** 2
-    r = np.vstack([xs * sx, ys * sy, 0.5 * k1 * xs**2 * hx + 0.5 * k2 * ys**2 * hy])
-    c1, s1, c2, s2 = np.cos(k1 * xs), np.sin(k1 * xs), np.cos(k2 * ys), np.sin(k2 * ys)
-    zero = np.zeros_like(xs)
-    tangents = np.array([[c1, zero, s1], [zero, c2, s2]])
-    normal_derivatives = np.array([k1 * np.array([-c1 * c2, s1 * s2, -s1 * c2]),
-                                   k2 * np.array([s1 * s2, -c1 * c2, -c1 * s2])])
+    r, tangents, normal_derivatives = _bent_surface(k1, k2, xs, ys)
     t, n = _normal_offsets(tangents, normal_derivatives, np.append(volume - volume_mid, -volume_mid))
     pos = r + t * n
     pos[2] -= pos[2, -1]
@@ -382,6 +373,24 @@ def _bent_start(problem, plate, bath, bend, imperfection, volume_ratios=None):
     return (pos - X).T.ravel()[problem.free]
 
 
+def _bent_surface(k1, k2, xs, ys):
+    """The start's middle surface at in-plane points ``(xs, ys)``: ``(r, (r_x, r_y), (N_x, N_y))``.
+
+    ``r = (sin(k1 x)/k1, sin(k2 y)/k2, (1-cos k1 x)/k1 + (1-cos k2 y)/k2)``, written with
+    sinc so that ``k -> 0`` is the flat plate; ``N = r_x x r_y``. Arrays of shape (3, n),
+    (2, 3, n) and (2, 3, n).
+    """
+    sx, sy = np.sinc(k1 * xs / np.pi), np.sinc(k2 * ys / np.pi)
+    hx, hy = np.sinc(k1 * xs / (2 * np.pi)) ** 2, np.sinc(k2 * ys / (2 * np.pi)) ** 2
+    r = np.vstack([xs * sx, ys * sy, 0.5 * k1 * xs**2 * hx + 0.5 * k2 * ys**2 * hy])
+    c1, s1, c2, s2 = np.cos(k1 * xs), np.sin(k1 * xs), np.cos(k2 * ys), np.sin(k2 * ys)
+    zero = np.zeros_like(xs)
+    tangents = np.array([[c1, zero, s1], [zero, c2, s2]])
+    normal_derivatives = np.array([k1 * np.array([-c1 * c2, s1 * s2, -s1 * c2]),
+                                   k2 * np.array([s1 * s2, -c1 * c2, -c1 * s2])])
+    return r, tangents, normal_derivatives
+
+
 def _normal_offsets(tangents, normal_derivatives, volume):
     """Offsets ``t`` along the unit normal ``n`` of a surface that sweep the swollen ``volume``.
 
@@ -390,8 +399,8 @@ def _normal_offsets(tangents, normal_derivatives, volume):
     ``r + t n`` has volume ratio ``t_Z a(t)``, ``a(t) = (r_x + t n_x) x (r_y + t n_y) . n
     = A0 + A1 t + A2 t^2``; ``int_0^t a = volume`` is a cubic in ``t``, monotone where
     ``a > 0`` (offsets inside the radii of curvature), solved by Newton from the flat
-    root. Returns ``(t, n)``; ``t`` is NaN where the bend folds the sheet (``a <= 0``),
-    which the energy rejects (``J <= 1``).
+    root. Returns ``(t, n)``; ``t`` is NaN where the bend folds the sheet (no root with
+    ``a > 0``), which the energy rejects (``J <= 1``).
     """
     N = np.cross(tangents[0], tangents[1], axis=0)
     m = np.linalg.norm(N, axis=0)
@@ -408,7 +417,8 @@ def _normal_offsets(tangents, normal_derivatives, volume):
         t = t - step
         if np.all(np.abs(step) <= 1e-15 * (1.0 + np.abs(t))):
             break
-    folded = ~(A0 + t * (A1 + t * A2) > 0)
+    residual = t * (A0 + t * (A1 / 2 + t * A2 / 3)) - volume
+    folded = ~(A0 + t * (A1 + t * A2) > 0) | ~(np.abs(residual) <= 1e-12 * (1.0 + np.abs(volume)))
     return np.where(folded, np.nan, t), n
 
 
