@@ -315,12 +315,14 @@ def _bent_start(problem, plate, bath, bend, imperfection, volume_ratios=None):
     """Per-layer free swelling, bent into the strip estimate's shape times ``bend`` (free DOFs).
 
     The stack shares one in-plane stretch, set by the force balance of the linear
-    laminate, bending included: ``sum_l G_l h_l ((I - t_l k) F - Fo_l) = 0`` with
-    ``t_l`` the offset of layer ``l``'s centre from the middle surface. A stiff layer
-    thus sets the stretch of the stack, as at equilibrium, instead of being stretched
-    to a thickness-weighted mean. Each node sits on the normal of the bent middle
-    surface at the offset that gives its layer's free-swelling ``J`` (or ``volume_ratios``,
-    per layer), so that ``J`` is exact at the nodes for any bend (:func:`_normal_offsets`).
+    laminate, bending included: ``sum_l S_l ((I - t_l k) F - Fo_l) = 0`` with ``t_l``
+    the offset of layer ``l``'s centre from the middle surface and ``S_l = G_l h_l``
+    (swollen), stiffer along fibres by their term's ``d^2 W / d l^2 = 2 G gamma (3 l^2 - 1)``
+    over ``3 G``. A stiff layer thus sets the stretch of the stack, as at equilibrium,
+    instead of being stretched to a thickness-weighted mean. Each node sits on the normal
+    of the bent middle surface at the offset that gives its layer's free-swelling ``J``
+    (or ``volume_ratios``, per layer), so that ``J`` is exact at the nodes for any bend
+    (:func:`_normal_offsets`).
     """
     Fo = _layer_free_swelling(plate, bath)
     J_free = np.linalg.det(Fo)
@@ -334,7 +336,15 @@ def _bent_start(problem, plate, bath, bend, imperfection, volume_ratios=None):
     zeta_mid = np.interp(problem.plate_mesh.mid_height, interfaces, zeta_nodes)
     moduli = np.array([x.shear_modulus for x in plate.layers]) / np.cbrt(J_free)
     weight = moduli * hz
-    inplane = np.einsum("l,lij->ij", weight, Fo[:, :2, :2]) / weight.sum()
+    stiffness = weight[:, None, None] * np.eye(2)  # S_l
+    for i, layer in enumerate(plate.layers):
+        if layer.has_fibres:
+            e = np.asarray(layer.fibre_direction)[:2]
+            lp = e @ Fo[i, :2, :2] @ e
+            stiffness[i] += weight[i] * 2 * layer.fibre_stiffness * (3 * lp**2 - 1) / 3 * np.outer(e, e)
+    load = np.einsum("lij,ljk->ik", stiffness, Fo[:, :2, :2])
+    inplane = np.linalg.solve(stiffness.sum(axis=0), load)
+    inplane = 0.5 * (inplane + inplane.T)
     a, b = problem.plate_mesh.half_extent
     axes = np.eye(2)  # principal directions of the start's curvature (columns)
     if bend:
@@ -351,8 +361,9 @@ def _bent_start(problem, plate, bath, bend, imperfection, volume_ratios=None):
         # At offset t from the middle surface the in-plane stretch is (I - t k) F.
         offset = 0.5 * (zeta_nodes[:-1] + zeta_nodes[1:]) - zeta_mid
         curv = axes @ np.diag([k1, k2]) @ axes.T
-        balance = np.einsum("l,lij->ij", weight, np.eye(2) - offset[:, None, None] * curv)
-        inplane = np.linalg.solve(balance, weight.sum() * inplane)
+        balance = np.einsum("lij,ljk->ik", stiffness, np.eye(2) - offset[:, None, None] * curv)
+        inplane = np.linalg.solve(balance, load)
+        inplane = 0.5 * (inplane + inplane.T)
     else:
         k1 = k2 = 0.0
     # Swollen volume per unit area of the middle surface below each node, layer by layer.
