@@ -106,23 +106,27 @@ def test_start_curvatures_follow_the_ritz_branches():
 
 
 # Hard cases of the issue on small meshes. The same state must be reached, to the residual
-# tolerance, as from the flat homogeneous start (a different path to the same equilibrium).
+# tolerance, as by a different path: the flat start of the earlier solver (thickness-weighted
+# in-plane stretch), which reached the state of its bent start, K and energy (J) below. The
+# present flat start reaches another saddle on the three-layer plate (K = 3214.15 1/m^2, five
+# negative directions): an unseeded symmetric start goes to the nearest stationary point.
 HARD = {
     "architecture T, gamma 10, G_b 1e5": (
-        bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(0.0, 1.0, 0.0), fibre_stiffness=10.0), MeshOptions(6, 2), True),
+        bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(0.0, 1.0, 0.0), fibre_stiffness=10.0), MeshOptions(6, 2), True,
+        -3988.300384353582, -5.549091016023163),
     "three layers, unstable symmetric state": (
         LayeredPlate((GelLayer(1e7, thickness_fraction=0.3), GelLayer(5e6, thickness_fraction=0.3),
-                      GelLayer(1e6, thickness_fraction=0.4)), 1e-2, 1e-2, 7e-4), MeshOptions(6), False),
+                      GelLayer(1e6, thickness_fraction=0.4)), 1e-2, 1e-2, 7e-4), MeshOptions(6), False,
+        3088.024323183743, -4.688418748502099),
 }
 
 
 @pytest.mark.parametrize("case", list(HARD))
 def test_hard_cases_converge_in_few_iterations_to_the_same_state(case):
-    plate, mesh, stable = HARD[case]
+    plate, mesh, stable, K, energy = HARD[case]
     state = solve_steady_state(plate, mesh=mesh)
-    flat = solve_steady_state(plate, mesh=mesh, bent_start=False, stability=False)
     assert state.newton_iterations <= 25 and state.continuation_steps == 0
     assert state.residual_history[-1] < 1e-10 * state.residual_history[0]
-    assert state.gaussian_curvature == pytest.approx(flat.gaussian_curvature, rel=1e-8)
-    assert state.energy == pytest.approx(flat.energy, rel=1e-12)
+    assert state.gaussian_curvature == pytest.approx(K, rel=1e-8)
+    assert state.energy == pytest.approx(energy, rel=1e-12)
     assert state.stable is stable
