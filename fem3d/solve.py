@@ -570,9 +570,9 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
         while bent_start and not np.isfinite(problem.energy(problem.full_vector(x0))):
             # The linear estimate over-bends strongly mismatched stacks until J < 1 inside: the
             # bending is halved, down to 1/16, then the start is flat. (Going flat at once cost the
-            # G_b 1e9 / alpha 0.05 plate 134 Newton iterations and a contrast continuation; halving, 56.)
-            # A halved start has its nearly dry layers' J raised until admissible: halving the
-            # J-exact start alone reaches 1/16 on that plate, and continuation (139 iterations).
+            # G_b 1e9 / alpha 0.05 plate 134 Newton iterations and a contrast continuation; halving the
+            # earlier start, 56.) A halved start has its nearly dry layers' J raised until admissible
+            # (34 iterations there): halving the J-exact start alone reaches 1/16, then continuation (139).
             bend = bend / 2 if bend > 1 / 16 else 0.0
             x0 = _admissible_start(problem, plate, bath, bend, imperfection)
     try:
