@@ -445,6 +445,8 @@ def _admissible_start(problem, plate, bath, bend, imperfection):
     on that plate, without a trend).
     """
     x0 = _bent_start(problem, plate, bath, bend, imperfection)
+    if not np.all(np.isfinite(x0)):  # folded: no J raises it
+        return x0
     J_free = np.linalg.det(_layer_free_swelling(plate, bath))
     J = np.linalg.det(problem.deformation_gradient(problem.full_vector(x0)))
     lay = problem.plate_mesh.layer_of_element
@@ -567,7 +569,7 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
     else:
         x0 = _bent_start(problem, plate, bath, float(bent_start), imperfection)
         bend = 1.0
-        while bent_start and not np.isfinite(problem.energy(problem.full_vector(x0))):
+        while bent_start and not (np.all(np.isfinite(x0)) and np.isfinite(problem.energy(problem.full_vector(x0)))):
             # The linear estimate over-bends strongly mismatched stacks until J < 1 inside: the
             # bending is halved, down to 1/16, then the start is flat. (Going flat at once cost the
             # G_b 1e9 / alpha 0.05 plate 134 Newton iterations and a contrast continuation; halving the

@@ -127,14 +127,15 @@ def test_stiff_fibres_bend_as_the_directional_mismatch_says(bath):
 def test_strong_contrast_stiff_gel_converges_or_reports():
     res = solve(bilayer(1e9, 0.05, 0.5, 7e-4), mesh=MeshOptions(6), stability=False)
     assert_converged(res)
-    assert res.continuation_steps >= 1  # the direct Newton fails at 6 per side (next test)
+    # Direct from the volume-keeping start: 32 iterations (142 with 3 continuation steps before it).
+    assert res.continuation_steps == 0 and res.newton_iterations <= 40
     assert res.kappa_1 == pytest.approx(res.kappa_2, rel=1e-8) and res.kappa_1 < 0
 
 
 def test_convergence_error_carries_diagnostics():
     with pytest.raises(ConvergenceError) as info:
         solve_steady_state(bilayer(1e9, 0.05, 0.5, 7e-4), mesh=MeshOptions(6), continuation=False,
-                           stability=False)
+                           stability=False, maxiter=10)
     assert info.value.iterations >= 1 and len(info.value.residual_history) >= 1
     assert "continuation" in str(info.value)
 
