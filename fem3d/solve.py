@@ -515,7 +515,8 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
         ``factorize(K) -> solve`` callable (contract in :mod:`fem3d.linsolve`).
     bent_start : bool
         Start from free swelling bent by the linear strip estimate (fewer
-        Newton iterations); False: the flat homogeneous start.
+        Newton iterations); False: the same start unbent (each layer at its
+        free-swelling ``J``, one in-plane stretch from the laminate force balance).
     continuation : bool
         On failure of the direct solve, ramp the layer contrast from a
         homogeneous plate (exact free swelling) to the requested one.
