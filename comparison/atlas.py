@@ -847,7 +847,7 @@ def scaling_points(maps, bath=Bath(), model=None):
             out.append({"map": m.spec.name, "family": m.spec.family, "y": st.y, "alpha": point["value"],
                         "error": point["error"], "kind": "crossing" if st.first else "unfolded",
                         "slenderness": plate.slenderness, "aspect_ratio": plate.aspect_ratio,
-                        "kappa_bar": abs(natural_curvature(plate, bath, model or DEFAULT_MODEL)) * h,
+                        "kappa_bar": kappa_bar(point["value"]),
                         "kappa_bar_error": 0.5 * abs(kappa_bar(lo) - kappa_bar(hi)),
                         "eps2": {r: bifurcation_curvature(plate, r, bath) * h / BIFURCATION_CONSTANT
                                  for r in READINGS}})
