@@ -272,19 +272,25 @@ def _transverse_state(lam1, layer, bath, plate_strip, s_start):
 
 
 def _layer_resultants(l0, k, y0, layer, bath, plate_strip, s_start):
-    """Current thickness, axial force and moment (per dry width) of one layer starting at ``y0``."""
-    def state(t):
+    """Current thickness, axial force, moment (per dry width) and fibre states ``s`` of one layer from ``y0``.
+
+    ``s_start`` (scalar or one value per Gauss fibre) starts the fibres' transverse
+    solves; the caller passes the previous call's ``s`` back, so that the balance
+    iteration's nearby strips need one or two Newton steps per fibre, not six.
+    """
+    def state(t, s_guess):
         y = y0 + 0.5 * t * (1.0 + _XI)
         lam1 = l0 * (1.0 + k * y)
         if np.any(lam1 <= 0):
             raise NoSolutionError("bent strip folds over (non-positive stretch)")
-        s, l3 = _transverse_state(lam1, layer, bath, plate_strip, np.full_like(lam1, s_start))
+        s, l3 = _transverse_state(lam1, layer, bath, plate_strip, s_guess)
         return y, lam1, s, l3
 
-    l3_0 = _transverse_state(np.array([l0 * (1.0 + k * y0)]), layer, bath, plate_strip, np.array([s_start]))[1][0]
+    s = np.broadcast_to(np.asarray(s_start, dtype=float), _XI.shape).copy()
+    l3_0 = _transverse_state(np.array([l0 * (1.0 + k * y0)]), layer, bath, plate_strip, s[:1])[1][0]
     t = l3_0 * layer.thickness
     for _ in range(50):
-        y, lam1, s, l3 = state(t)
+        y, lam1, s, l3 = state(t, s)
         resid = 0.5 * t * np.dot(_W, 1.0 / l3) - layer.thickness
         l3_end = _transverse_state(np.array([l0 * (1.0 + k * (y0 + t))]), layer, bath, plate_strip, s[-1:])[1][0]
         t_new = t - resid * l3_end
@@ -294,9 +300,9 @@ def _layer_resultants(l0, k, y0, layer, bath, plate_strip, s_start):
         t = t_new
     else:
         raise NoSolutionError("layer thickness of the bent strip did not converge")
-    y, lam1, s, l3 = state(t)
+    y, lam1, s, l3 = state(t, s)
     s1_dy = layer.modulus * (lam1 - l3**2 / lam1) / l3 * 0.5 * t * _W
-    return t, float(np.sum(s1_dy)), float(np.sum(s1_dy * y))
+    return t, float(np.sum(s1_dy)), float(np.sum(s1_dy * y)), s
 
 
 def _solve_balance(residual, x0):
@@ -356,11 +362,13 @@ def _nonlinear_drained(plate, bath, plate_strip):
         layers, l_free, sign = layers[::-1], l_free[::-1], -1.0
     s_free = [_log_excess(lo, x.modulus, x.chi, bath) for lo, x in zip(l_free, layers)]
 
+    fibre_states = list(s_free)
+
     def resultants(x):
         l0, k = x[0], x[1] / h
         y0, force, moment = 0.0, 0.0, 0.0
-        for layer, s0 in zip(layers, s_free):
-            t, n, m = _layer_resultants(l0, k, y0, layer, bath, plate_strip, s0)
+        for i, layer in enumerate(layers):
+            t, n, m, fibre_states[i] = _layer_resultants(l0, k, y0, layer, bath, plate_strip, fibre_states[i])
             force, moment, y0 = force + n, moment + m, y0 + t
         return force, moment, y0
 

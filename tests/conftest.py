@@ -3,13 +3,22 @@
 The command line is tested in this process (:func:`run_cli`), which is fast
 and sees every exception; each subcommand keeps one subprocess smoke test
 (``python -m comparison.cli``) for the entry point itself.
+
+Under pytest-xdist (the default run, ``pyproject.toml``) each worker keeps
+BLAS and MKL to one thread: two workers with two threads each on two cores
+made the suite 1.5x slower (89 s against 58 s, measured).
 """
+
+import os
+
+if "PYTEST_XDIST_WORKER" in os.environ:
+    for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(_var, "1")
 
 import contextlib
 from dataclasses import dataclass
 import io
 import json
-import os
 import subprocess
 import sys
 

@@ -205,3 +205,15 @@ def test_console_script_installed():
     out = subprocess.run([exe, "swell", "--shear-modulus", "1e5", "--json"], capture_output=True, text=True,
                          timeout=60)
     assert out.returncode == 0 and json.loads(out.stdout)["stretch"] == pytest.approx(2.7518, rel=5e-5)
+
+
+def test_every_package_of_the_tree_is_in_the_distribution():
+    # `pip install .` (not editable) ships only the packages pyproject.toml lists: a subpackage
+    # missing there (comparison.cli once was) breaks the installed `gelsheets` command.
+    import pathlib
+    import tomllib
+    root = pathlib.Path(__file__).resolve().parent.parent
+    listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(root).parts) for top in ("platetheory", "fem3d", "comparison")
+             for p in (root / top).rglob("__init__.py")}
+    assert found == listed

@@ -130,7 +130,7 @@ def test_strip_balance_newton_converges_and_reports_failure(monkeypatch):
     x, f, message = curvature._solve_balance(lambda x: [x[0] ** 2 - 2.0, x[0] * x[1] - 1.0], [20.0, 0.0])
     assert message == "converged" and x == pytest.approx([2**0.5, 2**-0.5], rel=1e-12)
     # a balance no step can reduce is reported, not returned as a curvature
-    monkeypatch.setattr(curvature, "_layer_resultants", lambda l0, k, y0, layer, *args: (layer.thickness, 1.0, 0.0))
+    monkeypatch.setattr(curvature, "_layer_resultants", lambda l0, k, y0, layer, *args: (layer.thickness, 1.0, 0.0, args[-1]))
     result = curvature.natural_curvature_result(REF, model="nonlinear-drained-beam")
     assert not result.success and result.residual > 1e-9 and "balance not solved" in result.message
     with pytest.raises(NoSolutionError, match="balance not solved"):
