@@ -145,8 +145,9 @@ def find_self_contact(points: SurfacePoints, half_extent: tuple[float, float],
     r = np.asarray(points(X, Y), dtype=float)
     t = np.asarray(thick(X, Y), dtype=float)
     grid = r.reshape(len(xs), len(ys), 3)
-    rX = np.gradient(grid, xs, axis=0, edge_order=2).reshape(-1, 3)
-    rY = np.gradient(grid, ys, axis=1, edge_order=2).reshape(-1, 3)
+    # one axis: np.gradient returns one array (asarray for the stubs, which promise a tuple)
+    rX = np.asarray(np.gradient(grid, xs, axis=0, edge_order=2)).reshape(-1, 3)
+    rY = np.asarray(np.gradient(grid, ys, axis=1, edge_order=2)).reshape(-1, 3)
     n = np.cross(rX, rY)
     n /= np.linalg.norm(n, axis=1, keepdims=True)
     dx, dy = xs[1] - xs[0], ys[1] - ys[0]
