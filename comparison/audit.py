@@ -185,7 +185,7 @@ def _mismatch_claims(audit):
 
 
 def _inequality_claims(audit):
-    moduli, gammas, alphas = (_G_SOFT, _G_STIFF), (0.1, 1.0, 10.0), (0.3, 0.7)
+    moduli, gammas, alphas = (_G_SOFT, _G_STIFF), (0.1, 1.0, 10.0), (0.3, _ALPHA)
     cases = [(g, gamma) for g in moduli for gamma in gammas]
     grid = "G in {1e5, 1e7} Pa, gamma in {0.1, 1, 10}"
     fails = [(g, gamma) for g, gamma in cases
@@ -260,10 +260,10 @@ def _threshold_claims(audit, kappa_o):
 def _beta_claims(audit):
     where = "section 3.1, footnote 1 (after [27])"
     for g_b in (_G_STIFF, _G_SOFT):
-        for alpha in (0.7, 0.3):
+        for alpha in (_ALPHA, 0.3):
             best = minimize_scalar(lambda b: -natural_curvature(bilayer(g_b, alpha, b, _H)), bounds=(0.05, 0.95),
                                    method="bounded", options={"xatol": 1e-4})
-            audit.number("beta = 0.6 maximises the curvature", where, "0.6", float(best.x),
+            audit.number(f"beta = {_BETA:g} maximises the curvature", where, f"{_BETA:g}", float(best.x),
                          f"argmax over beta of the nonlinear-drained-beam curvature, G_b = {g_b:.0e} Pa, "
                          f"alpha = {alpha:g} (bounded scalar optimisation, beta in [0.05, 0.95])")
 
@@ -324,7 +324,7 @@ def _bilayers(records, **targets):
             continue
         if p["architecture"] != targets.get("architecture", "isotropic"):
             continue
-        if abs(p["beta"] - 0.6) > 0.015:
+        if abs(p["beta"] - _BETA) > 0.015:
             continue
         out.append(r)
     return out

@@ -166,14 +166,15 @@ STUDY_DATA = {study.name: study for study in (
                       "centre Gaussian curvature against the number of degrees of freedom (left) and against the "
                       "solve's wall time "
                       "(right), both on log scales, for three discretisations: Hex2 (27-node) and HexS2 (20-node "
-                      "serendipity) hexahedra with one element per layer, and Hex2 with two. K_ref = 1456.35 1/m^2 "
-                      "is an independent high-order value; where an error comes within a decade of its stated "
-                      "uncertainty (0.05 1/m^2), a dotted line marks it: no error below it is meaningful. "
+                      "serendipity) hexahedra with one element per layer, and Hex2 with two. "
+                      f"K_ref = {K_REFERENCE} 1/m^2 is an independent high-order value; where an error comes "
+                      f"within a decade of its stated uncertainty ({K_REFERENCE_UNCERTAINTY} 1/m^2), a dotted "
+                      "line marks it: no error below it is meaningful. "
                       "The error need not fall monotonically on coarse meshes: read the error of each mesh, not a "
                       "convergence rate."),
                Figure("work_precision.png", "Error against run time on the appendix B plate: the FEM discretisations "
                       "(lines, one per family) and each reduced model (one marker each: its run time against its "
-                      "relative disagreement with K_ref = 1456.35 1/m^2, in percent). A natural-curvature model "
+                      f"relative disagreement with K_ref = {K_REFERENCE} 1/m^2, in percent). A natural-curvature model "
                       "predicts "
                       "K = kappa_o^2; the Ritz plate model predicts kappa_1 kappa_2."))),
 )}

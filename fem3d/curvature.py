@@ -595,7 +595,7 @@ def fit_curvature(problem: "SwellingProblem", u: NDArray[np.float64], X0: float 
     The defaults were chosen on the appendix B case: the curvature of a
     sphere-like bilayer varies by a factor 1.5 across the plate, so a
     quadratic fit is biased by its patch; degree 6 over half the
-    half-side agrees with an independent high-order value (K = 1456.35 1/m^2)
+    half-side agrees with an independent high-order value (``comparison.paper.K_REFERENCE``)
     to 0.05 % on a fine mesh. That plate bends through 0.1 rad over the patch,
     far below :data:`PATCH_BENDING`, so the adaptation leaves it alone.
     samples : int
