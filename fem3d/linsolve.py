@@ -49,7 +49,11 @@ The default, :func:`auto`, uses PARDISO from :data:`PARDISO_FROM` DOFs on when
 """
 
 from collections.abc import Callable
+import ctypes
 import functools
+import glob
+import os
+import sys
 
 import numpy as np
 from numpy.typing import NDArray
@@ -103,8 +107,7 @@ def pardiso(K: sp.csr_matrix) -> Solve:
     is kept per process: creating one costs ~0.4 s of MKL set-up, 20x a
     factorisation of the default mesh's tangent. Not thread-safe.
     """
-    import pypardiso
-
+    pypardiso = _import_pypardiso()
     solver = _PARDISO.get("solver")
     if solver is None:
         solver = _PARDISO["solver"] = pypardiso.PyPardisoSolver(mtype=-2)
@@ -117,10 +120,29 @@ def pardiso(K: sp.csr_matrix) -> Solve:
     return solve
 
 
+def _import_pypardiso():
+    """``import pypardiso``, first pointing it at the MKL runtime of this environment when one is there.
+
+    Without ``PYPARDISO_MKL_RT`` every ``PyPardisoSolver`` (one at pypardiso's import, one
+    here) searches ``sys.prefix`` recursively for ``mkl_rt``: 0.3 s each in a venv, measured,
+    more than the factorisations of a 10k-DOF solve. The MKL wheel puts it in ``sys.prefix/lib``.
+    """
+    if "PYPARDISO_MKL_RT" not in os.environ:
+        for path in sorted(glob.glob(os.path.join(sys.prefix, "lib", "libmkl_rt.*")), key=len):
+            try:
+                ctypes.CDLL(path)
+            except OSError:  # not loadable here: leave the search to pypardiso
+                continue
+            os.environ["PYPARDISO_MKL_RT"] = path
+            break
+    import pypardiso
+    return pypardiso
+
+
 @functools.lru_cache(maxsize=None)
 def _has_pypardiso():
     try:
-        import pypardiso  # noqa: F401
+        _import_pypardiso()
     except ImportError:
         return False
     return True
