@@ -1,6 +1,7 @@
 """Hard cases of the 3D solver: Newton iterations, timings and peak memory, against appendix B.
 
-Each case runs in a fresh process (so its peak resident memory is its own)
+Each case runs in a fresh process (so its peak resident memory is its own),
+after a tiny warm-up solve in that process (one-time imports are not a solve's cost),
 one after the other, and each row is printed against the appendix-B default
 solve (12 elements per side) measured in the same run: the ``x appB`` column
 is the case's total time over that solve's. Times are the solver's own
@@ -62,7 +63,13 @@ def run_case(name, small):
     """Solve one case (in the calling process); the row as a dict."""
     from fem3d import ConvergenceError, solve_steady_state
 
+    from fem3d import MeshOptions
+    from platetheory import bilayer
+
     warnings.simplefilter("ignore")
+    # A tiny warm-up solve first, so that no row pays the process's one-time imports
+    # (scikit-fem's element set-up, pypardiso and MKL): the table compares the cost per solve.
+    solve_steady_state(bilayer(1e7, 0.7, 0.6, 7e-4), mesh=MeshOptions(2))
     plate, bath, mesh, imperfection = cases(small)[name]
     try:
         s = solve_steady_state(plate, bath, mesh, imperfection=imperfection)

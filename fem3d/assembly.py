@@ -31,6 +31,10 @@ _ELEMENTS = {"hex2": ElementHex2, "hexs2": ElementHexS2}
 # lowest order free of spurious zero-energy modes for both element families;
 # scikit-fem's default for Hex2 (intorder 6, 64 points) costs 2.4x more.
 INTORDER = 4
+BARRIER_STEP = -0.5
+"""Relative change of ``J - 1`` below which a Newton step gets the barrier correction (measured:
+-0.25, -0.5 and -0.9 gave 35, 36 and 33 iterations at 12 per side on the G 1e9 plate, and -0.9
+26 instead of 25 at 4 per side; each correction costs a second factorisation)."""
 # Per-element shear moduli, Flory parameters and fibre stiffnesses (None without fibres).
 _Materials = tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]
 
@@ -168,16 +172,17 @@ class SwellingProblem:
         ue = u[self.element_dofs[elem[0]]].reshape(-1, 3)
         return np.eye(3) + ue.T @ grad
 
-    def material(self) -> CompositeMaterial:
+    def material(self, curvature_scale: NDArray[np.float64] | None = None) -> CompositeMaterial:
         """The gel of every element as one composed material (:func:`fem3d.material.gel_material`).
 
         Built from the current per-element data, so it follows :meth:`set_contrast`;
-        the fibre term acts on the reinforced elements only.
+        the fibre term acts on the reinforced elements only. ``curvature_scale``,
+        shape (nelems, nq), scales the Flory-Huggins ``W''`` of the tangent only.
         """
         if not len(self.fibre_elements):
-            return gel_material(self.g[:, None], self.chi[:, None], self.m)
+            return gel_material(self.g[:, None], self.chi[:, None], self.m, curvature_scale=curvature_scale)
         return gel_material(self.g[:, None], self.chi[:, None], self.m, self.fibre_gamma, self.fibre_e,
-                            fibre_elements=self.fibre_elements)
+                            fibre_elements=self.fibre_elements, curvature_scale=curvature_scale)
 
     # -- energy and derivatives -------------------------------------------
     def energy(self, u: NDArray[np.float64]) -> float:
@@ -200,6 +205,40 @@ class SwellingProblem:
         """``(r, K)``: gradient and Hessian of the energy on the free DOFs (CSR)."""
         P, A = self._stress_and_tangent(self.deformation_gradient(u), True)
         return self._assemble_vector(P), self._assemble_matrix(A)
+
+    def barrier_corrected_tangent(self, u: NDArray[np.float64], d: NDArray[np.float64]) -> sp.csr_matrix | None:
+        """The tangent at full DOF vector ``u`` corrected for a Newton step ``d`` (free DOFs) that the barrier cuts.
+
+        Why: near the dry state the Flory-Huggins term behaves like
+        ``(J - 1) ln(J - 1)``, whose Newton step in ``J`` overshoots past the
+        barrier ``J = 1`` whenever ``J - 1`` has to shrink by more than a factor
+        ``e``, while in the variable ``ln(J - 1)`` the same equation is linear.
+        A nearly dry stiff layer (``G = 1e9`` Pa: ``J - 1 ~ 1e-4``) then cuts
+        every step to 1/4 for a dozen iterations. Where the step predicts a
+        relative change ``rho = dJ / (J - 1) < 0`` (linearised ``dJ``), ``W''``
+        is multiplied by ``rho / expm1(rho)``, so that the point's own step
+        becomes the log-space step ``(J - 1) expm1(rho)``, which never reaches
+        ``J = 1``. Only stiffening (the factor is >= 1, and 1 at ``rho = 0``):
+        the corrected tangent is positive definite wherever the true one is,
+        so the step stays a descent direction; energy and residual are exact,
+        so the converged state is the same, and the last iterations are plain
+        Newton. Measured on ``bilayer(1e9, 0.05, 0.6, 7e-4)``: 34 -> 25
+        iterations at 4 per side, 53 -> 31 at 8, 42 -> 36 at 12 (docs/fem.md).
+
+        Returns None when no point is predicted to lose more than
+        :data:`BARRIER_STEP` of its ``J - 1``: the correction would be small,
+        not worth a second factorisation.
+        """
+        F = self.deformation_gradient(u)
+        dF = self.deformation_gradient(self.full_vector(d)) - np.eye(3)
+        J = np.linalg.det(F)
+        rho = np.einsum("eqij,eqji->eq", np.linalg.inv(F), dF) * J / (J - 1.0)
+        if not rho.min() < BARRIER_STEP:
+            return None
+        scale = np.ones_like(rho)
+        cut = rho < 0.0
+        scale[cut] = rho[cut] / np.expm1(rho[cut])
+        return self._assemble_matrix(self.material(scale).tangent(F))
 
     def _assemble_vector(self, P):
         re = np.einsum("eqiJ,eqaJ->eai", P, self.gradw).reshape(len(self.element_dofs), -1)

@@ -111,10 +111,16 @@ class NeoHooke(Material):
 
 
 class FloryHuggins(Material):
-    """Mixing and bath term ``(J - 1) ln(1 - 1/J) + chi (1 - 1/J) - m (J - 1)``; ``+inf`` for ``J <= 1``."""
+    """Mixing and bath term ``(J - 1) ln(1 - 1/J) + chi (1 - 1/J) - m (J - 1)``; ``+inf`` for ``J <= 1``.
 
-    def __init__(self, chi: ArrayLike, m: float) -> None:
+    ``curvature_scale`` (broadcast against ``J``), when given, multiplies ``W''``
+    in :meth:`tangent` only: energy and stress stay exact. It is the barrier
+    correction of a Newton step (:meth:`fem3d.assembly.SwellingProblem.barrier_corrected_tangent`).
+    """
+
+    def __init__(self, chi: ArrayLike, m: float, curvature_scale: ArrayLike | None = None) -> None:
         self.chi, self.m = np.asarray(chi, dtype=float), m
+        self.curvature_scale = None if curvature_scale is None else np.asarray(curvature_scale, dtype=float)
 
     def _derivatives(self, J):
         """``W_v(J)``, ``W_v'(J)``, ``W_v''(J)``."""
@@ -143,6 +149,8 @@ class FloryHuggins(Material):
         Finv = np.linalg.inv(F)
         H = Finv.swapaxes(-1, -2)
         _, dw, d2w = self._derivatives(J)
+        if self.curvature_scale is not None:
+            d2w = d2w * self.curvature_scale
         a = (d2w * J**2 + dw * J)[..., None, None, None, None]
         b = (dw * J)[..., None, None, None, None]
         return a * H[..., :, :, None, None] * H[..., None, None, :, :] \
@@ -183,14 +191,16 @@ class Fibres(Material):
 
 
 def gel_material(g: ArrayLike, chi: ArrayLike, m: float, gamma: ArrayLike | None = None, e: ArrayLike | None = None,
-                 fibre_elements: NDArray[np.intp] | None = None) -> CompositeMaterial:
+                 fibre_elements: NDArray[np.intp] | None = None,
+                 curvature_scale: ArrayLike | None = None) -> CompositeMaterial:
     """The gel of eq. (2.2): ``NeoHooke(g) & FloryHuggins(chi, m)``, ``& Fibres`` when ``gamma`` is given.
 
     ``fibre_elements`` restricts the fibre term to those leading indices of
     ``F``; ``g`` is then indexed with them for the fibre stiffness. ``gamma``
     without ``e`` raises :class:`~platetheory.errors.ParameterError`.
+    ``curvature_scale`` goes to :class:`FloryHuggins` (tangent only).
     """
-    material = NeoHooke(g) & FloryHuggins(chi, m)
+    material = NeoHooke(g) & FloryHuggins(chi, m, curvature_scale)
     if gamma is None:
         return material
     if e is None:

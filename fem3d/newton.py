@@ -40,6 +40,14 @@ factorisation twice:
    function of the symmetric ``(r, K)``, and the symmetric state is reached
    even when it is a saddle; the stability check reports it.
 
+4. **Barrier correction.** A problem may offer
+   ``barrier_corrected_tangent(u, d)``: a second tangent for a Newton step
+   ``d`` that would empty some point of the gel (``J -> 1``), with the
+   mixing term's curvature raised there so that the point moves as Newton
+   in ``ln(J - 1)`` would (:meth:`fem3d.assembly.SwellingProblem.barrier_corrected_tangent`).
+   It is factorised and its step replaces ``d`` when it descends. Only the
+   path changes, not the equilibrium.
+
 The search is on the energy itself: the energy is ``+inf`` where ``J <= 1``
 anywhere, so every accepted iterate keeps ``J > 1`` at every quadrature point
 (Armijo condition; halving, arc first, when no trial at ``t = 1`` passes).
@@ -107,6 +115,8 @@ class IterationRecord:
         The second-order correction was used in the accepted step.
     step_norm : float
         Largest DOF change of the accepted step (units of ``L2``).
+    barrier_corrected : bool
+        The step came from the barrier-corrected tangent (module docstring, item 4).
     """
 
     residual: float
@@ -117,6 +127,7 @@ class IterationRecord:
     barrier_rejections: int
     arc: bool
     step_norm: float
+    barrier_corrected: bool = False
 
 
 @dataclass(frozen=True)
@@ -164,7 +175,8 @@ class NewtonResult:
     tangent : scipy.sparse.csr_matrix
         Tangent at the last iterate (for the stability analysis).
     factorizations : int
-        Tangent factorisations (one per iteration unless ``K`` was singular).
+        Tangent factorisations (one per iteration, two with the barrier
+        correction, more when ``K`` was singular).
     records : list of IterationRecord
         Per-iteration diagnostics.
     """
@@ -183,7 +195,10 @@ class NewtonResult:
 
 
 class EnergyProblem(Protocol):
-    """What :func:`minimize_energy` needs of a problem; :class:`fem3d.assembly.SwellingProblem` is one."""
+    """What :func:`minimize_energy` needs of a problem; :class:`fem3d.assembly.SwellingProblem` is one.
+
+    Optional: ``barrier_corrected_tangent(u, d) -> K or None`` (module docstring, item 4).
+    """
 
     def energy(self, u: NDArray[np.float64]) -> float:
         """Energy of the full DOF vector ``u`` (``+inf`` where it is not admissible)."""
@@ -251,6 +266,19 @@ def minimize_energy(problem: EnergyProblem, x0: ArrayLike, linear_solver: "Linea
         solve, d, kind, nfact = _newton_direction(K, r, linear_solver, escape_saddles)
         res.solve_time += time.perf_counter() - t1
         res.factorizations += nfact
+        corrected = False
+        if kind == "newton" and hasattr(problem, "barrier_corrected_tangent"):
+            t2 = time.perf_counter()
+            K_b = problem.barrier_corrected_tangent(problem.full_vector(x), d)
+            t3 = time.perf_counter()
+            res.assembly_time += t3 - t2
+            if K_b is not None:
+                solve_b = linear_solver(K_b)
+                d_b = -solve_b(r)
+                res.solve_time += time.perf_counter() - t3
+                res.factorizations += 1
+                if np.all(np.isfinite(d_b)) and r @ d_b < 0:
+                    solve, d, corrected = solve_b, d_b, True
         if kind == "newton":
             a, E1, g1, t_solve = _probe(problem, x, d, r, solve)
             res.solve_time += t_solve
@@ -265,7 +293,8 @@ def minimize_energy(problem: EnergyProblem, x0: ArrayLike, linear_solver: "Linea
             step, cuts, rejected = _search(energy, x, path, E, float(r @ d), expand=kind != "shifted")
             used_arc = False
         if step is None:
-            res.records.append(IterationRecord(res.residual_history[-1], E, kind, 0.0, cuts, rejected, False, 0.0))
+            res.records.append(IterationRecord(res.residual_history[-1], E, kind, 0.0, cuts, rejected, False, 0.0,
+                                               corrected))
             raise ConvergenceError("line search cannot decrease the energy", it, res.residual_history,
                                    res.records)
         dx = path(step, used_arc)
@@ -274,7 +303,7 @@ def minimize_energy(problem: EnergyProblem, x0: ArrayLike, linear_solver: "Linea
         res.line_search_cuts += cuts
         res.shifted_steps += kind != "newton"
         res.records.append(IterationRecord(res.residual_history[-1], res.energy, kind, step, cuts, rejected,
-                                           used_arc, float(np.max(np.abs(dx)))))
+                                           used_arc, float(np.max(np.abs(dx))), corrected))
         res.energy = E
         if kind == "newton" and step == 1.0 and np.max(np.abs(d)) <= xtol:
             res.x, res.iterations, res.tangent = x, it, K

@@ -69,9 +69,10 @@ def test_normal_offsets_reject_a_bend_that_folds_the_sheet():
 def test_nearly_dry_stiff_layer_converges_without_continuation():
     # The full-bend start is over-bent (strip estimate 165 1/m, the state has 41 1/m at the
     # centre) and is halved once; its 1e9 layer is raised to an admissible J. Measured: 34
-    # iterations (the previous start: 56; raising that J by 1.1-3 times the shortfall: 34-58).
+    # iterations (the previous start: 56; raising that J by 1.1-3 times the shortfall: 34-58);
+    # with the Newton barrier correction 25.
     state = solve_steady_state(STIFF, mesh=MeshOptions(4), stability=False)
     assert state.continuation_steps == 0
-    assert state.newton_iterations <= 40
+    assert state.newton_iterations <= 25
     assert state.residual_history[-1] < 1e-10 * state.residual_history[0]
     assert state.gaussian_curvature == pytest.approx(1706.762516, rel=1e-8)

@@ -5,9 +5,12 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from platetheory import GelLayer, LayeredPlate, bilayer
+from platetheory import Bath, GelLayer, LayeredPlate, bilayer
+from platetheory.swelling import free_swelling_stretch
 from fem3d import ConvergenceError, MeshOptions, solve_steady_state
+from fem3d.assembly import BARRIER_STEP, SwellingProblem
 from fem3d.continuation import start_curvatures
+from fem3d.mesh import plate_mesh
 from fem3d.linsolve import superlu
 from fem3d.newton import _cubic_minimiser, _probe, arc_step, minimize_energy
 
@@ -130,3 +133,32 @@ def test_hard_cases_converge_in_few_iterations_to_the_same_state(case):
     assert state.gaussian_curvature == pytest.approx(K, rel=1e-8)
     assert state.energy == pytest.approx(energy, rel=1e-12)
     assert state.stable is stable
+
+
+def test_barrier_correction_raises_only_the_mixing_curvature_where_the_step_empties_the_gel():
+    # A nearly dry gel (G 1e9 Pa, J - 1 ~ 1.5e-4) at its exact free swelling, and a uniform
+    # contraction d: then dJ = J tr(F^-1 grad d) is the same at every point, and the corrected
+    # tangent differs from the true one by (s - 1) W''(J) dJ^2 per unit dry volume along d,
+    # with s = rho / expm1(rho), rho = dJ / (J - 1), W'' written out here independently.
+    chi = 0.4
+    plate = LayeredPlate((GelLayer(1e9, chi, 1.0),), 1e-2, 1e-2, 7e-4)
+    problem = SwellingProblem(plate_mesh(plate, MeshOptions(2)), plate, Bath())
+    lam = float(free_swelling_stretch(1e9, chi))
+    X = problem.basis.doflocs.T.ravel()
+    u = (lam - 1.0) * X
+    J = lam**3
+    r, K = problem.residual_and_tangent(u)
+    assert np.abs(r).max() < 1e-12  # the exact equilibrium: no step wanted, but any d may be probed
+    for rho in (-2.0, -0.7):
+        delta = -rho * (J - 1.0) / (3.0 * lam**2)  # dJ = -3 delta lam^2
+        d = (-delta * X)[problem.free]
+        assert np.array_equal(problem.full_vector(d), -delta * X)  # the constraints allow it
+        K_b = problem.barrier_corrected_tangent(u, d)
+        s = rho / np.expm1(rho)
+        w2 = 1.0 / (J**2 * (J - 1.0)) - 2.0 * chi / J**3
+        expected = (s - 1.0) * w2 * (3.0 * delta * lam**2) ** 2 * problem.dx.sum()
+        assert d @ (K_b - K) @ d == pytest.approx(expected, rel=1e-9)
+        assert abs(K_b - K_b.T).max() <= 1e-12 * abs(K_b).max()
+    # a step that keeps more than half of every point's J - 1 is left alone (no second factorisation)
+    small = -0.9 * BARRIER_STEP * (J - 1.0) / (3.0 * lam**2)
+    assert problem.barrier_corrected_tangent(u, (-small * X)[problem.free]) is None
