@@ -82,7 +82,7 @@ lu = [c.cell_contents for c in solve.__closure__ or () if hasattr(c.cell_content
 fill = lu[0].L.nnz + lu[0].U.nnz if lu else None
 if est.linear_solver == "pardiso":
     from fem3d.linsolve import _PARDISO
-    fill = int(_PARDISO["solver"].iparm[17])
+    fill = int(_PARDISO["process"].solver.iparm[17])
 print(json.dumps(dict(fill=fill, dofs=K.shape[0], nnz=K.nnz, setup_s=t1 - t0, assembly_s=t2 - t1, factor_s=t3 - t2,
                       solve_s=t4 - t3, residual=float(np.linalg.norm(K @ d - r) / np.linalg.norm(r)),
                       peak_mb=peak_memory_mb(), predicted_mb=est.peak_mb, predicted_dofs=est.dofs,

@@ -38,7 +38,9 @@ PyPI for any platform and the tangent is indefinite (LDL^T would be needed);
 MUMPS (``python-mumps``) has one wheel, for Linux x86-64 and numpy 1 only.
 So the default that installs everywhere with ``pip install .`` is SuperLU with
 the symmetric ordering; PARDISO (``gelsheets[fast]``, MKL, x86-64 only) is
-3-5x faster from ~6k DOFs on. Neither factorisation grows linearly: from 16k
+3-5x faster from ~6k DOFs on, and within a Newton solve it analyses the
+tangents' common pattern once and then factorises each in about half the
+time (:func:`pardiso`). Neither factorisation grows linearly: from 16k
 to 163k DOFs PARDISO's time grows like ``nnz^1.25-1.3`` and SuperLU's like
 ``nnz^1.6`` (solves: about linearly), so at 100k+ DOFs a Newton iteration is
 dominated by PARDISO's factorisation and the assembly (~40 s each here).
@@ -54,6 +56,7 @@ import functools
 import glob
 import os
 import sys
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -97,27 +100,131 @@ def superlu(K: sp.csr_matrix) -> Solve:
     return solve
 
 
-_PARDISO: dict = {}
+_PARDISO: dict[str, "_PardisoProcess"] = {}
 
 
 def pardiso(K: sp.csr_matrix) -> Solve:
     """MKL PARDISO through ``pypardiso`` (optional dependency ``gelsheets[fast]``).
 
     Real symmetric indefinite mode on the upper triangle. One solver instance
-    is kept per process: creating one costs ~0.4 s of MKL set-up, 20x a
-    factorisation of the default mesh's tangent. Not thread-safe.
+    is kept per process (:class:`_PardisoProcess`): creating one costs ~0.4 s
+    of MKL set-up, 20x a factorisation of the default mesh's tangent. Not
+    thread-safe.
+
+    The instance holds one analysis (fill-reducing ordering and symbolic
+    factorisation) and one set of factors. The Newton tangents of a solve
+    share one sparsity pattern, so the analysis is redone only when the
+    pattern of the upper triangle changes (PARDISO phase 12), otherwise only
+    the numerical factorisation is (phase 22). Measured on the Newton
+    tangents of two hard cases, interleaved with the former analysis and
+    factorisation per call (medians, triangle extraction included):
+    "fibres 45 deg" (9,369 DOFs) 60 ms against 131 ms, "architecture T"
+    (6,252 DOFs) 57 ms against 117 ms.
+
+    Every returned ``solve`` stays correct: one called after a later call
+    of this function replaced the factors factorises its own matrix again
+    first (phase 22 if its pattern is the analysed one, 12 otherwise),
+    which makes it the current one. So alternating between two live
+    ``solve`` closures costs a factorisation per switch; calling the newest
+    one, as Newton does, costs only the solve (phase 33).
+
+    Raises
+    ------
+    ValueError
+        ``K`` is not square, has a non-finite entry or a diagonal entry not
+        stored (PARDISO needs all of them), or ``solve`` gets a ``b`` that is not 1-D or 2-D
+        with ``K``'s size as its length.
     """
-    pypardiso = _import_pypardiso()
-    solver = _PARDISO.get("solver")
-    if solver is None:
-        solver = _PARDISO["solver"] = pypardiso.PyPardisoSolver(mtype=-2)
-    A = sp.triu(K, format="csr")
-    solver.factorize(A)
+    process = _PARDISO.get("process")
+    if process is None:
+        process = _PARDISO["process"] = _PardisoProcess(_import_pypardiso().PyPardisoSolver(mtype=-2))
+    if K.shape[0] != K.shape[1]:
+        raise ValueError(f"PARDISO: the matrix is not square: {K.shape}")
+    if not np.all(np.isfinite(K.data)):
+        # Measured: PARDISO factorises a tangent with NaN entries (assembled at a start with
+        # J <= 1 somewhere) without an error, and the solve with those factors corrupts the heap.
+        raise ValueError("PARDISO: the matrix has non-finite entries")
+    A = process.upper(K)
+    process.factorize(A)
 
     def solve(b):
-        return solver.solve(A, b)
+        return process.solve(A, b)
 
     return solve
+
+
+class _PardisoProcess:
+    """The process's ``PyPardisoSolver`` with its analysed pattern and the matrix of its factors.
+
+    Uses pypardiso's private ``_call_pardiso``: its public API only offers
+    phase 12 (``factorize``) and a ``solve`` that compares the whole matrix
+    with a stored copy before phase 33; there is no public way to run
+    phase 22 alone. Without ``_call_pardiso`` (another pypardiso version)
+    the public path is taken, with an analysis per factorisation.
+    """
+
+    def __init__(self, solver: Any) -> None:
+        self.solver = solver
+        #: ``(indptr, indices)`` of the upper triangle analysed by PARDISO, None before any.
+        self.analysed: tuple[NDArray[np.int32], NDArray[np.int32]] | None = None
+        #: The upper triangle whose factors PARDISO holds, None when it holds none.
+        self.factored: sp.csr_matrix | None = None
+        self._split: tuple[NDArray, NDArray, NDArray[np.bool_], NDArray[np.int32], NDArray[np.int32]] | None = None
+
+    def upper(self, K: sp.csr_matrix) -> sp.csr_matrix:
+        """The upper triangle of ``K`` (CSR, canonical).
+
+        The selection is kept for ``K``'s pattern: with it, extracting the triangle of the next
+        tangent is one fancy index (2 ms at 9k DOFs, measured) instead of ``sp.triu`` (9 ms).
+        """
+        split = self._split
+        if split is None or not (np.array_equal(K.indptr, split[0]) and np.array_equal(K.indices, split[1])):
+            if not K.has_canonical_format:
+                K = K.copy()
+                K.sum_duplicates()
+            n = K.shape[0]
+            rows = np.repeat(np.arange(n), np.diff(K.indptr))
+            keep = K.indices >= rows
+            indptr = np.concatenate([[0], np.cumsum(np.bincount(rows[keep], minlength=n))]).astype(np.int32)
+            indices = K.indices[keep].astype(np.int32)
+            if np.any(indptr[:-1] == indptr[1:]) or np.any(indices[indptr[:-1]] != np.arange(n)):
+                raise ValueError("PARDISO: the matrix has a diagonal entry that is not stored")
+            split = self._split = (K.indptr.copy(), K.indices.copy(), keep, indptr, indices)
+        _, _, keep, indptr, indices = split
+        return sp.csr_matrix((K.data[keep], indices, indptr), shape=K.shape)
+
+    def factorize(self, A: sp.csr_matrix) -> None:
+        """Factorise the upper triangle ``A``, analysing it first unless its pattern is the analysed one."""
+        try:
+            call = self.solver._call_pardiso
+        except AttributeError:  # a pypardiso without it: its public path, with an analysis each time
+            self.solver.factorize(A)
+            return
+        analysed = self.analysed
+        same = (analysed is not None and np.array_equal(A.indptr, analysed[0])
+                and np.array_equal(A.indices, analysed[1]))
+        # Phase 22 on new values is as good as phase 12: MKL's defaults for mtype -2 have neither
+        # scaling nor weighted matching (iparm(11) = iparm(13) = 0), so the analysis uses the pattern only.
+        # Until this call succeeds, nothing the solver holds is known to be valid.
+        self.analysed = self.factored = None
+        self.solver.set_phase(22 if same else 12)
+        call(A, np.zeros(A.shape[0]))
+        self.analysed, self.factored = (A.indptr, A.indices), A
+
+    def solve(self, A: sp.csr_matrix, b: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``x`` with ``A x = b`` for the upper triangle ``A`` of a factorisation, refactorising if it is stale."""
+        b = np.asarray(b, dtype=np.float64)
+        if b.ndim not in (1, 2) or b.shape[0] != A.shape[0]:
+            # PARDISO reads and writes n entries per column whatever the arrays' lengths.
+            raise ValueError(f"PARDISO: right-hand side of shape {b.shape} for a matrix of size {A.shape[0]}")
+        try:
+            call = self.solver._call_pardiso
+        except AttributeError:  # the public path: pypardiso refactorises a matrix that is not its last
+            return self.solver.solve(A, b)
+        if self.factored is not A:
+            self.factorize(A)
+        self.solver.set_phase(33)
+        return call(A, np.asfortranarray(b))
 
 
 def _import_pypardiso():
