@@ -66,7 +66,10 @@ class SwellingProblem:
         self.grad = np.ascontiguousarray(grad.transpose(2, 3, 0, 1))  # (ne, nq, nb, 3)
         self.dx = self.basis.dx  # (ne, nq)
         self.gradw = self.grad * self.dx[:, :, None, None]
-        self._grad_qL_b = np.ascontiguousarray(self.grad.transpose(0, 1, 3, 2)).reshape(len(self.dx), -1, nb)
+        # Layouts of the element-matrix contraction (_assemble_matrix): grad as (e, q, L, b),
+        # weighted grad as (e, a, (q, J)).
+        self._grad_Lb = np.ascontiguousarray(self.grad.transpose(0, 1, 3, 2))
+        self._gradw_a_qJ = np.ascontiguousarray(self.gradw.transpose(0, 2, 1, 3)).reshape(len(self.dx), nb, -1)
         nodes = self.basis.element_dofs.T  # (ne, nb)
         self.nnodes = self.basis.N
         self.ndofs = 3 * self.nnodes
@@ -248,14 +251,19 @@ class SwellingProblem:
     def _assemble_matrix(self, A, pattern=None):
         scatter, keep, csr, nnz = pattern or (self._scatter, self._keep, self._csr, self._nnz)
         ne, nq, nb, _ = self.grad.shape
-        # T[e,q,a,(i,k,L)] = sum_J gradw[e,q,a,J] A[e,q,i,J,k,L]
-        A2 = A.transpose(0, 1, 3, 2, 4, 5).reshape(ne, nq, 3, 27)
-        T = np.matmul(self.gradw, A2).reshape(ne, nq, nb, 3, 3, 3)
-        # K[e,(a,i,k),b] = sum_{q,L} T[e,q,a,i,k,L] grad[e,q,b,L]
-        T = T.transpose(0, 2, 3, 4, 1, 5).reshape(ne, nb * 9, nq * 3)
-        Ke = np.matmul(T, self._grad_qL_b)
-        Ke = Ke.reshape(ne, nb, 3, 3, nb).transpose(0, 1, 2, 4, 3).reshape(-1)
-        data = np.bincount(scatter, weights=Ke[keep], minlength=nnz)
+        # K[e,(a,i),(b,k)] = sum_{q,J,L} gradw[e,q,a,J] A[e,q,i,J,k,L] grad[e,q,b,L], one (i, k) block at a
+        # time: each contraction is a batched matmul whose output is already in the layout the next
+        # needs (one transposed copy of the (e, q, a, i, k, L) intermediate cost half the assembly),
+        # and the major symmetry A[iJkL] = A[kLiJ] gives the blocks below the diagonal as transposes.
+        Ke = np.empty((ne, nb, 3, nb, 3))
+        for i in range(3):
+            for k in range(i, 3):
+                C = np.matmul(A[:, :, i, :, k, :], self._grad_Lb).reshape(ne, nq * 3, nb)  # (e, (q, J), b)
+                block = np.matmul(self._gradw_a_qJ, C)  # (e, a, b)
+                Ke[:, :, i, :, k] = block
+                if k != i:
+                    Ke[:, :, k, :, i] = block.transpose(0, 2, 1)
+        data = np.bincount(scatter, weights=Ke.reshape(-1)[keep], minlength=nnz)
         return sp.csr_matrix((data, *csr[:2]), shape=csr[2])
 
     def full_vector(self, u_free: NDArray[np.float64]) -> NDArray[np.float64]:

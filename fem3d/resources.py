@@ -58,13 +58,13 @@ _MB = 2.0**20
 def assembly_words(nb: int, nq: int = _NQ) -> tuple[float, int]:
     """8-byte words per element held by the assembly: ``(persistent, extra during a tangent)``.
 
-    Persistent: ``grad``, ``gradw``, ``_grad_qL_b`` (``3 nq nb 3``), scikit-fem's
-    basis values and gradients (``nb nq 4``), the int64 scatter map and its
-    boolean mask (``(3 nb)^2 (1 + 1/8)``). Tangent: ``A`` and its reshaped copy
-    (``2 nq 81``) and the contraction ``T`` and its transposed copy (``2 nq nb 27``).
+    Persistent: ``grad``, ``gradw`` and their two contraction layouts (``4 nq nb 3``),
+    scikit-fem's basis values and gradients (``nb nq 4``), the int64 scatter map and its
+    boolean mask (``(3 nb)^2 (1 + 1/8)``). Tangent: ``A`` (``nq 81``), one block's
+    contraction (``nq 3 nb``), the element matrices and their scattered entries (``2 (3 nb)^2``).
     """
-    persistent = 3 * nq * nb * 3 + nb * nq * 4 + (3 * nb) ** 2 * 9 / 8
-    return persistent, 2 * nq * 81 + 2 * nq * nb * 27
+    persistent = 4 * nq * nb * 3 + nb * nq * 4 + (3 * nb) ** 2 * 9 / 8
+    return persistent, nq * 81 + nq * 3 * nb + 2 * (3 * nb) ** 2
 
 
 #: Resident memory (MB) of the process before the solve (interpreter, numpy, scipy, scikit-fem): fitted.
