@@ -275,8 +275,9 @@ def _layer_resultants(l0, k, y0, layer, bath, plate_strip, s_start):
     """Current thickness, axial force, moment (per dry width) and fibre states ``s`` of one layer from ``y0``.
 
     ``s_start`` (scalar or one value per Gauss fibre) starts the fibres' transverse
-    solves; the caller passes the previous call's ``s`` back, so that the balance
-    iteration's nearby strips need one or two Newton steps per fibre, not six.
+    solves; the caller passes the previous call's ``s`` back, since the balance
+    iteration's strips are close to each other (measured on the appendix-B plate:
+    2.6 residual evaluations per fibre solve instead of 3.6).
     """
     def state(t, s_guess):
         y = y0 + 0.5 * t * (1.0 + _XI)
