@@ -211,6 +211,11 @@ class _PardisoProcess:
         call(A, np.zeros(A.shape[0]))
         self.analysed, self.factored = (A.indptr, A.indices), A
 
+    def release(self) -> None:
+        """Free PARDISO's analysis and factors; a later ``solve`` analyses and factorises again."""
+        self.analysed = self.factored = None
+        self.solver.free_memory(everything=True)
+
     def solve(self, A: sp.csr_matrix, b: NDArray[np.float64]) -> NDArray[np.float64]:
         """``x`` with ``A x = b`` for the upper triangle ``A`` of a factorisation, refactorising if it is stale."""
         b = np.asarray(b, dtype=np.float64)

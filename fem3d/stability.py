@@ -47,6 +47,8 @@ import scipy.sparse.linalg as spla
 
 from platetheory.errors import SolverError
 
+from . import linsolve
+
 if TYPE_CHECKING:
     import scipy.sparse as sp
 
@@ -190,26 +192,49 @@ def _rigid_fields(problem, u, name):
     return np.column_stack([np.column_stack(fields[r]).ravel() for r in RIGID_MODES[name]])
 
 
+#: The PARDISO instance of the stability analysis, apart from Newton's (``linsolve._PARDISO``) so that
+#: neither replaces the other's factors; its memory is released after each analysis.
+_PARDISO: dict[str, "linsolve._PardisoProcess"] = {}
+
+
+def _backward_error(A, solve):
+    """Normwise backward error of ``solve`` on a fixed random right-hand side (inf if not finite)."""
+    b = np.random.default_rng(0).standard_normal(A.shape[0])
+    x = solve(b)
+    anorm = spla.norm(A, np.inf)
+    err = np.linalg.norm(A @ x - b, np.inf) / (anorm * np.linalg.norm(x, np.inf) + np.linalg.norm(b, np.inf))
+    return float(err) if np.isfinite(err) else np.inf
+
+
 class _Factor:
-    """``L D L^T`` of a symmetric sparse matrix: inertia and solves."""
+    """``L D L^T`` of a symmetric sparse matrix: inertia and solves.
+
+    Attributes
+    ----------
+    negative : int
+        Negative eigenvalues of the matrix.
+    solve : callable
+        ``solve(b) -> x`` with the factors.
+    method : {"pardiso", "superlu", "dense"}
+        The factorisation that was trusted.
+    """
 
     def __init__(self, A):
         n = A.shape[0]
         self.dense = None
+        if n >= linsolve.PARDISO_FROM and linsolve._has_pypardiso() and self._pardiso(A):
+            self.method = "pardiso"
+            return
         try:
             lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                            options={"SymmetricMode": True})
         except RuntimeError:  # exactly singular pivot
             lu = None
-        if lu is not None and np.array_equal(lu.perm_r, lu.perm_c):
-            b = np.random.default_rng(0).standard_normal(n)
-            x = lu.solve(b)
-            anorm = spla.norm(A, np.inf)
-            err = np.linalg.norm(A @ x - b, np.inf) / (anorm * np.linalg.norm(x, np.inf) + np.linalg.norm(b, np.inf))
-            if np.isfinite(err) and err < BACKWARD_ERROR_MAX:
-                self.negative = int(np.sum(lu.U.diagonal() < 0))
-                self.solve = lu.solve
-                return
+        if lu is not None and np.array_equal(lu.perm_r, lu.perm_c) and _backward_error(A, lu.solve) < BACKWARD_ERROR_MAX:
+            self.negative = int(np.sum(lu.U.diagonal() < 0))
+            self.solve = lu.solve
+            self.method = "superlu"
+            return
         # Tiny or off-diagonal pivots: the sparse L D L^T is not trustworthy here.
         if n > DENSE_LIMIT:
             raise StabilityError(f"the L D L^T factorisation of the {n}-DOF shifted tangent is unstable and the "
@@ -219,6 +244,44 @@ class _Factor:
         self.negative = _block_diagonal_negatives(d)
         self.dense = la.lu_factor(A.toarray())
         self.solve = lambda b: la.lu_solve(self.dense, b)
+        self.method = "dense"
+
+    def _pardiso(self, A):
+        """Factorise ``A`` with PARDISO (symmetric indefinite) and keep it if its inertia is exact; else False."""
+        if not np.all(np.isfinite(A.data)):  # PARDISO would factorise it without complaint (linsolve.pardiso)
+            return False
+        process = _PARDISO.get("process")
+        if process is None:
+            pypardiso = linsolve._import_pypardiso()
+            process = _PARDISO["process"] = linsolve._PardisoProcess(pypardiso.PyPardisoSolver(mtype=-2))
+        try:
+            U = process.upper(A)
+            process.factorize(U)
+        # ValueError: a diagonal entry is not stored, which PARDISO needs.
+        except (ValueError, linsolve._import_pypardiso().pardiso_wrapper.PyPardisoError):
+            return False
+        iparm = process.solver.iparm
+        # PARDISO's L D L^T pivots (Bunch-Kaufman) only within a supernode and replaces a pivot it
+        # finds too small by a tiny one of its own sign (iparm[13] counts them, MKL's iparm(14)):
+        # the factors are then those of a perturbed matrix, and the inertia it reports (iparm[21]
+        # positive, iparm[22] negative: MKL's iparm(22), iparm(23)) may not be A's. Without a
+        # perturbed pivot the factors are an exact L D L^T of A up to the round-off that the backward
+        # error bounds, as for SuperLU below, and a count short of n would mean a zero pivot.
+        positive, negative = int(iparm[21]), int(iparm[22])
+        if int(iparm[13]) != 0 or positive + negative != A.shape[0]:
+            return False
+        # No iterative refinement in the solves (MKL's iparm(8), default 2 steps; the factorisation has
+        # filled in the defaults and set iparm[0]): measured, it makes two solves of one right-hand side
+        # differ along the near-null rigid modes, and Lanczos then converges to eigenvalues off by 1e-5.
+        iparm[7] = 0
+
+        def solve(b):
+            return process.solve(U, b)
+
+        if _backward_error(A, solve) >= BACKWARD_ERROR_MAX:
+            return False
+        self.negative, self.solve = negative, solve
+        return True
 
 
 def _block_diagonal_negatives(d):
@@ -338,9 +401,14 @@ def analyse_stability(problem: "SwellingProblem", u: NDArray[np.float64], *, ext
     every = np.arange(problem.ndofs)
     K_all, M_all = problem.tangent_on(u, every), problem.mass_matrix(every)
     classes, tols, n_fact = [], [], 0
-    for name in names:
-        c, tol, n = _class_stability(problem, u, name, extra, K_all, M_all)
-        classes.append(c)
-        tols.append(tol)
-        n_fact += n
+    try:
+        for name in names:
+            c, tol, n = _class_stability(problem, u, name, extra, K_all, M_all)
+            classes.append(c)
+            tols.append(tol)
+            n_fact += n
+    finally:
+        # The last class's factors are of no further use: do not hold them beside Newton's.
+        if "process" in _PARDISO:
+            _PARDISO["process"].release()
     return StabilityResult(tuple(classes), eigenvalue_scale, max(tols), n_fact, time.perf_counter() - t0)

@@ -5,7 +5,7 @@ import pytest
 import scipy.sparse as sp
 
 from fem3d import MeshOptions, solve_steady_state
-from fem3d import stability
+from fem3d import linsolve, stability
 from fem3d.stability import (REFLECTION_CLASSES, RIGID_MODES, StabilityError, analyse_stability, class_dofs,
                              inertia, negative_count)
 from platetheory import bilayer
@@ -119,3 +119,124 @@ def test_unstable_modes_are_written_as_vtu_fields(past_bifurcation, tmp_path):
     points = meshio.read(tmp_path / "modes.vtu").points
     centre = np.argmin(np.linalg.norm(points[:, :2], axis=1) + points[:, 2])
     assert np.abs(data["mode_AA_0"][centre]).max() < 1e-12
+
+
+needs_pardiso = pytest.mark.skipif(not linsolve._has_pypardiso(), reason="optional dependency gelsheets[fast]")
+
+
+def _indefinite(n, negative, seed):
+    """A sparse symmetric matrix with ``negative`` of its ``n`` eigenvalues negative (all stored on the diagonal)."""
+    rng = np.random.default_rng(seed)
+    ev = np.concatenate([-rng.uniform(0.5, 2.0, negative), rng.uniform(0.5, 2.0, n - negative)])
+    # a congruence by a sparse unit lower triangle keeps the inertia of diag(ev) (Sylvester)
+    L = (sp.eye(n) + sp.tril(sp.random(n, n, density=4.0 / n, random_state=seed), k=-1)).tocsr()
+    return (L @ sp.diags(rng.permutation(ev)) @ L.T).tocsr()
+
+
+@needs_pardiso
+@pytest.mark.parametrize("n, expected", [(40, "superlu"), (400, "pardiso")])
+@pytest.mark.parametrize("seed", range(3))
+def test_pardiso_inertia_is_the_superlu_and_dense_inertia_above_the_threshold(monkeypatch, n, expected, seed):
+    monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+    negative = [1, n // 3, n - 2][seed]
+    diagonal = sp.diags(np.where(np.arange(n) % (n // negative + 1) == 0, -1.0, 1.0) * (1.0 + np.arange(n))).tocsr()
+    for A in (diagonal, _indefinite(n, negative, seed)):
+        want = int(np.sum(np.linalg.eigvalsh(A.toarray()) < 0))
+        factor = stability._Factor(A)
+        assert factor.method == expected and factor.negative == want
+        b = np.random.default_rng(seed).standard_normal(n)
+        np.testing.assert_allclose(A @ factor.solve(b), b, atol=1e-9 * np.abs(b).max())
+        monkeypatch.setattr(linsolve, "PARDISO_FROM", 10**9)
+        assert stability._Factor(A).method == "superlu" and stability._Factor(A).negative == want
+        monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+
+
+@needs_pardiso
+def test_pardiso_inertia_is_refused_when_pivots_were_perturbed(monkeypatch):
+    # Half the diagonal (nearly) zero: PARDISO's pivoting within supernodes perturbs some pivots, so its
+    # factors are not those of A and its count is not taken; SuperLU (or the dense fallback) counts.
+    monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+    rng = np.random.default_rng(0)
+    off = sp.random(200, 200, density=0.02, random_state=1)
+    A = (sp.triu(off + off.T, k=1) + sp.triu(off + off.T, k=1).T
+         + sp.diags(np.where(rng.random(200) < 0.5, 1e-300, 1.0))).tocsr()
+    factor = stability._Factor(A)
+    assert stability._PARDISO["process"].solver.iparm[13] > 0
+    assert factor.method != "pardiso"
+    assert factor.negative == int(np.sum(np.linalg.eigvalsh(A.toarray()) < 0))
+
+
+@needs_pardiso
+def test_pardiso_inertia_is_refused_on_a_reported_perturbation_or_short_count(monkeypatch):
+    monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+    A = _indefinite(300, 40, 7)
+    assert stability._Factor(A).method == "pardiso"
+    factorize = linsolve._PardisoProcess.factorize
+    for index, value in ((13, 1), (21, 0)):  # one perturbed pivot; a count short of n (a zero pivot)
+
+        def reported(self, U, index=index, value=value):
+            factorize(self, U)
+            self.solver.iparm[index] = value
+
+        monkeypatch.setattr(linsolve._PardisoProcess, "factorize", reported)
+        factor = stability._Factor(A)
+        assert factor.method == "superlu" and factor.negative == 40
+    monkeypatch.setattr(stability, "BACKWARD_ERROR_MAX", 0.0)  # and a solve that fails the check
+    monkeypatch.setattr(linsolve._PardisoProcess, "factorize", factorize)
+    assert stability._Factor(A).method == "dense"
+
+
+@needs_pardiso
+def test_pardiso_solves_stay_right_after_release_and_leave_newton_alone(monkeypatch):
+    monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+    K, A = _indefinite(300, 5, 3), _indefinite(300, 40, 4)
+    newton = linsolve.pardiso(K)
+    factor = stability._Factor(A)
+    stability._PARDISO["process"].release()
+    b = np.random.default_rng(2).standard_normal(300)
+    # the stability factors are analysed and factorised again; Newton's instance kept its own
+    np.testing.assert_allclose(A @ factor.solve(b), b, atol=1e-9)
+    np.testing.assert_allclose(K @ newton(b), b, atol=1e-9)
+    assert linsolve._PARDISO["process"] is not stability._PARDISO["process"]
+
+
+def _verdicts_with_and_without_pardiso(monkeypatch, state):
+    problem = state.problem
+    u = state.displacement / problem.plate_mesh.length_scale
+    methods = []
+    init = stability._Factor.__init__
+
+    def spy(self, A):
+        init(self, A)
+        methods.append(self.method)
+
+    monkeypatch.setattr(stability._Factor, "__init__", spy)
+    monkeypatch.setattr(linsolve, "PARDISO_FROM", 10**9)
+    old = analyse_stability(problem, u)
+    assert set(methods) == {"superlu"}
+    methods.clear()
+    monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+    new = analyse_stability(problem, u)
+    assert set(methods) == {"pardiso"}
+    assert stability._PARDISO["process"].factored is None  # released after the analysis
+    return old, new
+
+
+@needs_pardiso
+@pytest.mark.parametrize("which", ["quarter", "full"])
+def test_pardiso_gives_the_same_verdict_and_eigenvalues_past_the_bifurcation(monkeypatch, past_bifurcation, which):
+    old, new = _verdicts_with_and_without_pardiso(monkeypatch, past_bifurcation[which == "full"])
+    assert new.negative_directions == old.negative_directions == 2 and new.by_class == old.by_class
+    assert new.factorisations == old.factorisations
+    for a, b in zip(old.classes, new.classes):
+        np.testing.assert_allclose(b.eigenvalues, a.eigenvalues, rtol=1e-8)
+
+
+@needs_pardiso
+def test_pardiso_gives_the_same_verdict_and_eigenvalues_on_a_stable_dome(monkeypatch):
+    state = solve_steady_state(bilayer(1e7, 0.7, 0.6, 7e-4), mesh=MeshOptions(elements_per_side=8),
+                               stability=False)
+    old, new = _verdicts_with_and_without_pardiso(monkeypatch, state)
+    assert old.stable and new.stable and new.by_class == old.by_class
+    for a, b in zip(old.classes, new.classes):
+        np.testing.assert_allclose(b.eigenvalues, a.eigenvalues, rtol=1e-8)
