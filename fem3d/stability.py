@@ -27,9 +27,11 @@ bifurcation), so every state is checked, and checked on the *whole* plate:
   no negative eigenvalue can be missed, however far below zero, and there is no
   cap on the count. ``sigma = -tol`` sits just below zero, below the round-off of
   the rigid null vectors and well above any physical eigenvalue's resolution.
-  The factorisation is SuperLU with diagonal pivots in a symmetric fill-reducing
-  order, checked by its backward error; a dense symmetric eigensolver is the
-  fallback for small systems.
+  The factorisation is MKL PARDISO (``L D L^T`` with Bunch-Kaufman pivots) from
+  ``linsolve.PARDISO_FROM`` DOFs when pypardiso is installed, trusted only when
+  no pivot was perturbed; otherwise SuperLU with diagonal pivots in a symmetric
+  fill-reducing order. Either is checked by its backward error; a dense
+  symmetric eigensolver is the fallback for small systems.
 - **Eigenvalues on a physical scale.** With the mass matrix, ``lambda`` converges
   with the mesh (a bare ``K`` eigenvalue scales with the DOF numbering). It is
   reported in SI as energy per unit dry volume per squared displacement

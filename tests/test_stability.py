@@ -191,13 +191,15 @@ def test_pardiso_solves_stay_right_after_release_and_leave_newton_alone(monkeypa
     monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
     K, A = _indefinite(300, 5, 3), _indefinite(300, 40, 4)
     newton = linsolve.pardiso(K)
+    held = linsolve._PARDISO["process"].factored
     factor = stability._Factor(A)
     stability._PARDISO["process"].release()
+    # Newton's factors were neither replaced nor freed, so its next solve needs no factorisation ...
+    assert linsolve._PARDISO["process"].factored is held
     b = np.random.default_rng(2).standard_normal(300)
-    # the stability factors are analysed and factorised again; Newton's instance kept its own
-    np.testing.assert_allclose(A @ factor.solve(b), b, atol=1e-9)
     np.testing.assert_allclose(K @ newton(b), b, atol=1e-9)
-    assert linsolve._PARDISO["process"] is not stability._PARDISO["process"]
+    # ... and the released stability factors are analysed and factorised again
+    np.testing.assert_allclose(A @ factor.solve(b), b, atol=1e-9)
 
 
 def _verdicts_with_and_without_pardiso(monkeypatch, state):
