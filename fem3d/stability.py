@@ -232,7 +232,8 @@ class _Factor:
                            options={"SymmetricMode": True})
         except RuntimeError:  # exactly singular pivot
             lu = None
-        if lu is not None and np.array_equal(lu.perm_r, lu.perm_c) and _backward_error(A, lu.solve) < BACKWARD_ERROR_MAX:
+        if (lu is not None and np.array_equal(lu.perm_r, lu.perm_c)
+                and _backward_error(A, lu.solve) < BACKWARD_ERROR_MAX):
             self.negative = int(np.sum(lu.U.diagonal() < 0))
             self.solve = lu.solve
             self.method = "superlu"
@@ -264,7 +265,7 @@ class _Factor:
             return False
         iparm = process.solver.iparm
         # PARDISO's L D L^T pivots (Bunch-Kaufman) only within a supernode and replaces a pivot it
-        # finds too small by a tiny one of its own sign (iparm[13] counts them, MKL's iparm(14)):
+        # finds too small (relative to iparm[9]'s 1e-8) by a tiny one (iparm[13] counts them, MKL's iparm(14)):
         # the factors are then those of a perturbed matrix, and the inertia it reports (iparm[21]
         # positive, iparm[22] negative: MKL's iparm(22), iparm(23)) may not be A's. Without a
         # perturbed pivot the factors are an exact L D L^T of A up to the round-off that the backward

@@ -136,7 +136,7 @@ def _indefinite(n, negative, seed):
 @needs_pardiso
 @pytest.mark.parametrize("n, expected", [(40, "superlu"), (400, "pardiso")])
 @pytest.mark.parametrize("seed", range(3))
-def test_pardiso_inertia_is_the_superlu_and_dense_inertia_above_the_threshold(monkeypatch, n, expected, seed):
+def test_pardiso_inertia_above_the_threshold_is_the_superlu_and_dense_inertia(monkeypatch, n, expected, seed):
     monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
     negative = [1, n // 3, n - 2][seed]
     diagonal = sp.diags(np.where(np.arange(n) % (n // negative + 1) == 0, -1.0, 1.0) * (1.0 + np.arange(n))).tocsr()
