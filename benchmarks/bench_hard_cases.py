@@ -2,8 +2,9 @@
 
 Each case runs in a fresh process (so its peak resident memory is its own),
 after a tiny warm-up solve in that process (one-time imports are not a solve's cost),
-one after the other, and each row is printed against the appendix-B default
-solve (12 elements per side) measured in the same run: the ``x appB`` column
+``--repeat`` times (timings are the medians, as the machine's speed drifts; peak
+memory is the first solve's), one after the other, and each row is printed against
+the appendix-B default solve (12 elements per side) measured in the same run: the ``x appB`` column
 is the case's total time over that solve's. Times are the solver's own
 (``SteadyState`` timings; ``total`` is the wall time of
 ``solve_steady_state``, stability analysis included).
@@ -20,7 +21,7 @@ The cases are the slow scenes of the speed issue:
 
 Run on a quiet machine (several minutes; ``--small``: coarse meshes, about a minute):
 
-    python benchmarks/bench_hard_cases.py [--small] [--only NAME ...]
+    python benchmarks/bench_hard_cases.py [--small] [--only NAME ...] [--repeat N]
 """
 
 import argparse
@@ -59,11 +60,11 @@ def _peak_mb():
     return peak / 2**20 if sys.platform == "darwin" else peak / 2**10  # bytes on macOS, KiB on Linux
 
 
-def run_case(name, small):
-    """Solve one case (in the calling process); the row as a dict."""
-    from fem3d import ConvergenceError, solve_steady_state
+def run_case(name, small, repeat):
+    """Solve one case ``repeat`` times (in the calling process); the row as a dict of medians."""
+    import statistics
 
-    from fem3d import MeshOptions
+    from fem3d import ConvergenceError, MeshOptions, solve_steady_state
     from platetheory import bilayer
 
     warnings.simplefilter("ignore")
@@ -72,19 +73,23 @@ def run_case(name, small):
     solve_steady_state(bilayer(1e7, 0.7, 0.6, 7e-4), mesh=MeshOptions(2))
     plate, bath, mesh, imperfection = cases(small)[name]
     try:
-        s = solve_steady_state(plate, bath, mesh, imperfection=imperfection)
+        runs = [solve_steady_state(plate, bath, mesh, imperfection=imperfection)]
+        peak_mb = _peak_mb()  # the first solve's (a high-water mark: later solves could only raise it)
+        runs += [solve_steady_state(plate, bath, mesh, imperfection=imperfection) for _ in range(repeat - 1)]
     except ConvergenceError as err:
         return {"case": name, "outcome": "ConvergenceError", "its": err.iterations, "peak_mb": _peak_mb()}
+    s = runs[0]
+    median = lambda key: statistics.median(getattr(r, key) for r in runs)  # noqa: E731
     return {"case": name, "outcome": "converged", "dofs": s.dofs, "its": s.newton_iterations,
-            "cont": s.continuation_steps, "assembly_s": s.assembly_time_s, "solve_s": s.linear_solve_time_s,
-            "stability_s": s.stability_time_s, "total_s": s.wall_time_s, "peak_mb": _peak_mb(),
-            "K": s.gaussian_curvature, "stable": s.stable}
+            "cont": s.continuation_steps, "assembly_s": median("assembly_time_s"),
+            "solve_s": median("linear_solve_time_s"), "stability_s": median("stability_time_s"),
+            "total_s": median("wall_time_s"), "peak_mb": peak_mb, "K": s.gaussian_curvature, "stable": s.stable}
 
 
-def run_fresh(name, small):
+def run_fresh(name, small, repeat):
     """:func:`run_case` in a new interpreter, so that ``peak_mb`` is the case's alone."""
     with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn")) as pool:
-        return pool.submit(run_case, name, small).result()
+        return pool.submit(run_case, name, small, repeat).result()
 
 
 def main():
@@ -92,10 +97,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--small", action="store_true", help="coarse meshes (same physics)")
     ap.add_argument("--only", nargs="*", help="case names to run (appendix B always runs)")
+    ap.add_argument("--repeat", type=int, default=3, help="solves per case; the timings are their medians")
     args = ap.parse_args()
     names = list(cases(args.small))
-    reference = run_fresh(names[0], args.small)
-    rows = [reference] + [run_fresh(n, args.small) for n in names[1:] if not args.only or n in args.only]
+    reference = run_fresh(names[0], args.small, args.repeat)
+    rows = [reference] + [run_fresh(n, args.small, args.repeat) for n in names[1:] if not args.only or n in args.only]
     print_header("case", "DOFs", "Newton its", "cont. steps", "assembly s", "solve s", "stability s", "total s",
                  "peak MB", "x appB", "K 1/m^2", "stable")
     for r in rows:
