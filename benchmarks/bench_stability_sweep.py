@@ -8,7 +8,6 @@ Usage: ``python benchmarks/bench_stability_sweep.py [--elements-per-side 12]``
 """
 
 import argparse
-import time
 
 from comparison.paper import paper_plate
 from fem3d import MeshOptions, solve_steady_state
@@ -24,7 +23,6 @@ def main(argv=None):
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for modulus in (1e7, 1e5):
         for alpha in ALPHAS:
-            t0 = time.perf_counter()
             s = solve_steady_state(paper_plate(modulus, alpha), mesh=MeshOptions(args.elements_per_side))
             c, low = s.negative_directions_by_class, s.lowest_eigenvalues
             print(f"| {modulus:g} | {alpha:g} | {s.kappa_1:.2f} | {s.kappa_2:.2f} | {c['SS']} | {c['SA']} | {c['AS']} "

@@ -38,8 +38,6 @@ import time
 from typing import Any
 import warnings
 
-import numpy as np
-
 from platetheory.errors import ParameterError
 from platetheory.models import Bath, LayeredPlate
 

@@ -35,7 +35,6 @@ memory, before the solver builds it.
 """
 
 from dataclasses import dataclass
-import math
 import os
 import sys
 from typing import TYPE_CHECKING

@@ -31,7 +31,7 @@ from platetheory import (CURVATURE_MODELS, READINGS, Bath, GelLayer, GelsheetsEr
                          free_swelling_stretch, natural_curvature, regime, ritz_curvatures,
                          shape_factor_disk, shape_factor_ellipse, shape_factor_polygon, shape_factor_rectangle,
                          swelling_mismatch)
-from platetheory.curvature import drained_moduli, is_flat, natural_curvature_result, timoshenko_curvature
+from platetheory.curvature import drained_moduli, is_flat, natural_curvature_result
 from platetheory.ritz import pitchfork_curvature, ritz_energy, stretching_coefficient_rectangle
 from platetheory.threshold import BIFURCATION_CONSTANT, revision_factor
 
