@@ -135,15 +135,7 @@ def pardiso(K: sp.csr_matrix) -> Solve:
         stored (PARDISO needs all of them), or ``solve`` gets a ``b`` that is not 1-D or 2-D
         with ``K``'s size as its length.
     """
-    process = _PARDISO.get("process")
-    if process is None:
-        process = _PARDISO["process"] = _PardisoProcess(_import_pypardiso().PyPardisoSolver(mtype=-2))
-    if K.shape[0] != K.shape[1]:
-        raise ValueError(f"PARDISO: the matrix is not square: {K.shape}")
-    if not np.all(np.isfinite(K.data)):
-        # Measured: PARDISO factorises a tangent with NaN entries (assembled at a start with
-        # J <= 1 somewhere) without an error, and the solve with those factors corrupts the heap.
-        raise ValueError("PARDISO: the matrix has non-finite entries")
+    process = _PardisoProcess.of(_PARDISO)
     A = process.upper(K)
     process.factorize(A)
 
@@ -171,12 +163,26 @@ class _PardisoProcess:
         self.factored: sp.csr_matrix | None = None
         self._split: tuple[NDArray, NDArray, NDArray[np.bool_], NDArray[np.int32], NDArray[np.int32]] | None = None
 
+    @classmethod
+    def of(cls, registry: dict[str, "_PardisoProcess"]) -> "_PardisoProcess":
+        """The instance kept in ``registry`` (a module's own), created there on first use."""
+        process = registry.get("process")
+        if process is None:
+            process = registry["process"] = cls(_import_pypardiso().PyPardisoSolver(mtype=-2))
+        return process
+
     def upper(self, K: sp.csr_matrix) -> sp.csr_matrix:
-        """The upper triangle of ``K`` (CSR, canonical).
+        """The upper triangle of ``K`` (CSR, canonical); ValueError for what PARDISO cannot take.
 
         The selection is kept for ``K``'s pattern: with it, extracting the triangle of the next
         tangent is one fancy index (2 ms at 9k DOFs, measured) instead of ``sp.triu`` (9 ms).
         """
+        if K.shape[0] != K.shape[1]:
+            raise ValueError(f"PARDISO: the matrix is not square: {K.shape}")
+        if not np.all(np.isfinite(K.data)):
+            # Measured: PARDISO factorises a tangent with NaN entries (assembled at a start with
+            # J <= 1 somewhere) without an error, and the solve with those factors corrupts the heap.
+            raise ValueError("PARDISO: the matrix has non-finite entries")
         split = self._split
         if split is None or not (np.array_equal(K.indptr, split[0]) and np.array_equal(K.indices, split[1])):
             if not K.has_canonical_format:

@@ -5,15 +5,17 @@ mesh. The estimate has three parts, each calibrated on measured runs
 (``benchmarks/bench_scaling.py`` prints predicted against measured):
 
 * **assembly**: the vectorised assembly (:mod:`fem3d.assembly`) keeps per
-  element and quadrature point the basis gradients (``grad``, ``gradw`` and a
-  transposed copy, each ``(nq, nb, 3)``), scikit-fem's basis values and
-  gradients ``(nb, 4, nq)`` and the scatter map of the element matrices
-  ``(3 nb)^2``; a tangent assembly holds on top the tangent modulus ``A``
-  ``(nq, 81)`` twice and the contraction ``T`` ``(nq, nb, 27)`` twice
-  (:func:`assembly_words`). For the 27-node hexahedron these arrays are
-  0.46 MB per element; the measured peak RSS grows by 0.54 MB per element
-  (72-6,272 elements, both mesh families, within 3 %), the rest being
-  scikit-fem's mapping data and temporaries (:data:`MEASURED_OVER_LISTED`).
+  element and quadrature point the basis gradients (``grad``, ``gradw`` and
+  their two contraction layouts, each ``(nq, nb, 3)``), scikit-fem's basis
+  values and gradients ``(nb, 4, nq)`` and the scatter map of the element
+  matrices ``(3 nb)^2``; a tangent assembly holds on top the tangent modulus
+  ``A`` ``(nq, 81)``, one block's contraction ``(nq, 3, nb)`` and the element
+  matrices with their scattered entries, ``(3 nb)^2`` twice
+  (:func:`assembly_words`). :data:`MEASURED_OVER_LISTED` (scikit-fem's mapping
+  data and temporaries) was fitted on the measured peak RSS of 72-6,272
+  elements, both mesh families, within 3 %, with the earlier assembly; with
+  the block-wise one the prediction stays within 6 % (measured/predicted
+  1.03, 0.98, 1.06 at 24x1, 12x3 and 32x1 elements, ``tests/test_resources.py``'s child).
 * **factorisation**: entries of the factor from a power law in the tangent's
   nonzeros and the elements through the thickness, fitted on PARDISO's
   reported factor sizes (:data:`FILL_FIT`, 2.4k-190k DOFs, within 10 %);

@@ -251,16 +251,11 @@ class _Factor:
 
     def _pardiso(self, A):
         """Factorise ``A`` with PARDISO (symmetric indefinite) and keep it if its inertia is exact; else False."""
-        if not np.all(np.isfinite(A.data)):  # PARDISO would factorise it without complaint (linsolve.pardiso)
-            return False
-        process = _PARDISO.get("process")
-        if process is None:
-            pypardiso = linsolve._import_pypardiso()
-            process = _PARDISO["process"] = linsolve._PardisoProcess(pypardiso.PyPardisoSolver(mtype=-2))
+        process = linsolve._PardisoProcess.of(_PARDISO)
         try:
             U = process.upper(A)
             process.factorize(U)
-        # ValueError: a diagonal entry is not stored, which PARDISO needs.
+        # ValueError: non-finite entries, or a diagonal entry not stored (linsolve._PardisoProcess.upper).
         except (ValueError, linsolve._import_pypardiso().pardiso_wrapper.PyPardisoError):
             return False
         iparm = process.solver.iparm
