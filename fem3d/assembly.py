@@ -139,18 +139,45 @@ class SwellingProblem:
         self._patterns = {}
 
     def _pattern(self, dofs):
-        """Scatter map of the element matrices into the CSR matrix on ``dofs``."""
+        """Scatter map of the element matrices into the CSR matrix on ``dofs``.
+
+        The DOF pattern is the node pattern with 3 x 3 blocks: the ``nb^2`` node pairs of
+        each element are sorted, not the ``(3 nb)^2`` DOF pairs (9 times fewer keys; on the
+        9k-DOF full plate 0.33 -> 0.14 s for the free DOFs and 0.24 -> 0.10 s for all of
+        them, measured), and the positions of the DOF entries follow from each node row's
+        start and length. ``dofs`` then keeps the rows and columns it lists, in order.
+        """
+        nodes = self.basis.element_dofs.T.astype(np.int64)  # (ne, nb)
+        ne, nb = nodes.shape
+        N = self.nnodes
+        keys, pos = np.unique((nodes[:, :, None] * N + nodes[:, None, :]).ravel(), return_inverse=True)
+        start = np.concatenate([[0], np.cumsum(np.bincount(keys // N, minlength=N))])  # node CSR indptr
+        deg = np.diff(start)
+        # Entry (A, B) of the node pattern at position p, block entry (i, k), sits in the DOF
+        # pattern at 9 start[A] + 3 i deg[A] + 3 (p - start[A]) + k.
+        row_n = keys // N
+        p = np.arange(len(keys))
+        block = (9 * start[row_n] + 3 * (p - start[row_n]))[:, None, None] \
+            + 3 * deg[row_n][:, None, None] * np.arange(3)[None, :, None] + np.arange(3)[None, None, :]
+        full_rows = (3 * row_n[:, None, None] + np.arange(3)[None, :, None]) + np.zeros(3, dtype=np.int64)
+        full_cols = (3 * (keys % N))[:, None, None] + np.zeros(3, dtype=np.int64)[:, None] + np.arange(3)
+        rows_of, cols_of = np.empty(9 * len(keys), np.int64), np.empty(9 * len(keys), np.int64)
+        rows_of[block.ravel()], cols_of[block.ravel()] = full_rows.ravel(), full_cols.ravel()
+        A = nodes[:, :, None]  # node of the element row
+        pos = pos.reshape(ne, nb, nb)
+        entry = (9 * start[A] + 3 * (pos - start[A]))[:, :, None, :, None] \
+            + (3 * deg[nodes])[:, :, None, None, None] * np.arange(3)[:, None, None] + np.arange(3)
         reduced = -np.ones(self.ndofs, dtype=np.int64)
         reduced[dofs] = np.arange(len(dofs))
+        kept = (reduced[rows_of] >= 0) & (reduced[cols_of] >= 0)
+        new_position = np.cumsum(kept) - 1
         ed = reduced[self.element_dofs]
-        rows = np.broadcast_to(ed[:, :, None], ed.shape + ed.shape[1:]).ravel()
-        cols = np.broadcast_to(ed[:, None, :], ed.shape + ed.shape[1:]).ravel()
-        keep = (rows >= 0) & (cols >= 0)
+        keep = ((ed[:, :, None] >= 0) & (ed[:, None, :] >= 0)).ravel()
+        scatter = new_position[entry.ravel()[keep]]
         n = len(dofs)
-        keys, scatter = np.unique(rows[keep] * n + cols[keep], return_inverse=True)
-        r, c = keys // n, keys % n
-        indptr = np.concatenate([[0], np.cumsum(np.bincount(r, minlength=n))])
-        return scatter, keep, (c.astype(np.int32), indptr.astype(np.int32), (n, n)), len(keys)
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(reduced[rows_of[kept]], minlength=n))])
+        c = reduced[cols_of[kept]]
+        return scatter, keep, (c.astype(np.int32), indptr.astype(np.int32), (n, n)), int(kept.sum())
 
     # -- kinematics --------------------------------------------------------
     def deformation_gradient(self, u: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -38,7 +38,7 @@ PyPI for any platform and the tangent is indefinite (LDL^T would be needed);
 MUMPS (``python-mumps``) has one wheel, for Linux x86-64 and numpy 1 only.
 So the default that installs everywhere with ``pip install .`` is SuperLU with
 the symmetric ordering; PARDISO (``gelsheets[fast]``, MKL, x86-64 only) is
-3-5x faster from ~6k DOFs on, and within a Newton solve it analyses the
+3-5x faster from ~6k DOFs on per factorisation, and within a Newton solve it analyses the
 tangents' common pattern once and then factorises each in about half the
 time (:func:`pardiso`). Neither factorisation grows linearly: from 16k
 to 163k DOFs PARDISO's time grows like ``nnz^1.25-1.3`` and SuperLU's like
@@ -46,8 +46,11 @@ to 163k DOFs PARDISO's time grows like ``nnz^1.25-1.3`` and SuperLU's like
 dominated by PARDISO's factorisation and the assembly (~40 s each here).
 
 The default, :func:`auto`, uses PARDISO from :data:`PARDISO_FROM` DOFs on when
-``pypardiso`` is installed (below it SuperLU ties or wins: 2,404 DOFs 0.27 vs
-0.57 s), SciPy's SuperLU otherwise.
+``pypardiso`` is installed, SciPy's SuperLU otherwise. With the pattern analysed
+once per solve the crossover is low: linear-solver seconds of whole Newton solves
+(appendix-B plate, medians of 5) were 0.064 (SuperLU) vs 0.084 (PARDISO) at 1,124
+DOFs, 0.094 vs 0.090 at 1,196, 0.13 vs 0.09 at 1,704, and on the 2,404-DOF hard
+cases 2.46 vs 0.60 s (G_b 1e9, 36 iterations) and 0.73 vs 0.27 s (thin, seeded).
 """
 
 from collections.abc import Callable
@@ -75,7 +78,7 @@ LinearSolver = Callable[[sp.csr_matrix], Solve]
 SUPERLU_OPTIONS = dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=1e-3, options=dict(SymmetricMode=True))
 
 #: Size (DOFs) from which :func:`auto` prefers PARDISO (measured crossover, module docstring).
-PARDISO_FROM = 6000
+PARDISO_FROM = 1500
 
 
 def superlu(K: sp.csr_matrix) -> Solve:

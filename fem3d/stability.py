@@ -28,7 +28,7 @@ bifurcation), so every state is checked, and checked on the *whole* plate:
   cap on the count. ``sigma = -tol`` sits just below zero, below the round-off of
   the rigid null vectors and well above any physical eigenvalue's resolution.
   The factorisation is MKL PARDISO (``L D L^T`` with Bunch-Kaufman pivots) from
-  ``linsolve.PARDISO_FROM`` DOFs when pypardiso is installed, trusted only when
+  :data:`PARDISO_FROM` DOFs per class when pypardiso is installed, trusted only when
   no pivot was perturbed; otherwise SuperLU with diagonal pivots in a symmetric
   fill-reducing order. Either is checked by its backward error; a dense
   symmetric eigensolver is the fallback for small systems.
@@ -57,7 +57,7 @@ if TYPE_CHECKING:
     from .assembly import SwellingProblem
 
 __all__ = ["StabilityError", "StabilityResult", "ClassStability", "REFLECTION_CLASSES", "RIGID_MODES",
-           "DENSE_LIMIT", "analyse_stability", "class_dofs", "inertia", "negative_count"]
+           "DENSE_LIMIT", "PARDISO_FROM", "analyse_stability", "class_dofs", "inertia", "negative_count"]
 
 #: Reflection classes of a quarter model: parity about x = 0, then about y = 0.
 REFLECTION_CLASSES = ("SS", "SA", "AS", "AA")
@@ -71,6 +71,12 @@ DENSE_LIMIT = 8000
 RELATIVE_TOLERANCE = 1e-9
 #: Largest accepted backward error of the L D L^T factorisation before the dense fallback.
 BACKWARD_ERROR_MAX = 1e-8
+#: Class size (DOFs) from which the factorisations use PARDISO when installed. Each class gets a
+#: new pattern, so unlike Newton's the analysis is not shared: factorisation with its backward-error
+#: check and one solve, PARDISO vs SuperLU, measured on shifted tangents: 2,405 DOFs 0.056 + 0.47 ms vs
+#: 0.047 + 0.59 ms (a tie over a Lanczos run), 3,367: 0.053 + 0.78 ms vs 0.104 + 1.9 ms, 5,928:
+#: 0.143 + 2.6 ms vs 0.321 + 4.2 ms.
+PARDISO_FROM = 3000
 
 
 class StabilityError(SolverError):
@@ -224,7 +230,7 @@ class _Factor:
     def __init__(self, A):
         n = A.shape[0]
         self.dense = None
-        if n >= linsolve.PARDISO_FROM and linsolve._has_pypardiso() and self._pardiso(A):
+        if n >= PARDISO_FROM and linsolve._has_pypardiso() and self._pardiso(A):
             self.method = "pardiso"
             return
         try:

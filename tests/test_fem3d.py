@@ -5,6 +5,7 @@ import sys
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 from platetheory import Bath, GelLayer, LayeredPlate, ParameterError, bilayer
 from platetheory.swelling import fibre_free_swelling, free_swelling_stretch
@@ -12,6 +13,7 @@ from fem3d import ConvergenceError, MeshOptions, solve_steady_state
 from fem3d.assembly import SwellingProblem
 from fem3d.material import energy_density, first_piola, tangent_modulus
 from fem3d.mesh import plate_mesh
+from fem3d.stability import class_dofs
 from comparison.paper import K_REFERENCE, appendix_b_plate
 
 APPENDIX_B = appendix_b_plate()
@@ -72,6 +74,29 @@ def test_assembled_residual_and_tangent_match_finite_differences(element):
     assert np.abs(dr - K @ d).max() <= 1e-6 * np.abs(K @ d).max()
     assert abs(K - K.T).max() <= 1e-12 * abs(K).max()
 
+
+
+@pytest.mark.parametrize("element", ["hex2", "hexs2"])
+def test_tangent_on_any_dof_subset_equals_a_plain_coordinate_assembly(element):
+    # The scatter map is built from node pairs (SwellingProblem._pattern); summing the element
+    # matrices as COO triplets on every DOF and slicing is the independent reference.
+    plate = LayeredPlate((GelLayer(1e7, 0.4, 0.4), GelLayer(7e6, 0.4, 0.6, (0.0, 1.0, 0.0), 2.0)),
+                         1e-2, 1e-2, 7e-4)
+    problem = SwellingProblem(plate_mesh(plate, SMALL), plate, Bath(), element)
+    u = 0.3 * problem.basis.doflocs.T.ravel() + 1e-3 * np.random.default_rng(2).standard_normal(problem.ndofs)
+    A = problem.material().tangent(problem.deformation_gradient(u))
+    Ke = np.einsum("eqaJ,eqiJkL,eqbL->eaibk", problem.gradw, A, problem.grad).reshape(len(A), -1)
+    ed = problem.element_dofs
+    rows, cols = np.broadcast_to(ed[:, :, None], Ke.shape[:1] + 2 * ed.shape[1:]), \
+        np.broadcast_to(ed[:, None, :], Ke.shape[:1] + 2 * ed.shape[1:])
+    every = sp.coo_matrix((Ke.ravel(), (rows.ravel(), cols.ravel())), shape=(problem.ndofs,) * 2).tocsr()
+    subsets = [problem.free, np.arange(problem.ndofs), class_dofs(problem, "SA"), class_dofs(problem, "AA")]
+    for dofs in subsets:
+        K, reference = problem.tangent_on(u, dofs), every[dofs][:, dofs]
+        assert K.shape == reference.shape and K.has_sorted_indices
+        assert abs(K - reference).max() <= 1e-12 * abs(reference).max()
+    _, K_free = problem.residual_and_tangent(u)
+    assert abs(K_free - every[problem.free][:, problem.free]).max() <= 1e-12 * abs(K_free).max()
 
 def test_homogeneous_plate_swells_freely_and_stays_flat():
     plate = _homogeneous()

@@ -137,7 +137,7 @@ def _indefinite(n, negative, seed):
 @pytest.mark.parametrize("n, expected", [(40, "superlu"), (400, "pardiso")])
 @pytest.mark.parametrize("seed", range(3))
 def test_pardiso_inertia_above_the_threshold_is_the_superlu_and_dense_inertia(monkeypatch, n, expected, seed):
-    monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+    monkeypatch.setattr(stability, "PARDISO_FROM", 100)
     negative = [1, n // 3, n - 2][seed]
     diagonal = sp.diags(np.where(np.arange(n) % (n // negative + 1) == 0, -1.0, 1.0) * (1.0 + np.arange(n))).tocsr()
     for A in (diagonal, _indefinite(n, negative, seed)):
@@ -146,16 +146,16 @@ def test_pardiso_inertia_above_the_threshold_is_the_superlu_and_dense_inertia(mo
         assert factor.method == expected and factor.negative == want
         b = np.random.default_rng(seed).standard_normal(n)
         np.testing.assert_allclose(A @ factor.solve(b), b, atol=1e-9 * np.abs(b).max())
-        monkeypatch.setattr(linsolve, "PARDISO_FROM", 10**9)
+        monkeypatch.setattr(stability, "PARDISO_FROM", 10**9)
         assert stability._Factor(A).method == "superlu" and stability._Factor(A).negative == want
-        monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+        monkeypatch.setattr(stability, "PARDISO_FROM", 100)
 
 
 @needs_pardiso
 def test_pardiso_inertia_is_refused_when_pivots_were_perturbed(monkeypatch):
     # Half the diagonal (nearly) zero: PARDISO's pivoting within supernodes perturbs some pivots, so its
     # factors are not those of A and its count is not taken; SuperLU (or the dense fallback) counts.
-    monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+    monkeypatch.setattr(stability, "PARDISO_FROM", 100)
     rng = np.random.default_rng(0)
     off = sp.random(200, 200, density=0.02, random_state=1)
     A = (sp.triu(off + off.T, k=1) + sp.triu(off + off.T, k=1).T
@@ -168,7 +168,7 @@ def test_pardiso_inertia_is_refused_when_pivots_were_perturbed(monkeypatch):
 
 @needs_pardiso
 def test_pardiso_inertia_is_refused_on_a_reported_perturbation_or_short_count(monkeypatch):
-    monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+    monkeypatch.setattr(stability, "PARDISO_FROM", 100)
     A = _indefinite(300, 40, 7)
     assert stability._Factor(A).method == "pardiso"
     factorize = linsolve._PardisoProcess.factorize
@@ -188,7 +188,7 @@ def test_pardiso_inertia_is_refused_on_a_reported_perturbation_or_short_count(mo
 
 @needs_pardiso
 def test_pardiso_solves_stay_right_after_release_and_leave_newton_alone(monkeypatch):
-    monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+    monkeypatch.setattr(stability, "PARDISO_FROM", 100)
     K, A = _indefinite(300, 5, 3), _indefinite(300, 40, 4)
     newton = linsolve.pardiso(K)
     held = linsolve._PARDISO["process"].factored
@@ -213,11 +213,11 @@ def _verdicts_with_and_without_pardiso(monkeypatch, state):
         methods.append(self.method)
 
     monkeypatch.setattr(stability._Factor, "__init__", spy)
-    monkeypatch.setattr(linsolve, "PARDISO_FROM", 10**9)
+    monkeypatch.setattr(stability, "PARDISO_FROM", 10**9)
     old = analyse_stability(problem, u)
     assert set(methods) == {"superlu"}
     methods.clear()
-    monkeypatch.setattr(linsolve, "PARDISO_FROM", 100)
+    monkeypatch.setattr(stability, "PARDISO_FROM", 100)
     new = analyse_stability(problem, u)
     assert set(methods) == {"pardiso"}
     assert stability._PARDISO["process"].factored is None  # released after the analysis
