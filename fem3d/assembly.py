@@ -132,7 +132,30 @@ class SwellingProblem:
         top = at((np.abs(X[0]) < tol) & (np.abs(X[1]) < tol) & (np.abs(X[2] - X[2].max()) < tol))[0]
         on_x = at((np.abs(X[1]) < tol) & (np.abs(X[2]) < tol) & (X[0] > tol))
         side = on_x[np.argmin(X[0, on_x])]
+        self._support = (origin, top, side)
         return np.array(sorted([3 * origin, 3 * origin + 1, 3 * origin + 2, 3 * top, 3 * top + 1, 3 * side + 1]))
+
+    def rigidly_supported(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Deformed nodal positions ``x``, shape (3, nnodes), moved rigidly onto the support.
+
+        The full plate's isostatic support holds the origin, the x and y of the node above it
+        and the y of the nearest node on the x axis: the motion takes the first to the origin,
+        the second onto the z axis and the third into the xz-plane, so the supported DOFs of
+        the result vanish and its shape is ``x``'s. Zeroing them instead leaves a kink there
+        that Newton removes by turning the whole plate, one linearised rotation per iteration:
+        with fibres at 45 degrees the start's in-plane shear made that 15 iterations of rotation
+        about z, 0.3 rad in all (measured). A quarter plate's supports are its symmetry planes,
+        which a symmetric start satisfies: ``x`` is returned as it is.
+        """
+        if self.plate_mesh.quarter:
+            return x
+        origin, top, side = self._support
+        up, along = x[:, top] - x[:, origin], x[:, side] - x[:, origin]
+        e3 = up / np.linalg.norm(up)
+        e1 = along - (along @ e3) * e3
+        e1 /= np.linalg.norm(e1)
+        Q = np.array([e1, np.cross(e3, e1), e3])  # rows: the new axes
+        return Q @ (x - x[:, origin:origin + 1])
 
     def _build_pattern(self):
         self._scatter, self._keep, self._csr, self._nnz = self._pattern(self.free)

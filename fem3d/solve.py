@@ -379,9 +379,7 @@ def _bent_start(problem, plate, bath, bend, imperfection, volume_ratios=None):
     pos = pos[:, :-1]
     pos[:2] = axes @ pos[:2]
     pos[2] += imperfection * (X[0] / a) ** 2
-    # Constrained DOFs take the start's values, which vanish by construction
-    # (no in-plane shear of the start, origin fixed): only free DOFs are kept.
-    return (pos - X).T.ravel()[problem.free]
+    return (problem.rigidly_supported(pos) - X).T.ravel()[problem.free]
 
 
 def _bent_surface(k1, k2, xs, ys):
@@ -473,7 +471,8 @@ def _warm_start(problem, start):
     u = np.asarray(start(problem.basis.doflocs.T * ell), dtype=float) / ell
     if u.shape != (problem.nnodes, 3) or not np.all(np.isfinite(u)):
         raise ParameterError("start", type(start).__name__, "a callable returning finite displacements, shape (n, 3)")
-    x0 = u.ravel()[problem.free]
+    X = problem.basis.doflocs
+    x0 = (problem.rigidly_supported(X + u.T) - X).T.ravel()[problem.free]
     if not np.isfinite(problem.energy(problem.full_vector(x0))):
         raise ParameterError("start", type(start).__name__, "a displacement field with J > 1 everywhere")
     return x0

@@ -76,3 +76,27 @@ def test_nearly_dry_stiff_layer_converges_without_continuation():
     assert state.newton_iterations <= 25
     assert state.residual_history[-1] < 1e-10 * state.residual_history[0]
     assert state.gaussian_curvature == pytest.approx(1706.762516, rel=1e-8)
+
+
+def test_a_sheared_start_is_moved_rigidly_onto_the_full_plates_support():
+    # Fibres at 45 degrees shear the start in plane, so it does not vanish on the isostatic support
+    # (the y of the first node on the x axis); zeroing those DOFs left a kink that Newton removed by
+    # turning the whole plate about z, 0.02-0.03 rad per iteration (21 iterations at 12 per side,
+    # 15 at 6). The rigid motion keeps every distance and makes the supported DOFs vanish.
+    plate = bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(0.5**0.5, 0.5**0.5, 0.0), fibre_stiffness=10.0)
+    problem = SwellingProblem(plate_mesh(plate, MeshOptions(6)), plate, Bath())
+    X = problem.basis.doflocs
+    rng = np.random.default_rng(3)
+    x = X + 0.1 * rng.standard_normal(X.shape)
+    moved = problem.rigidly_supported(x)
+    pairs = rng.integers(0, problem.nnodes, (2, 200))
+    distance = lambda y: np.linalg.norm(y[:, pairs[0]] - y[:, pairs[1]], axis=0)  # noqa: E731
+    np.testing.assert_allclose(distance(moved), distance(x), rtol=1e-12)
+    supported = np.setdiff1d(np.arange(problem.ndofs), problem.free)
+    assert np.abs((moved - X).T.ravel()[supported]).max() < 1e-13
+    quarter = SwellingProblem(plate_mesh(STIFF, MeshOptions(4)), STIFF, Bath())
+    y = quarter.basis.doflocs + 0.01
+    assert quarter.rigidly_supported(y) is y  # its support is the symmetry planes
+    state = solve_steady_state(plate, mesh=MeshOptions(6), stability=False)
+    assert state.newton_iterations <= 11
+    assert state.gaussian_curvature == pytest.approx(-1041.3472, rel=1e-6)
