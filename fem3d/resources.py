@@ -11,11 +11,13 @@ mesh. The estimate has three parts, each calibrated on measured runs
   matrices ``(3 nb)^2``; a tangent assembly holds on top the tangent modulus
   ``A`` ``(nq, 81)``, one block's contraction ``(nq, 3, nb)`` and the element
   matrices with their scattered entries, ``(3 nb)^2`` twice
-  (:func:`assembly_words`). :data:`MEASURED_OVER_LISTED` (scikit-fem's mapping
-  data and temporaries) was fitted on the measured peak RSS of 72-6,272
-  elements, both mesh families, within 3 %, with the earlier assembly; with
-  the block-wise one the prediction stays within 6 % (measured/predicted
-  1.03, 0.98, 1.06 at 24x1, 12x3 and 32x1 elements, ``tests/test_resources.py``'s child).
+  (:func:`assembly_words`), and building the scatter map holds about six more
+  words per element-matrix entry while the problem is set up: that transient
+  is the peak of every large solve (measured: 909 MB of 1,195 at 62,724 DOFs).
+  :data:`MEASURED_OVER_LISTED` (scikit-fem's mapping data and temporaries) was
+  fitted on the measured peak RSS of 72-6,272 elements, both mesh families,
+  within 3 %, and the set-up term on the same runs after the assembly's
+  tangent no longer set the peak.
 * **factorisation**: entries of the factor from a power law in the tangent's
   nonzeros and the elements through the thickness, fitted on PARDISO's
   reported factor sizes (:data:`FILL_FIT`, 2.4k-190k DOFs, within 10 %);
@@ -56,16 +58,20 @@ _NQ = 27
 _MB = 2.0**20
 
 
-def assembly_words(nb: int, nq: int = _NQ) -> tuple[float, int]:
-    """8-byte words per element held by the assembly: ``(persistent, extra during a tangent)``.
+def assembly_words(nb: int, nq: int = _NQ) -> tuple[float, int, float]:
+    """8-byte words per element held by the assembly: ``(persistent, extra during a tangent, extra during set-up)``.
 
     Persistent: ``grad``, ``gradw`` and their two contraction layouts (``4 nq nb 3``),
     scikit-fem's basis values and gradients (``nb nq 4``), the int64 scatter map and its
     boolean mask (``(3 nb)^2 (1 + 1/8)``). Tangent: ``A`` (``nq 81``), one block's
     contraction (``nq 3 nb``), the element matrices and their scattered entries (``2 (3 nb)^2``).
+    Set-up: building the scatter map (:meth:`fem3d.assembly.SwellingProblem._pattern`) holds
+    int64 arrays over the element-matrix entries (their positions and the kept ones) and over
+    the DOF pattern's nonzeros, ``6.3 (3 nb)^2`` in all: fitted on the peaks of
+    ``benchmarks/bench_scaling.py`` (35k-190k DOFs), which this term sets.
     """
     persistent = 4 * nq * nb * 3 + nb * nq * 4 + (3 * nb) ** 2 * 9 / 8
-    return persistent, nq * 81 + nq * 3 * nb + 2 * (3 * nb) ** 2
+    return persistent, nq * 81 + nq * 3 * nb + 2 * (3 * nb) ** 2, 6.3 * (3 * nb) ** 2
 
 
 #: Resident memory (MB) of the process before the solve (interpreter, numpy, scipy, scikit-fem): fitted.
@@ -184,14 +190,14 @@ def estimate_resources(layers: int, options: "MeshOptions", quarter: bool,
     nx = _grid(n, quarter)
     elements, nodes, dofs, nnz = _counts(nx, layers * nz, element, quarter)
     solver = _solver_name(linear_solver, dofs)
-    persistent, tangent = (8 * MEASURED_OVER_LISTED * elements * w / _MB
-                           for w in assembly_words(_NODES_PER_ELEMENT[element]))
+    persistent, tangent, setup = (8 * MEASURED_OVER_LISTED * elements * w / _MB
+                                  for w in assembly_words(_NODES_PER_ELEMENT[element]))
     c, p, q = FILL_FIT
     ratio, size = SOLVER_FILL[solver]
     entries = ratio * c * nnz**p * (layers * nz) ** q
     factor_mb = size * entries / _MB
     k_mb = 2 * 12 * nnz / _MB  # the tangent and the solver's copy of it
-    peak_mb = BASELINE_MB + persistent + max(tangent, k_mb + factor_mb)
+    peak_mb = BASELINE_MB + persistent + max(setup, tangent, k_mb + factor_mb)
     ct, pt = FACTOR_TIME_FIT[solver]
     seconds = ASSEMBLY_S_PER_ELEMENT * elements * (_NODES_PER_ELEMENT[element] / 27) ** 2 + ct * entries**pt
     return ResourceEstimate(n, elements, nodes, dofs, nnz, solver, persistent + tangent, factor_mb, peak_mb, seconds,
