@@ -13,36 +13,32 @@ Run (about 6 minutes with PARDISO; ``--max-dofs`` bounds the largest mesh):
 
     python benchmarks/bench_scaling.py [--solver auto] [--max-dofs 200000]
 
-Measured (2 cores shared with other jobs: times noisy by up to 2x; each row's
-factorisation includes MKL's one-off start-up of ~2 s, paid once per process
-in a real solve; reference appendix B default solve 5.7 s wall in the same run;
-"predicted" from :mod:`fem3d.resources` as calibrated on these runs):
+Measured (2 cores, ``--solver auto``, so PARDISO from 1,500 DOFs; the appendix B default
+solve took 1.05 s wall in the same run; "predicted" from :mod:`fem3d.resources` as
+calibrated on this and one earlier run the same day):
 
-=====  =======  =======  ==========  ===========  =======  ===========  =======  =========
-case   DOFs     solver   assembly s  factorise s  solve s  iteration s  peak MB  predicted
-=====  =======  =======  ==========  ===========  =======  ===========  =======  =========
-appB   2,404    superlu  0.11        0.10         0.005    0.21         119      125
-appB   9,124    superlu  0.38        0.85         0.024    1.26         234      241
-appB   16,004   superlu  1.52        3.18         0.131    4.82         353      362
-appB   35,524   superlu  3.45        10.95        0.306    14.71        703      706
-fibT3  6,252    superlu  0.32        1.43         0.048    1.80         200      202
-fibT3  23,724   superlu  1.68        20.24        0.327    22.25        582      552
-appB   16,004   pardiso  0.77        2.77         0.122    3.66         353      362
-appB   35,524   pardiso  1.99        6.94         0.647    9.57         703      706
-appB   62,724   pardiso  1.45        4.75         0.798    7.00         1,189    1,188
-appB   140,164  pardiso  8.43        17.75        1.657    27.84        2,580    2,566
-appB   190,404  pardiso  11.58       23.73        1.294    36.60        3,453    3,461
-fibT3  23,724   pardiso  1.31        4.49         0.351    6.14         541      551
-fibT3  92,364   pardiso  7.58        15.64        1.483    24.70        1,940    1,946
-fibT3  163,084  pardiso  15.02       52.19        2.806    70.02        3,363    3,392
-=====  =======  =======  ==========  ===========  =======  ===========  =======  =========
+=====  =======  ==========  ===========  =======  ===========  ============  =======  =========
+case   DOFs     assembly s  factorise s  solve s  iteration s  predicted s   peak MB  predicted
+=====  =======  ==========  ===========  =======  ===========  ============  =======  =========
+appB   2,404    0.03        0.10         0.004    0.13         0.04          123      125
+appB   9,124    0.10        0.17         0.020    0.29         0.21          232      240
+appB   16,004   0.10        0.23         0.028    0.36         0.42          355      361
+appB   35,524   0.22        0.61         0.071    0.90         1.1           706      704
+appB   62,724   0.62        1.54         0.153    2.31         2.2           1,198    1,184
+appB   140,164  1.49        3.50         0.290    5.28         5.8           2,545    2,557
+appB   190,404  1.60        6.34         0.477    8.41         8.4           3,441    3,449
+fibT3  6,252    0.07        0.12         0.008    0.19         0.19          190      202
+fibT3  23,724   0.26        0.90         0.058    1.21         1.0           540      549
+fibT3  92,364   1.00        4.77         0.271    6.05         5.4           1,887    1,939
+fibT3  163,084  1.50        11.20        0.581    13.28        10.9          3,297    3,380
+=====  =======  ==========  ===========  =======  ===========  ============  =======  =========
 
-Assembly grows linearly (1.8 ms per element at 100k+ DOFs). One iteration with
-PARDISO grows like ``DOFs^1.5`` from 62k to 190k DOFs on appB (140k to 190k:
-``DOFs^0.9``; the noise is large), with SuperLU like ``DOFs^1.8`` from 9k to
-35k: not linear; the factorisation's ``nnz^1.2`` (PARDISO) dominates beyond
-~50k DOFs. Peak memory is the assembly's, ~0.54 MB per element, predicted
-within 5 % from 9k DOFs up.
+Assembly grows linearly (0.2-0.3 ms per element from a few hundred elements up). One
+iteration grows like ``DOFs^1.3`` from 35k to 190k DOFs on appB and ``DOFs^1.25`` from
+24k to 163k on fibT3: the factorisation, about linear in
+its factor entries (``nnz^1.25``), dominates beyond ~20k DOFs. Peak memory is set by
+building the scatter map of the element matrices while the problem is set up, about
+0.55 MB per element; predicted within 6 % at every size.
 """
 
 import argparse

@@ -43,14 +43,18 @@ tangents' common pattern once and then factorises each in about half the
 time (:func:`pardiso`). Neither factorisation grows linearly: from 16k
 to 163k DOFs PARDISO's time grows like ``nnz^1.25-1.3`` and SuperLU's like
 ``nnz^1.6`` (solves: about linearly), so at 100k+ DOFs a Newton iteration is
-dominated by PARDISO's factorisation and the assembly (~40 s each here).
+dominated by PARDISO's factorisation (6.3 s at 190k DOFs here, the assembly 1.6 s;
+``benchmarks/bench_scaling.py``).
 
 The default, :func:`auto`, uses PARDISO from :data:`PARDISO_FROM` DOFs on when
 ``pypardiso`` is installed, SciPy's SuperLU otherwise. With the pattern analysed
 once per solve the crossover is low: linear-solver seconds of whole Newton solves
 (appendix-B plate, medians of 5) were 0.064 (SuperLU) vs 0.084 (PARDISO) at 1,124
 DOFs, 0.094 vs 0.090 at 1,196, 0.13 vs 0.09 at 1,704, and on the 2,404-DOF hard
-cases 2.46 vs 0.60 s (G_b 1e9, 36 iterations) and 0.73 vs 0.27 s (thin, seeded).
+cases 2.46 vs 0.60 s (G_b 1e9, 36 iterations) and 0.73 vs 0.27 s (thin, seeded). MKL's threaded
+factorisation is not bitwise reproducible (two factorisations of one tangent solve
+alike to ~1e-12 relative), so an iteration count at the stopping test's edge can
+differ by one between runs (appendix B: 4 or 5; the state the same to 1e-13).
 """
 
 from collections.abc import Callable

@@ -24,15 +24,13 @@ mesh. The estimate has three parts, each calibrated on measured runs
   SuperLU stores L and U, measured 1.85x as many entries.
 * **time**: assembly at :data:`ASSEMBLY_S_PER_ELEMENT` and factorisation as
   a power of the factor entries (:data:`FACTOR_TIME_FIT`), measured on 2
-  busy cores: a rough guide (off by up to 1.5x at 20k+ DOFs, more below, where
-  MKL's one-off start-up of ~2 s dominates), not a promise.
+  cores: a rough guide (within 1.5x at 20k+ DOFs), not a promise.
 
 Peak memory measured / predicted (``benchmarks/bench_scaling.py``, PARDISO,
-MB): appB 2,404 DOFs 138 / 125; 35,524: 703 / 706; 140,164: 2,580 / 2,566;
-190,404: 3,453 / 3,461; fibT3 23,724: 541 / 551; 163,084: 3,363 / 3,392.
-Seconds per iteration measured / predicted: appB 35,524 8.9 / 4.3 (MKL
-start-up included), 140,164 26.2 / 25.5, 190,404 35.3 / 38.3; fibT3 92,364
-23.2 / 23.0, 163,084 67.2 / 50.2.
+MB): appB 2,404 DOFs 123 / 125; 35,524: 706 / 704; 140,164: 2,545 / 2,557;
+190,404: 3,441 / 3,449; fibT3 23,724: 540 / 549; 163,084: 3,297 / 3,380.
+Seconds per iteration measured / predicted (same run): appB 35,524 0.90 / 1.1,
+140,164 5.3 / 5.8, 190,404 8.4 / 8.4; fibT3 92,364 6.1 / 5.4, 163,084 13.3 / 10.9.
 
 :func:`check_resources` refuses a mesh whose estimate exceeds the available
 memory, before the solver builds it.
@@ -82,10 +80,13 @@ MEASURED_OVER_LISTED = 1.164
 FILL_FIT = (0.0548, 1.221, 0.355)
 #: Factor entries of each solver relative to :data:`FILL_FIT`, and bytes per entry (value and index).
 SOLVER_FILL = {"pardiso": (1.0, 8.8), "superlu": (1.85, 12.0)}
-#: Factorisation seconds ``c * entries^p`` per solver (fitted at 20k-190k DOFs on 2 busy cores).
-FACTOR_TIME_FIT = {"pardiso": (7.1e-9, 1.2), "superlu": (1.38e-10, 1.5)}
-#: Assembly seconds per element for one residual and tangent (27-node hexahedra, 2 busy cores).
-ASSEMBLY_S_PER_ELEMENT = 1.8e-3
+#: Factorisation seconds ``c * entries^p`` per solver, fitted at 20k-190k DOFs on 2 cores: PARDISO on
+#: 14 rows of two ``bench_scaling.py`` runs with the pattern-sharing factorisation of :mod:`fem3d.linsolve`
+#: (within 1.5x); SuperLU on an earlier calibration.
+FACTOR_TIME_FIT = {"pardiso": (3.99e-8, 1.03), "superlu": (1.38e-10, 1.5)}
+#: Assembly seconds per element for one residual and tangent (27-node hexahedra, 2 cores; 0.19-0.42 ms
+#: measured over 72-6,272 elements, the block-wise assembly).
+ASSEMBLY_S_PER_ELEMENT = 2.8e-4
 
 
 @dataclass(frozen=True)
