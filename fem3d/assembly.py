@@ -182,10 +182,9 @@ class SwellingProblem:
         p = np.arange(len(keys))
         block = (9 * start[row_n] + 3 * (p - start[row_n]))[:, None, None] \
             + 3 * deg[row_n][:, None, None] * np.arange(3)[None, :, None] + np.arange(3)[None, None, :]
-        full_rows = (3 * row_n[:, None, None] + np.arange(3)[None, :, None]) + np.zeros(3, dtype=np.int64)
-        full_cols = (3 * (keys % N))[:, None, None] + np.zeros(3, dtype=np.int64)[:, None] + np.arange(3)
-        rows_of, cols_of = np.empty(9 * len(keys), np.int64), np.empty(9 * len(keys), np.int64)
-        rows_of[block.ravel()], cols_of[block.ravel()] = full_rows.ravel(), full_cols.ravel()
+        cols_of = np.empty(9 * len(keys), np.int64)  # column of each DOF-pattern entry, in CSR order
+        cols_of[block.ravel()] = np.broadcast_to((3 * (keys % N))[:, None, None] + np.arange(3), block.shape).ravel()
+        rows_of = np.repeat(np.arange(3 * N), np.repeat(3 * deg, 3))  # DOF row 3 A + i holds 3 deg[A]
         A = nodes[:, :, None]  # node of the element row
         pos = pos.reshape(ne, nb, nb)
         entry = (9 * start[A] + 3 * (pos - start[A]))[:, :, None, :, None] \
