@@ -47,6 +47,18 @@ factorisation twice:
    in ``ln(J - 1)`` would (:meth:`fem3d.assembly.SwellingProblem.barrier_corrected_tangent`).
    It is factorised and its step replaces ``d`` when it descends. Only the
    path changes, not the equilibrium.
+5. **Valley extension.** On the strongest contrast (G_b 1e9, alpha 0.05)
+   the iterates, past the first barrier-limited steps, creep along a curved
+   valley (the free edges curl up progressively): each full Newton step points
+   at the solution but covers about a tenth of the way, and the straight line
+   to the solution has ``J <= 1`` in the nearly dry stiff layer. So after a
+   full step (``t = 1``) aligned with the previous one (cosine > 0.9), longer
+   steps ``s = 2, 4`` along the arc are tried, each pulled back into the
+   valley by up to three corrections ``-K^{-1} r`` with the same
+   factorisation, made ``K``-orthogonal to ``d`` (:func:`_extend`). A trial is
+   kept when its energy is below the Newton point's and its step still points
+   along ``d`` (cosine > 0.9). No factorisation is added; on that plate
+   (12 elements per side) 36 iterations became 23.
 
 The search is on the energy itself: the energy is ``+inf`` where ``J <= 1``
 anywhere, so every accepted iterate keeps ``J > 1`` at every quadrature point
@@ -117,6 +129,12 @@ class IterationRecord:
         Largest DOF change of the accepted step (units of ``L2``).
     barrier_corrected : bool
         The step came from the barrier-corrected tangent (module docstring, item 4).
+    extension : float
+        Path parameter ``s > 1`` of the accepted valley extension (module docstring,
+        item 5); 0 when the Newton step was kept.
+    corrections : int
+        Frozen-tangent corrections computed by the extension (residuals at trial points),
+        accepted or not.
     """
 
     residual: float
@@ -128,6 +146,8 @@ class IterationRecord:
     arc: bool
     step_norm: float
     barrier_corrected: bool = False
+    extension: float = 0.0
+    corrections: int = 0
 
 
 @dataclass(frozen=True)
@@ -179,6 +199,11 @@ class NewtonResult:
         correction, more when ``K`` was singular).
     records : list of IterationRecord
         Per-iteration diagnostics.
+    corrections : int
+        Frozen-tangent corrections of the valley extension (module docstring, item 5):
+        each one residual and one solve with the iteration's factorisation.
+    extensions : int
+        Iterations whose step was extended.
     """
 
     x: np.ndarray
@@ -192,6 +217,8 @@ class NewtonResult:
     tangent: object = field(default=None, repr=False)
     factorizations: int = 0
     records: list = field(default_factory=list, repr=False)
+    corrections: int = 0
+    extensions: int = 0
 
 
 class EnergyProblem(Protocol):
@@ -255,6 +282,7 @@ def minimize_energy(problem: EnergyProblem, x0: ArrayLike, linear_solver: "Linea
     if not np.isfinite(E):
         raise ConvergenceError("start has J <= 1 somewhere", 0, [])
     res = NewtonResult(x, 0, [], E)
+    prev_dx = None  # the last accepted change of x (item 5)
     for it in range(1, maxiter + 1):
         t0 = time.perf_counter()
         r, K = problem.residual_and_tangent(problem.full_vector(x))
@@ -298,18 +326,104 @@ def minimize_energy(problem: EnergyProblem, x0: ArrayLike, linear_solver: "Linea
             raise ConvergenceError("line search cannot decrease the energy", it, res.residual_history,
                                    res.records)
         dx = path(step, used_arc)
-        x = x + dx
-        E = energy(x)
+        x_new = x + dx
+        E_new = energy(x_new)
+        extension, ncorr = 0.0, 0
+        # Item 5: a full step along the previous one, and the energy still falling beyond roundoff.
+        if (kind == "newton" and step == 1.0 and prev_dx is not None and E - E_new > 1e6 * np.finfo(float).eps * abs(E)
+                and d @ prev_dx > EXTEND_COS * np.linalg.norm(d) * np.linalg.norm(prev_dx)):
+            ext = _extend(problem, energy, x, path, d, K @ d, solve, E_new)
+            res.assembly_time += ext.assembly_time
+            res.solve_time += ext.solve_time
+            ncorr = ext.corrections
+            if ext.s is not None:
+                x_new, E_new, extension = ext.x, ext.energy, ext.s
+                dx = x_new - x
+        x, E, prev_dx = x_new, E_new, dx
         res.line_search_cuts += cuts
         res.shifted_steps += kind != "newton"
+        res.corrections += ncorr
+        res.extensions += extension > 0
         res.records.append(IterationRecord(res.residual_history[-1], res.energy, kind, step, cuts, rejected,
-                                           used_arc, float(np.max(np.abs(dx))), corrected))
+                                           used_arc, float(np.max(np.abs(dx))), corrected, extension, ncorr))
         res.energy = E
         if kind == "newton" and step == 1.0 and np.max(np.abs(d)) <= xtol:
             res.x, res.iterations, res.tangent = x, it, K
             res.residual_history.append(float(np.linalg.norm(problem.residual(problem.full_vector(x)))))
             return res
     raise ConvergenceError("no convergence", maxiter, res.residual_history, res.records)
+
+
+# Item 5 of the module docstring. Only s = 2 and 4 are tried, with at most 3 corrections each:
+# longer trials (s up to 16) or more corrections (5-12) took 21-30 iterations on the G_b 1e9
+# plate, not fewer on balance, for more corrections; without the cosine test of _extend some
+# G_b 1e8-1e9 plates did not converge or reached another state.
+EXTEND_COS = 0.9
+EXTEND_STEPS = (2.0, 4.0)
+EXTEND_CORRECTIONS = 3
+
+
+@dataclass
+class _Extension:
+    """What :func:`_extend` found: ``s`` (None: keep the Newton step), the point, its energy, and costs."""
+
+    s: float | None
+    x: NDArray[np.float64] | None
+    energy: float
+    corrections: int
+    assembly_time: float
+    solve_time: float
+
+
+def _extend(problem, energy, x, path, d, Kd, solve, E_newton):
+    """Follow a curved valley past the Newton point: predictor ``path(s)``, frozen-tangent correctors.
+
+    For ``s`` in :data:`EXTEND_STEPS` the predictor is the arc point ``x + s d + s^2 a / 2``
+    (the line ``x + s d`` if the arc has ``J <= 1`` somewhere). Each corrector is the step
+    ``c = -K^{-1} r(y)`` of the iteration's factorisation, made ``K``-orthogonal to ``d``
+    (``c -= (c.K.d / d.K.d) d``) so that it moves across the valley and leaves the progress
+    along it to ``s``; each is cut by halving until the energy falls, and they stop when one is
+    below 1e-3 of ``d``. A trial is kept when its energy is below the best so far (the Newton
+    point's first) and its step ``y - x`` is within the cosine :data:`EXTEND_COS` of ``d``;
+    the first trial that is not ends the search.
+    """
+    dKd = float(d @ Kd)
+    best_y, best_E, best_s = None, E_newton, None
+    ncorr, t_asm, t_sol = 0, 0.0, 0.0
+    for s in EXTEND_STEPS:
+        y = x + path(s, True)
+        Ey = energy(y)
+        if not np.isfinite(Ey):
+            y = x + path(s, False)
+            Ey = energy(y)
+        for _ in range(EXTEND_CORRECTIONS):
+            if not np.isfinite(Ey):
+                break
+            t0 = time.perf_counter()
+            ry = problem.residual(problem.full_vector(y))
+            t1 = time.perf_counter()
+            c = -solve(ry)
+            t_asm, t_sol, ncorr = t_asm + t1 - t0, t_sol + time.perf_counter() - t1, ncorr + 1
+            c -= (float(c @ Kd) / dKd) * d
+            tc = 1.0
+            while tc > 1e-3:
+                Eyc = energy(y + tc * c)
+                if np.isfinite(Eyc) and Eyc < Ey:
+                    break
+                tc *= 0.5
+            else:
+                break
+            y, Ey = y + tc * c, Eyc
+            if np.max(np.abs(tc * c)) < 1e-3 * np.max(np.abs(d)):
+                break
+        # A trial the correctors moved off the direction d is in another valley, not further along
+        # this one (once, on a G_b 1e8 plate, such a trial led to another equilibrium).
+        step = y - x
+        if not (np.isfinite(Ey) and Ey < best_E
+                and step @ d > EXTEND_COS * np.linalg.norm(step) * np.linalg.norm(d)):
+            break
+        best_y, best_E, best_s = y, Ey, s
+    return _Extension(best_s, best_y, best_E, ncorr, t_asm, t_sol)
 
 
 def arc_step(d: NDArray[np.float64],

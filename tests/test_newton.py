@@ -162,3 +162,35 @@ def test_barrier_correction_raises_only_the_mixing_curvature_where_the_step_empt
     # a step that keeps more than half of every point's J - 1 is left alone (no second factorisation)
     small = -0.9 * BARRIER_STEP * (J - 1.0) / (3.0 * lam**2)
     assert problem.barrier_corrected_tangent(u, (-small * X)[problem.free]) is None
+
+
+def test_valley_extension_saves_iterations_on_the_strongest_contrast_and_keeps_the_state(monkeypatch):
+    # G_b 1e9 / alpha 0.05 (4 elements per side): 25 Newton iterations without the extension
+    # (module docstring, item 5), 19 with it; the same equilibrium either way.
+    from fem3d import newton
+
+    plate = bilayer(1e9, 0.05, 0.6, 7e-4)
+    extended = solve_steady_state(plate, mesh=MeshOptions(4), stability=False)
+    monkeypatch.setattr(newton, "EXTEND_STEPS", ())
+    plain = solve_steady_state(plate, mesh=MeshOptions(4), stability=False)
+    assert extended.newton_iterations <= 21 < plain.newton_iterations
+    assert extended.gaussian_curvature == pytest.approx(plain.gaussian_curvature, rel=1e-8)
+    assert extended.energy == pytest.approx(plain.energy, rel=1e-12)
+
+
+def test_valley_extension_records_its_corrections(monkeypatch):
+    import fem3d.solve
+
+    results = []
+
+    def recording(*args, **kwargs):
+        results.append(minimize_energy(*args, **kwargs))
+        return results[-1]
+
+    monkeypatch.setattr(fem3d.solve, "minimize_energy", recording)
+    solve_steady_state(bilayer(1e9, 0.05, 0.6, 7e-4), mesh=MeshOptions(4), stability=False)
+    (res,) = results
+    extended = [rec for rec in res.records if rec.extension > 0]
+    assert res.extensions == len(extended) > 0
+    assert res.corrections == sum(rec.corrections for rec in res.records) >= len(extended)
+    assert all(rec.extension in (2.0, 4.0) and rec.step == 1.0 for rec in extended)
