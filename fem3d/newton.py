@@ -390,6 +390,8 @@ def _extend(problem, energy, x, path, d, Kd, solve, E_newton):
     dKd = float(d @ Kd)
     best_y, best_E, best_s = None, E_newton, None
     ncorr, t_asm, t_sol = 0, 0.0, 0.0
+    if not dKd > 0:  # d from the barrier-corrected tangent, along which K itself does not curve up
+        return _Extension(best_s, best_y, best_E, ncorr, t_asm, t_sol)
     for s in EXTEND_STEPS:
         y = x + path(s, True)
         Ey = energy(y)
