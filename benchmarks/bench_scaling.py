@@ -14,31 +14,31 @@ Run (about 6 minutes with PARDISO; ``--max-dofs`` bounds the largest mesh):
     python benchmarks/bench_scaling.py [--solver auto] [--max-dofs 200000]
 
 Measured (2 cores, ``--solver auto``, so PARDISO from 1,500 DOFs; the appendix B default
-solve took 1.05 s wall in the same run; "predicted" from :mod:`fem3d.resources` as
-calibrated on this and one earlier run the same day):
+solve took 0.94 s wall in the same run; "predicted" from :mod:`fem3d.resources` as
+calibrated on this and two earlier runs the same day):
 
 =====  =======  ==========  ===========  =======  ===========  ============  =======  =========
 case   DOFs     assembly s  factorise s  solve s  iteration s  predicted s   peak MB  predicted
 =====  =======  ==========  ===========  =======  ===========  ============  =======  =========
-appB   2,404    0.03        0.10         0.004    0.13         0.04          123      125
-appB   9,124    0.10        0.17         0.020    0.29         0.21          232      240
-appB   16,004   0.10        0.23         0.028    0.36         0.42          355      361
-appB   35,524   0.22        0.61         0.071    0.90         1.1           706      704
-appB   62,724   0.62        1.54         0.153    2.31         2.2           1,198    1,184
-appB   140,164  1.49        3.50         0.290    5.28         5.8           2,545    2,557
-appB   190,404  1.60        6.34         0.477    8.41         8.4           3,441    3,449
-fibT3  6,252    0.07        0.12         0.008    0.19         0.19          190      202
-fibT3  23,724   0.26        0.90         0.058    1.21         1.0           540      549
-fibT3  92,364   1.00        4.77         0.271    6.05         5.4           1,887    1,939
-fibT3  163,084  1.50        11.20        0.581    13.28        10.9          3,297    3,380
+appB   2,404    0.03        0.10         0.004    0.13         0.04          126      122
+appB   9,124    0.09        0.14         0.017    0.25         0.21          221      229
+appB   16,004   0.13        0.26         0.031    0.42         0.42          325      340
+appB   35,524   0.24        0.69         0.067    1.00         1.10          619      657
+appB   62,724   0.49        1.37         0.123    1.98         2.19          1,044    1,101
+appB   140,164  1.27        3.89         0.468    5.63         5.81          2,213    2,369
+appB   190,404  1.78        5.63         0.715    8.13         8.43          3,003    3,193
+fibT3  6,252    0.05        0.12         0.013    0.19         0.19          188      193
+fibT3  23,724   0.16        0.57         0.052    0.79         1.00          510      514
+fibT3  92,364   0.88        4.20         0.286    5.37         5.39          1,867    1,798
+fibT3  163,084  1.80        9.39         0.591    11.79        10.89         3,228    3,130
 =====  =======  ==========  ===========  =======  ===========  ============  =======  =========
 
 Assembly grows linearly (0.2-0.3 ms per element from a few hundred elements up). One
-iteration grows like ``DOFs^1.3`` from 35k to 190k DOFs on appB and ``DOFs^1.25`` from
+iteration grows like ``DOFs^1.25`` from 35k to 190k DOFs on appB and ``DOFs^1.4`` from
 24k to 163k on fibT3: the factorisation, about linear in
 its factor entries (``nnz^1.25``), dominates beyond ~20k DOFs. Peak memory is set by
 building the scatter map of the element matrices while the problem is set up, about
-0.55 MB per element; predicted within 6 % at every size.
+0.48-0.53 MB per element; predicted within 7 % at every size.
 """
 
 import argparse

@@ -11,9 +11,10 @@ mesh. The estimate has three parts, each calibrated on measured runs
   matrices ``(3 nb)^2``; a tangent assembly holds on top the tangent modulus
   ``A`` ``(nq, 81)``, one block's contraction ``(nq, 3, nb)`` and the element
   matrices with their scattered entries, ``(3 nb)^2`` twice
-  (:func:`assembly_words`), and building the scatter map holds about six more
+  (:func:`assembly_words`), and building the scatter map holds five to six more
   words per element-matrix entry while the problem is set up: that transient
-  is the peak of every large solve (measured: 909 MB of 1,195 at 62,724 DOFs).
+  is the peak of most large solves (measured at 62,724 DOFs: 1,041 MB while
+  the problem is set up, 971 MB after the first factorisation).
   :data:`MEASURED_OVER_LISTED` (scikit-fem's mapping data and temporaries) was
   fitted on the measured peak RSS of 72-6,272 elements, both mesh families,
   within 3 %, and the set-up term on the same runs after the assembly's
@@ -27,10 +28,11 @@ mesh. The estimate has three parts, each calibrated on measured runs
   cores: a rough guide (within 1.5x at 20k+ DOFs), not a promise.
 
 Peak memory measured / predicted (``benchmarks/bench_scaling.py``, PARDISO,
-MB): appB 2,404 DOFs 123 / 125; 35,524: 706 / 704; 140,164: 2,545 / 2,557;
-190,404: 3,441 / 3,449; fibT3 23,724: 540 / 549; 163,084: 3,297 / 3,380.
-Seconds per iteration measured / predicted (same run): appB 35,524 0.90 / 1.1,
-140,164 5.3 / 5.8, 190,404 8.4 / 8.4; fibT3 92,364 6.1 / 5.4, 163,084 13.3 / 10.9.
+MB; within 7 % from 2,404 to 190,404 DOFs): appB 2,404 DOFs 126 / 122; 35,524:
+619 / 657; 140,164: 2,213 / 2,369; 190,404: 3,003 / 3,193; fibT3 23,724:
+510 / 514; 163,084: 3,228 / 3,130.
+Seconds per iteration measured / predicted (same run): appB 35,524 1.00 / 1.10,
+140,164 5.6 / 5.8, 190,404 8.1 / 8.4; fibT3 92,364 5.4 / 5.4, 163,084 11.8 / 10.9.
 
 :func:`check_resources` refuses a mesh whose estimate exceeds the available
 memory, before the solver builds it.
@@ -65,11 +67,11 @@ def assembly_words(nb: int, nq: int = _NQ) -> tuple[float, int, float]:
     contraction (``nq 3 nb``), the element matrices and their scattered entries (``2 (3 nb)^2``).
     Set-up: building the scatter map (:meth:`fem3d.assembly.SwellingProblem._pattern`) holds
     int64 arrays over the element-matrix entries (their positions and the kept ones) and over
-    the DOF pattern's nonzeros, ``6.3 (3 nb)^2`` in all: fitted on the peaks of
+    the DOF pattern's nonzeros, ``5.6 (3 nb)^2`` in all: fitted on the peaks of
     ``benchmarks/bench_scaling.py`` (35k-190k DOFs), which this term sets.
     """
     persistent = 4 * nq * nb * 3 + nb * nq * 4 + (3 * nb) ** 2 * 9 / 8
-    return persistent, nq * 81 + nq * 3 * nb + 2 * (3 * nb) ** 2, 6.3 * (3 * nb) ** 2
+    return persistent, nq * 81 + nq * 3 * nb + 2 * (3 * nb) ** 2, 5.6 * (3 * nb) ** 2
 
 
 #: Resident memory (MB) of the process before the solve (interpreter, numpy, scipy, scikit-fem): fitted.
