@@ -3,9 +3,9 @@
 Each case runs in a fresh process (so its peak resident memory is its own),
 after a tiny warm-up solve in that process (one-time imports are not a solve's cost),
 ``--repeat`` times (timings are the medians, as the machine's speed drifts; peak
-memory is the first solve's), one after the other, and each row is printed against
-the appendix-B default solve (12 elements per side) measured in the same run: the ``x appB`` column
-is the case's total time over that solve's. Times are the solver's own
+memory is the first solve's), each solve followed by an appendix-B default solve
+(12 elements per side) in the same process: the ``x appB`` column is the case's
+median total time over the median of those appendix-B solves. Times are the solver's own
 (``SteadyState`` timings; ``total`` is the wall time of
 ``solve_steady_state``, stability analysis included).
 
@@ -33,6 +33,7 @@ import warnings
 from _table import print_header, print_row
 
 DIAGONAL = (0.5**0.5, 0.5**0.5, 0.0)
+REFERENCE = "appendix B (default)"
 
 
 def cases(small):
@@ -71,19 +72,29 @@ def run_case(name, small, repeat):
     # A tiny warm-up solve first, so that no row pays the process's one-time imports
     # (scikit-fem's element set-up, pypardiso and MKL): the table compares the cost per solve.
     solve_steady_state(bilayer(1e7, 0.7, 0.6, 7e-4), mesh=MeshOptions(2))
-    plate, bath, mesh, imperfection = cases(small)[name]
+    table = cases(small)
+    reference = table[REFERENCE]
+    plate, bath, mesh, imperfection = table[name]
+    runs, references = [], []
     try:
-        runs = [solve_steady_state(plate, bath, mesh, imperfection=imperfection)]
-        peak_mb = _peak_mb()  # the first solve's (a high-water mark: later solves could only raise it)
-        runs += [solve_steady_state(plate, bath, mesh, imperfection=imperfection) for _ in range(repeat - 1)]
+        for i in range(repeat):
+            runs.append(solve_steady_state(plate, bath, mesh, imperfection=imperfection))
+            if i == 0:
+                peak_mb = _peak_mb()  # the first solve's, before any appendix-B solve in this process
+            # An appendix-B solve after each solve of the case: the VM's speed drifts by up to 2x
+            # within a run, so a ratio to a reference measured minutes earlier drifts with it.
+            if name != REFERENCE:
+                references.append(solve_steady_state(*reference[:3]).wall_time_s)
     except ConvergenceError as err:
         return {"case": name, "outcome": "ConvergenceError", "its": err.iterations, "peak_mb": _peak_mb()}
     s = runs[0]
     median = lambda key: statistics.median(getattr(r, key) for r in runs)  # noqa: E731
+    total = median("wall_time_s")
     return {"case": name, "outcome": "converged", "dofs": s.dofs, "its": s.newton_iterations,
             "cont": s.continuation_steps, "assembly_s": median("assembly_time_s"),
             "solve_s": median("linear_solve_time_s"), "stability_s": median("stability_time_s"),
-            "total_s": median("wall_time_s"), "peak_mb": peak_mb, "K": s.gaussian_curvature, "stable": s.stable}
+            "total_s": total, "ratio": total / statistics.median(references) if references else 1.0,
+            "peak_mb": peak_mb, "K": s.gaussian_curvature, "stable": s.stable}
 
 
 def run_fresh(name, small, repeat):
@@ -100,8 +111,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=3, help="solves per case; the timings are their medians")
     args = ap.parse_args()
     names = list(cases(args.small))
-    reference = run_fresh(names[0], args.small, args.repeat)
-    rows = [reference] + [run_fresh(n, args.small, args.repeat) for n in names[1:] if not args.only or n in args.only]
+    rows = [run_fresh(n, args.small, args.repeat) for n in names if n == REFERENCE or not args.only or n in args.only]
     print_header("case", "DOFs", "Newton its", "cont. steps", "assembly s", "solve s", "stability s", "total s",
                  "peak MB", "x appB", "K 1/m^2", "stable")
     for r in rows:
@@ -110,7 +120,7 @@ def main():
             continue
         print_row(r["case"], r["dofs"], r["its"], r["cont"], f"{r['assembly_s']:.2f}", f"{r['solve_s']:.2f}",
                   f"{r['stability_s']:.2f}", f"{r['total_s']:.2f}", f"{r['peak_mb']:.0f}",
-                  f"{r['total_s'] / reference['total_s']:.1f}", f"{r['K']:.6g}", r["stable"])
+                  f"{r['ratio']:.1f}", f"{r['K']:.6g}", r["stable"])
 
 if __name__ == "__main__":
     main()
