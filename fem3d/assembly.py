@@ -174,11 +174,11 @@ class SwellingProblem:
         ne, nb = nodes.shape
         N = self.nnodes
         keys, pos = np.unique((nodes[:, :, None] * N + nodes[:, None, :]).ravel(), return_inverse=True)
-        start = np.concatenate([[0], np.cumsum(np.bincount(keys // N, minlength=N))])  # node CSR indptr
+        row_n = keys // N
+        start = np.concatenate([[0], np.cumsum(np.bincount(row_n, minlength=N))])  # node CSR indptr
         deg = np.diff(start)
         # Entry (A, B) of the node pattern at position p, block entry (i, k), sits in the DOF
         # pattern at 9 start[A] + 3 i deg[A] + 3 (p - start[A]) + k.
-        row_n = keys // N
         p = np.arange(len(keys))
         block = (9 * start[row_n] + 3 * (p - start[row_n]))[:, None, None] \
             + 3 * deg[row_n][:, None, None] * np.arange(3)[None, :, None] + np.arange(3)[None, None, :]

@@ -331,7 +331,7 @@ def minimize_energy(problem: EnergyProblem, x0: ArrayLike, linear_solver: "Linea
         extension, ncorr = 0.0, 0
         # Item 5: a full step along the previous one, and the energy still falling beyond roundoff.
         if (kind == "newton" and step == 1.0 and prev_dx is not None and E - E_new > 1e6 * np.finfo(float).eps * abs(E)
-                and d @ prev_dx > EXTEND_COS * np.linalg.norm(d) * np.linalg.norm(prev_dx)):
+                and _along(prev_dx, d)):
             ext = _extend(problem, energy, x, path, d, K @ d, solve, E_new)
             res.assembly_time += ext.assembly_time
             res.solve_time += ext.solve_time
@@ -361,6 +361,11 @@ def minimize_energy(problem: EnergyProblem, x0: ArrayLike, linear_solver: "Linea
 EXTEND_COS = 0.9
 EXTEND_STEPS = (2.0, 4.0)
 EXTEND_CORRECTIONS = 3
+
+
+def _along(v, d):
+    """``v`` points along ``d``: their cosine exceeds :data:`EXTEND_COS`."""
+    return bool(v @ d > EXTEND_COS * np.linalg.norm(v) * np.linalg.norm(d))
 
 
 @dataclass
@@ -422,7 +427,7 @@ def _extend(problem, energy, x, path, d, Kd, solve, E_newton):
         # this one (once, on a G_b 1e8 plate, such a trial led to another equilibrium).
         step = y - x
         if not (np.isfinite(Ey) and Ey < best_E
-                and step @ d > EXTEND_COS * np.linalg.norm(step) * np.linalg.norm(d)):
+                and _along(step, d)):
             break
         best_y, best_E, best_s = y, Ey, s
     return _Extension(best_s, best_y, best_E, ncorr, t_asm, t_sol)
