@@ -70,7 +70,7 @@ from numpy.typing import NDArray
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["superlu", "pardiso", "auto", "default_linear_solver", "LINEAR_SOLVERS", "PARDISO_FROM",
+__all__ = ["superlu", "pardiso", "auto", "default_linear_solver", "LINEAR_SOLVERS", "PARDISO_FROM", "REFINE_ABOVE",
            "SUPERLU_OPTIONS", "Solve", "LinearSolver"]
 
 #: ``solve(b) -> x`` with ``K x = b``, ``b`` and ``x`` 1-D.
@@ -83,6 +83,8 @@ SUPERLU_OPTIONS = dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=1e-3, optio
 
 #: Size (DOFs) from which :func:`auto` prefers PARDISO (measured crossover, module docstring).
 PARDISO_FROM = 1500
+#: Normwise backward error of a PARDISO solve above which :func:`pardiso` refines it once.
+REFINE_ABOVE = 1e-13
 
 
 def superlu(K: sp.csr_matrix) -> Solve:
@@ -133,7 +135,8 @@ def pardiso(K: sp.csr_matrix) -> Solve:
     first (phase 22 if its pattern is the analysed one, 12 otherwise),
     which makes it the current one. So alternating between two live
     ``solve`` closures costs a factorisation per switch; calling the newest
-    one, as Newton does, costs only the solve (phase 33).
+    one, as Newton does, costs only the solve (phase 33). A solve whose
+    normwise backward error exceeds :data:`REFINE_ABOVE` is refined once.
 
     Raises
     ------
@@ -145,9 +148,17 @@ def pardiso(K: sp.csr_matrix) -> Solve:
     process = _PardisoProcess.of(_PARDISO)
     A = process.upper(K)
     process.factorize(A)
+    knorm = spla.norm(K, np.inf)
 
     def solve(b):
-        return process.solve(A, b)
+        x = process.solve(A, b)
+        # One step of refinement only where the normwise backward error shows that it is needed
+        # (tiny unperturbed pivots; a tangent's is ~1e-16, measured on the hard cases): a matrix-vector
+        # product instead of MKL's default two refinement steps on every solve (_PardisoProcess.factorize).
+        r = b - K @ x
+        if np.max(np.abs(r)) > REFINE_ABOVE * (knorm * np.max(np.abs(x)) + np.max(np.abs(b))):
+            x = x + process.solve(A, r)
+        return x
 
     return solve
 
@@ -223,6 +234,11 @@ class _PardisoProcess:
         self.solver.set_phase(22 if same else 12)
         call(A, np.zeros(A.shape[0]))
         self.analysed, self.factored = (A.indptr, A.indices), A
+        # No iterative refinement unless a pivot was perturbed (MKL's iparm(8) = 0; the first call has
+        # filled in the defaults and set iparm[0], so it is honoured). The default two steps made a
+        # solve 3.5x slower for the same accuracy, measured on a converged tangent (6,252 DOFs):
+        # 10.6 against 2.9 ms, relative residual 1.3e-12 against 1.6e-12.
+        self.solver.iparm[7] = 0
 
     def release(self) -> None:
         """Free PARDISO's analysis and factors; a later ``solve`` analyses and factorises again."""

@@ -274,10 +274,9 @@ class _Factor:
         positive, negative = int(iparm[21]), int(iparm[22])
         if int(iparm[13]) != 0 or positive + negative != A.shape[0]:
             return False
-        # No iterative refinement in the solves (MKL's iparm(8), default 2 steps; the factorisation has
-        # filled in the defaults and set iparm[0]): measured, it makes two solves of one right-hand side
-        # differ along the near-null rigid modes, and Lanczos then converges to eigenvalues off by 1e-5.
-        iparm[7] = 0
+        # Its solves then have no iterative refinement (linsolve._PardisoProcess.factorize), which matters
+        # here beyond speed: measured, refinement makes two solves of one right-hand side differ along
+        # the near-null rigid modes, and Lanczos then converges to eigenvalues off by 1e-5.
 
         def solve(b):
             return process.solve(U, b)

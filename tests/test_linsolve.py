@@ -123,7 +123,24 @@ def test_pardiso_matches_superlu_on_a_real_tangent(tangent, phases):
     b = np.random.default_rng(2).standard_normal(tangent.shape[0])
     x = linsolve.pardiso(tangent)(b)
     assert np.max(np.abs(x - linsolve.superlu(tangent)(b))) < 1e-11 * np.max(np.abs(x))
+    # One solve, without refinement: neither MKL's steps (iparm(7) counts them) nor ours.
     assert phases == [12, 33]
+    assert linsolve._PARDISO["process"].solver.iparm[6] == 0
+
+
+@needs_pardiso
+def test_pardiso_refines_a_solve_whose_pivots_are_tiny(phases):
+    # Pivots of 1e-14, below none of PARDISO's perturbation thresholds: without refinement
+    # the solve's relative error is 2e-8 (backward error 1e-5), measured.
+    n = 200
+    d = np.ones(n)
+    d[::7] = 1e-14
+    K = sp.diags([np.full(n - 1, 1e-3), d, np.full(n - 1, 1e-3)], [-1, 0, 1]).tocsr()
+    b = np.ones(n)
+    x = linsolve.pardiso(K)(b)
+    exact = np.linalg.solve(K.toarray(), b)
+    assert np.max(np.abs(x - exact)) < 1e-12 * np.max(np.abs(exact))
+    assert phases == [12, 33, 33]
 
 
 @needs_pardiso
