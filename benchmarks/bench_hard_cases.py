@@ -7,7 +7,9 @@ memory is the first solve's), each solve followed by an appendix-B default solve
 (12 elements per side) in the same process: the ``x appB`` column is the case's
 median total time over the median of those appendix-B solves. Times are the solver's own
 (``SteadyState`` timings; ``total`` is the wall time of
-``solve_steady_state``, stability analysis included).
+``solve_steady_state``, stability analysis included). Newton iterations are
+all of a solve's; for a mesh with several elements per layer, which starts from
+the solve with one, ``15 (10 + 5)`` gives that solve's and the mesh's own.
 
 The cases are the slow scenes of the speed issue:
 
@@ -90,7 +92,10 @@ def run_case(name, small, repeat):
     s = runs[0]
     median = lambda key: statistics.median(getattr(r, key) for r in runs)  # noqa: E731
     total = median("wall_time_s")
-    return {"case": name, "outcome": "converged", "dofs": s.dofs, "its": s.newton_iterations,
+    its = s.newton_iterations
+    if s.layer_start_iterations:  # "in all (one element per layer + the mesh's)"
+        its = f"{its} ({s.layer_start_iterations} + {its - s.layer_start_iterations})"
+    return {"case": name, "outcome": "converged", "dofs": s.dofs, "its": its,
             "cont": s.continuation_steps, "assembly_s": median("assembly_time_s"),
             "solve_s": median("linear_solve_time_s"), "stability_s": median("stability_time_s"),
             "total_s": total, "ratio": total / statistics.median(references) if references else 1.0,

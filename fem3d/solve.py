@@ -8,7 +8,7 @@ ratios, timings in a :class:`SteadyState`.
 """
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import os
 import time
 from typing import Any
@@ -30,7 +30,11 @@ from .resources import check_resources, estimate_resources, peak_memory_mb
 from .newton import ConvergenceError, NewtonProgress, minimize_energy
 from .stability import StabilityResult, analyse_stability
 
-__all__ = ["SteadyState", "solve_steady_state", "FIT_SAMPLES"]
+__all__ = ["SteadyState", "solve_steady_state", "FIT_SAMPLES", "LAYER_START_MIN_SWELLING"]
+
+#: Smallest free-swelling ``J - 1`` of every layer for which a mesh with several elements per layer
+#: starts from the solve with one (:meth:`_Newton.through_the_thickness`).
+LAYER_START_MIN_SWELLING = 0.01
 
 #: Sample points per side of the centre fit's patch. The fitted field is piecewise
 #: polynomial with kinks at element faces; a dense sampling approximates the continuous
@@ -86,6 +90,9 @@ class SteadyState:
     residual_history : list of float
     continuation_steps : int
         0 for a direct solve.
+    layer_start_iterations : int
+        Newton iterations, included in ``newton_iterations``, of the solve with one element per
+        layer that gave the start of a mesh with more (0 otherwise; see ``bent_start``).
     dofs : int
         Free displacement DOFs.
     symmetry : str
@@ -132,6 +139,7 @@ class SteadyState:
     newton_iterations: int
     residual_history: list
     continuation_steps: int
+    layer_start_iterations: int
     dofs: int
     symmetry: str
     elements_per_side: int
@@ -255,12 +263,7 @@ class SteadyState:
         symmetry that makes the quarter exact; this is the ``start`` of a
         warm-started solve on another mesh of the same plate.
         """
-        from .curvature import deformed_points
-
-        ell = self.problem.plate_mesh.length_scale
-        P = np.asarray(points, dtype=float) / ell
-        u = self.displacement / ell
-        return (deformed_points(self.problem, u, P[:, 0], P[:, 1], P[:, 2]) - P) * ell
+        return _displacement_at(self.problem, self.displacement / self.problem.plate_mesh.length_scale, points)
 
     def write_vtu(self, path: str | os.PathLike[str], **options: Any) -> None:
         """Write displacement (m), ``J`` and layer id on a linear sub-mesh to ``path`` (VTU).
@@ -456,6 +459,122 @@ def _admissible_start(problem, plate, bath, bend, imperfection):
     return _bent_start(problem, plate, bath, bend, imperfection, target)
 
 
+def _displacement_at(problem, u, points):
+    """Displacement (m), shape (n, 3), of the state ``u`` (full DOF vector, nondimensional) at dry points (m)."""
+    from .curvature import deformed_points
+
+    ell = problem.plate_mesh.length_scale
+    P = np.asarray(points, dtype=float) / ell
+    return (deformed_points(problem, u, P[:, 0], P[:, 1], P[:, 2]) - P) * ell
+
+
+@dataclass
+class _Equilibrium:
+    """What :class:`_Newton` found: the free DOFs and the cost of every Newton iteration that led there."""
+
+    x: NDArray[np.float64]
+    energy: float
+    iterations: int
+    history: list
+    continuation_steps: int
+    assembly_time: float
+    solve_time: float
+    layer_start_iterations: int = 0
+
+
+@dataclass
+class _Newton:
+    """The Newton solves of one :func:`solve_steady_state` call, with its options."""
+
+    plate: LayeredPlate
+    bath: Bath
+    imperfection: float
+    bent_start: bool
+    continuation: bool
+    linear_solver: LinearSolver
+    maxiter: int
+    escape: bool
+    progress: Callable[[NewtonProgress], object] | None
+
+    def _minimise(self, problem, x0):
+        return minimize_energy(problem, x0, self.linear_solver, maxiter=self.maxiter, escape_saddles=self.escape,
+                               progress=self.progress)
+
+    def solve(self, problem: SwellingProblem, x0: NDArray[np.float64] | None = None) -> _Equilibrium:
+        """Newton from ``x0``, by default the bent start; contrast continuation if that fails."""
+        plate, bath, imperfection = self.plate, self.bath, self.imperfection
+        if x0 is None:
+            x0 = _bent_start(problem, plate, bath, float(self.bent_start), imperfection)
+            bend = 1.0
+            while self.bent_start and not (np.all(np.isfinite(x0))
+                                           and np.isfinite(problem.energy(problem.full_vector(x0)))):
+                # The linear estimate over-bends strongly mismatched stacks until J < 1 inside: the
+                # bending is halved, down to 1/16, then the start is flat. (Going flat at once cost the
+                # G_b 1e9 / alpha 0.05 plate 134 Newton iterations and a contrast continuation; halving the
+                # earlier start, 56.) A halved start has its nearly dry layers' J raised until admissible
+                # (34 iterations there): halving the J-exact start alone reaches 1/16, then continuation (139).
+                bend = bend / 2 if bend > 1 / 16 else 0.0
+                x0 = _admissible_start(problem, plate, bath, bend, imperfection)
+        try:
+            res = self._minimise(problem, x0)
+            its, history, steps = res.iterations, res.residual_history, 0
+        except ConvergenceError as direct_failure:
+            if not self.continuation:
+                raise
+            res, its, history, steps = contrast_continuation(
+                problem, lambda: _bent_start(problem, plate, bath, False, imperfection),
+                lambda x: self._minimise(problem, x), direct_failure)
+        return _Equilibrium(res.x, res.energy, its, history, steps, res.assembly_time, res.solve_time)
+
+    def through_the_thickness(self, problem: SwellingProblem, mesh: MeshOptions) -> _Equilibrium:
+        """The equilibrium on ``mesh`` (several elements per layer) from the one with one element per layer.
+
+        Why: the in-plane mesh resolves the shape, and refining through the thickness changes the
+        state only by a small correction, so the coarse equilibrium starts the fine Newton in its
+        quadratic basin (3-8 iterations on 16 plates of 2-3 elements per layer, measured) at a
+        fraction of the cost per iteration (architecture T, 12 per side, 3 per layer: 2,404 against
+        6,252 DOFs; 10 + 5 iterations, 1.77 -> 1.18 s without the stability analysis). A plate that
+        the bent start solves in 3-5 iterations pays up to 0.15 s more. Halving the in-plane mesh too
+        was cheaper still on architecture T, but sent a thin seeded plate to another shape first
+        (208 iterations). When the coarse state is no
+        admissible start (``J <= 1`` somewhere between its quadrature points) or the fine Newton fails,
+        the fine plate is solved from the bent start, and the coarse iterations are counted too. A
+        layer that swells by less than :data:`LAYER_START_MIN_SWELLING` is where that happens (a
+        bent layer with ``J - 1`` of 1.5e-4 at ``G = 1e9`` Pa: 23 wasted iterations at 12 per side
+        and 19 at 4, measured), so plates with one are solved from the bent start directly.
+        """
+        if np.linalg.det(_layer_free_swelling(self.plate, self.bath)).min() - 1.0 < LAYER_START_MIN_SWELLING:
+            return self.solve(problem)
+        coarse_problem = SwellingProblem(plate_mesh(self.plate, replace(mesh, elements_per_layer=1)), self.plate,
+                                         self.bath, mesh.element)
+        fine, x0 = None, None
+        try:
+            coarse = self.solve(coarse_problem)
+            its, history = coarse.iterations, list(coarse.history)
+            asm, sol = coarse.assembly_time, coarse.solve_time
+            u = coarse_problem.full_vector(coarse.x)
+            x0 = _warm_start(problem, lambda points: _displacement_at(coarse_problem, u, points))
+        except ConvergenceError as err:
+            its, history, asm, sol = err.iterations, list(err.residual_history), 0.0, 0.0
+        except ParameterError:  # the coarse state, interpolated, has J <= 1 somewhere
+            pass
+        layer_its = its
+        if x0 is not None:
+            try:
+                r = self._minimise(problem, x0)
+                fine = _Equilibrium(r.x, r.energy, r.iterations, r.residual_history, 0, r.assembly_time, r.solve_time)
+            except ConvergenceError as err:
+                its, history = its + err.iterations, history + list(err.residual_history)
+        if fine is None:
+            fine = self.solve(problem)
+        fine.iterations += its
+        fine.history = history + fine.history
+        fine.assembly_time += asm
+        fine.solve_time += sol
+        fine.layer_start_iterations = layer_its
+        return fine
+
+
 def _stability_fields(verdict):
     """The :class:`SteadyState` fields of a stability verdict (None: not checked)."""
     if verdict is None:
@@ -516,6 +635,8 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
         Start from free swelling bent by the linear strip estimate (fewer
         Newton iterations); False: the same start unbent (each layer at its
         free-swelling ``J``, one in-plane stretch from the laminate force balance).
+        With more than one element per layer, the bent start is solved first on the same
+        in-plane mesh with one element per layer, and that state starts the fine solve.
     continuation : bool
         On failure of the direct solve, ramp the layer contrast from a
         homogeneous plate (exact free swelling) to the requested one.
@@ -564,31 +685,14 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
     pm = plate_mesh(plate, mesh)
     problem = SwellingProblem(pm, plate, bath, mesh.element)
     escape = imperfection > 0 if escape_saddles is None else bool(escape_saddles)
+    newton = _Newton(plate, bath, imperfection, bool(bent_start), continuation, linear_solver, maxiter, escape,
+                     progress)
     if start is not None:
-        x0 = _warm_start(problem, start)
+        res = newton.solve(problem, _warm_start(problem, start))
+    elif mesh.elements_per_layer > 1 and bent_start:
+        res = newton.through_the_thickness(problem, mesh)
     else:
-        x0 = _bent_start(problem, plate, bath, float(bent_start), imperfection)
-        bend = 1.0
-        while bent_start and not (np.all(np.isfinite(x0)) and np.isfinite(problem.energy(problem.full_vector(x0)))):
-            # The linear estimate over-bends strongly mismatched stacks until J < 1 inside: the
-            # bending is halved, down to 1/16, then the start is flat. (Going flat at once cost the
-            # G_b 1e9 / alpha 0.05 plate 134 Newton iterations and a contrast continuation; halving the
-            # earlier start, 56.) A halved start has its nearly dry layers' J raised until admissible
-            # (34 iterations there): halving the J-exact start alone reaches 1/16, then continuation (139).
-            bend = bend / 2 if bend > 1 / 16 else 0.0
-            x0 = _admissible_start(problem, plate, bath, bend, imperfection)
-    try:
-        res = minimize_energy(problem, x0, linear_solver, maxiter=maxiter, escape_saddles=escape,
-                              progress=progress)
-        newton_its, history, steps = res.iterations, res.residual_history, 0
-    except ConvergenceError as direct_failure:
-        if not continuation:
-            raise
-        res, newton_its, history, steps = contrast_continuation(
-            problem, lambda: _bent_start(problem, plate, bath, False, imperfection),
-            lambda x: minimize_energy(problem, x, linear_solver, maxiter=maxiter, escape_saddles=escape,
-                                      progress=progress),
-            direct_failure)
+        res = newton.solve(problem)
     u = problem.full_vector(res.x)
     t_solved = time.perf_counter()
     ell = pm.length_scale
@@ -609,7 +713,8 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
         curvature_alignment=c.alignment, self_contact=contact.detected,
         self_contact_penetration=contact.penetration,
         energy=res.energy * energy_scale, **_stability_fields(verdict),
-        newton_iterations=newton_its, residual_history=history, continuation_steps=steps,
+        newton_iterations=res.iterations, residual_history=res.history, continuation_steps=res.continuation_steps,
+        layer_start_iterations=res.layer_start_iterations,
         dofs=len(problem.free), symmetry="quarter" if pm.quarter else "full", element=mesh.element,
         elements_per_side=2 * -(-mesh.elements_per_side // 2) if pm.quarter or pm.curved else mesh.elements_per_side,
         elements_per_layer=mesh.elements_per_layer,

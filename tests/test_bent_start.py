@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+import fem3d.solve as fs
 from fem3d import MeshOptions, solve_steady_state
 from fem3d.assembly import SwellingProblem
 from fem3d.mesh import plate_mesh
@@ -100,3 +101,33 @@ def test_a_sheared_start_is_moved_rigidly_onto_the_full_plates_support():
     state = solve_steady_state(plate, mesh=MeshOptions(6), stability=False)
     assert state.newton_iterations <= 11
     assert state.gaussian_curvature == pytest.approx(-1041.3472, rel=1e-6)
+
+
+ARCH_T = bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(0.0, 1.0, 0.0), fibre_stiffness=10.0)
+
+
+def test_several_elements_per_layer_start_from_the_solve_with_one(monkeypatch):
+    fine = solve_steady_state(ARCH_T, mesh=MeshOptions(4, 2), stability=False)
+    coarse = solve_steady_state(ARCH_T, mesh=MeshOptions(4, 1), stability=False)
+    assert fine.layer_start_iterations == coarse.newton_iterations > 0
+    # From the coarse equilibrium the refinement through the thickness is a small correction:
+    # 4 iterations here, against 9 from the bent start (5 against 10 at 12 per side, 3 per layer).
+    refinement = fine.newton_iterations - fine.layer_start_iterations
+    monkeypatch.setattr(fs._Newton, "through_the_thickness", lambda self, problem, mesh: self.solve(problem))
+    direct = solve_steady_state(ARCH_T, mesh=MeshOptions(4, 2), stability=False)
+    assert direct.layer_start_iterations == 0 and refinement <= 5 < direct.newton_iterations
+    assert fine.gaussian_curvature == pytest.approx(direct.gaussian_curvature, rel=1e-9)
+
+
+def test_an_inadmissible_layer_start_falls_back_to_the_bent_start(monkeypatch):
+    # A nearly dry layer is solved from the bent start at once ...
+    direct = solve_steady_state(STIFF, mesh=MeshOptions(4, 2), stability=False)
+    assert direct.layer_start_iterations == 0
+    # ... because the one-element-per-layer state has J <= 1 between its quadrature points: forced
+    # to try it, the solve counts its iterations and still reaches the same state.
+    monkeypatch.setattr(fs, "LAYER_START_MIN_SWELLING", -np.inf)
+    tried = solve_steady_state(STIFF, mesh=MeshOptions(4, 2), stability=False)
+    coarse = solve_steady_state(STIFF, mesh=MeshOptions(4, 1), stability=False)
+    assert tried.layer_start_iterations == coarse.newton_iterations
+    assert tried.newton_iterations == coarse.newton_iterations + direct.newton_iterations
+    assert tried.gaussian_curvature == pytest.approx(direct.gaussian_curvature, rel=1e-9)
