@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 import scipy.sparse as sp
 from skfem import Basis, ElementHex2, ElementHexS2
 
-from .material import CompositeMaterial, gel_material
+from .material import CompositeMaterial, cofactor, gel_material, volume_ratio
 
 if TYPE_CHECKING:
     from platetheory.models import Bath, LayeredPlate
@@ -284,8 +284,8 @@ class SwellingProblem:
         """
         F = self.deformation_gradient(u)
         dF = self.deformation_gradient(self.full_vector(d)) - np.eye(3)
-        J = np.linalg.det(F)
-        rho = np.einsum("eqij,eqji->eq", np.linalg.inv(F), dF) * J / (J - 1.0)
+        J = volume_ratio(F)
+        rho = np.einsum("eqij,eqij->eq", cofactor(F), dF) / (J - 1.0)  # dJ = cof F : dF
         if not rho.min() < BARRIER_STEP:
             return None
         scale = np.ones_like(rho)

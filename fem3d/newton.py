@@ -291,7 +291,7 @@ def minimize_energy(problem: EnergyProblem, x0: ArrayLike, linear_solver: "Linea
         res.residual_history.append(float(np.linalg.norm(r)))
         if progress is not None:
             progress(NewtonProgress(it, res.residual_history[-1], E))
-        solve, d, kind, nfact = _newton_direction(K, r, linear_solver, escape_saddles)
+        solve, d, kind, nfact = _newton_direction(K, r, linear_solver, escape_saddles, E)
         res.solve_time += time.perf_counter() - t1
         res.factorizations += nfact
         corrected = False
@@ -456,14 +456,24 @@ def arc_step(d: NDArray[np.float64],
     return path
 
 
-def _newton_direction(K, r, linear_solver, escape_saddles):
+def _unresolved(slope, E):
+    """The energy change ``slope`` (a directional derivative) is below the roundoff of the energy ``E``."""
+    return abs(slope) <= 1e3 * np.finfo(float).eps * abs(E)
+
+
+def _newton_direction(K, r, linear_solver, escape_saddles, E):
     """``(solve, d, kind, factorisations)``: the Newton step ``K d = -r``, its reversal, or a shifted step.
 
     ``-r.d = d.K.d`` is the step's curvature: when it is not positive, ``d``
     is a negative-curvature direction and ``-d`` goes downhill (used with
     ``escape_saddles``). Otherwise, and when ``K`` is singular, the tangent is
     shifted, ``K + tau diag |K|`` with ``tau`` growing tenfold until the step
-    descends (up to 10 factorisations).
+    descends (up to 10 factorisations). Without ``escape_saddles`` a Newton step
+    whose energy change ``r.d`` the energy ``E`` cannot resolve is taken whatever
+    its sign: at a saddle the residual is roundoff, the sign of ``r.d`` is noise,
+    and a shifted step would leave the stationary point Newton has reached
+    (measured: the symmetric dome past the bifurcation at 8 per side, residual
+    5.8e-12, walked to the cylinder in 11 more iterations).
     """
     try:
         solve = linear_solver(K)
@@ -471,7 +481,7 @@ def _newton_direction(K, r, linear_solver, escape_saddles):
     except RuntimeError:
         d = None
     if d is not None and np.all(np.isfinite(d)):
-        if r @ d < 0 or not np.any(r):
+        if r @ d < 0 or not np.any(r) or (not escape_saddles and _unresolved(r @ d, E)):
             return solve, d, "newton", 1
         if escape_saddles:
             return solve, -d, "negative-curvature", 1
@@ -529,7 +539,7 @@ def _arc_search(energy, x, path, E0, slope, E1, g1, c=1e-4, max_cuts=40):
     full step is taken (energy differences there are noise).
     """
     rejected = 0
-    if -slope <= 1e3 * np.finfo(float).eps * abs(E0):
+    if -slope <= 0 or _unresolved(slope, E0):
         for curved in (True, False):
             if np.isfinite(energy(x + path(1.0, curved))):
                 return 1.0, 0, rejected, curved
