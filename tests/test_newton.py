@@ -85,6 +85,16 @@ def test_symmetric_start_reaches_the_symmetric_state_even_when_it_is_a_saddle():
     assert res.tangent.diagonal()[0] == pytest.approx(-1.0)
 
 
+def test_a_saddle_reached_to_roundoff_is_kept_unless_escaping():
+    # At x = 1e-9 the Newton step towards the saddle has r.d = +1e-18 > 0, below the energy's
+    # roundoff: its sign says nothing, and a shifted (descending) step would walk to x = +-1.
+    res = minimize_energy(_Quartic(), np.array([1e-9, 0.25]), superlu)
+    np.testing.assert_allclose(res.x, [0.0, 0.25], atol=1e-12)
+    assert {r.direction for r in res.records} == {"newton"}
+    escaped = minimize_energy(_Quartic(), np.array([1e-9, 0.25]), superlu, escape_saddles=True)
+    np.testing.assert_allclose(np.abs(escaped.x), [1.0, 0.25], atol=1e-12)
+
+
 def test_non_convergence_raises_with_diagnostics():
     with pytest.raises(ConvergenceError) as info:
         minimize_energy(_Quartic(), np.array([0.05, 3.0]), superlu, maxiter=2, escape_saddles=True)
