@@ -7,7 +7,8 @@ memory is the first solve's), each solve followed by an appendix-B default solve
 (12 elements per side) in the same process: the ``x appB`` column is the case's
 median total time over the median of those appendix-B solves. Times are the solver's own
 (``SteadyState`` timings; ``total`` is the wall time of
-``solve_steady_state``, stability analysis included). Newton iterations are
+``solve_steady_state``, stability analysis included); ``predicted MB`` is
+:func:`fem3d.resources.estimate_resources`'s peak for the solve. Newton iterations are
 all of a solve's; for a mesh with several elements per layer, which starts from
 the solve with one, ``15 (10 + 5)`` gives that solve's and the mesh's own.
 
@@ -92,6 +93,9 @@ def run_case(name, small, repeat):
     s = runs[0]
     median = lambda key: statistics.median(getattr(r, key) for r in runs)  # noqa: E731
     total = median("wall_time_s")
+    from fem3d.mesh import quarter_is_exact
+    from fem3d.resources import estimate_resources
+    predicted = estimate_resources(len(plate.layers), mesh, quarter_is_exact(plate) and mesh.symmetry != "full").peak_mb
     its = s.newton_iterations
     if s.layer_start_iterations:  # "in all (one element per layer + the mesh's)"
         its = f"{its} ({s.layer_start_iterations} + {its - s.layer_start_iterations})"
@@ -99,7 +103,7 @@ def run_case(name, small, repeat):
             "cont": s.continuation_steps, "assembly_s": median("assembly_time_s"),
             "solve_s": median("linear_solve_time_s"), "stability_s": median("stability_time_s"),
             "total_s": total, "ratio": total / statistics.median(references) if references else 1.0,
-            "peak_mb": peak_mb, "K": s.gaussian_curvature, "stable": s.stable}
+            "peak_mb": peak_mb, "predicted_mb": predicted, "K": s.gaussian_curvature, "stable": s.stable}
 
 
 def run_fresh(name, small, repeat):
@@ -118,13 +122,13 @@ def main():
     names = list(cases(args.small))
     rows = [run_fresh(n, args.small, args.repeat) for n in names if n == REFERENCE or not args.only or n in args.only]
     print_header("case", "DOFs", "Newton its", "cont. steps", "assembly s", "solve s", "stability s", "total s",
-                 "peak MB", "x appB", "K 1/m^2", "stable")
+                 "peak MB", "predicted MB", "x appB", "K 1/m^2", "stable")
     for r in rows:
         if r["outcome"] != "converged":
-            print_row(r["case"], "", f"{r['its']} ({r['outcome']})", *[""] * 5, f"{r['peak_mb']:.0f}", "", "", "")
+            print_row(r["case"], "", f"{r['its']} ({r['outcome']})", *[""] * 5, f"{r['peak_mb']:.0f}", "", "", "", "")
             continue
         print_row(r["case"], r["dofs"], r["its"], r["cont"], f"{r['assembly_s']:.2f}", f"{r['solve_s']:.2f}",
-                  f"{r['stability_s']:.2f}", f"{r['total_s']:.2f}", f"{r['peak_mb']:.0f}",
+                  f"{r['stability_s']:.2f}", f"{r['total_s']:.2f}", f"{r['peak_mb']:.0f}", f"{r['predicted_mb']:.0f}",
                   f"{r['ratio']:.1f}", f"{r['K']:.6g}", r["stable"])
 
 if __name__ == "__main__":

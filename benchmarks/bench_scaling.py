@@ -6,7 +6,8 @@ gamma 10, G_b 1e5, three hex2 per layer), measured in a fresh subprocess: set-up
 (mesh, basis, sparsity pattern), one residual-and-tangent assembly at the
 Newton start, one factorisation and one solve with ``--solver``, and the
 process's peak resident memory (``fem3d.resources.peak_memory_mb``) next to
-:func:`fem3d.resources.estimate_resources`'s prediction. The first row is the
+:func:`fem3d.resources.estimate_resources`'s prediction for that much (``setup_mb``;
+a whole solve holds more, ``peak_mb``, checked by ``bench_hard_cases.py``). The first row is the
 appendix B default solve (12 per side) measured in the same run, for scale.
 
 Run (about 6 minutes with PARDISO; ``--max-dofs`` bounds the largest mesh):
@@ -81,7 +82,7 @@ if est.linear_solver == "pardiso":
     fill = int(_PARDISO["process"].solver.iparm[17])
 print(json.dumps(dict(fill=fill, dofs=K.shape[0], nnz=K.nnz, setup_s=t1 - t0, assembly_s=t2 - t1, factor_s=t3 - t2,
                       solve_s=t4 - t3, residual=float(np.linalg.norm(K @ d - r) / np.linalg.norm(r)),
-                      peak_mb=peak_memory_mb(), predicted_mb=est.peak_mb, predicted_dofs=est.dofs,
+                      peak_mb=peak_memory_mb(), predicted_mb=est.setup_mb, predicted_dofs=est.dofs,
                       predicted_s=est.seconds_per_iteration, solver=est.linear_solver)))
 """
 
@@ -113,7 +114,7 @@ def main():
     ref = reference_solve()
     print(f"appendix B default solve (12 per side, 2,404 DOFs), same run: {ref:.2f} s wall\n")
     print("| case | n | DOFs | nnz | solver | set-up s | assembly s | factorise s | solve s | iteration s "
-          "| x ref. solve | predicted s | peak MB | predicted MB |")
+          "| x ref. solve | predicted s | peak MB | predicted set-up MB |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     rows = []
     from fem3d.resources import estimate_resources

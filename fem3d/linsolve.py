@@ -72,8 +72,8 @@ from numpy.typing import NDArray
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["superlu", "pardiso", "auto", "default_linear_solver", "LINEAR_SOLVERS", "PARDISO_FROM", "REFINE_ABOVE",
-           "SUPERLU_OPTIONS", "Solve", "LinearSolver"]
+__all__ = ["superlu", "pardiso", "auto", "release", "default_linear_solver", "LINEAR_SOLVERS", "PARDISO_FROM",
+           "REFINE_ABOVE", "SUPERLU_OPTIONS", "Solve", "LinearSolver"]
 
 #: ``solve(b) -> x`` with ``K x = b``, ``b`` and ``x`` 1-D.
 Solve = Callable[[NDArray[np.float64]], NDArray[np.float64]]
@@ -244,7 +244,7 @@ class _PardisoProcess:
 
     def release(self) -> None:
         """Free PARDISO's analysis and factors; a later ``solve`` analyses and factorises again."""
-        self.analysed = self.factored = None
+        self.analysed = self.factored = self._split = None
         self.solver.free_memory(everything=True)
 
     def solve(self, A: sp.csr_matrix, b: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -261,6 +261,17 @@ class _PardisoProcess:
             self.factorize(A)
         self.solver.set_phase(33)
         return call(A, np.asfortranarray(b))
+
+
+def release() -> None:
+    """Free what :func:`pardiso` holds for its last factorisation (its factors, analysis and triangle).
+
+    Called when a Newton solve has converged: on architecture T, 24 per side and 3 per layer
+    (23,724 DOFs), the process kept 180 MB of them through the stability analysis and the
+    curvature extraction (measured). A ``solve`` returned before then factorises again if called.
+    """
+    if "process" in _PARDISO:
+        _PARDISO["process"].release()
 
 
 def _import_pypardiso():

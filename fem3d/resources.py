@@ -27,10 +27,22 @@ mesh. The estimate has three parts, each calibrated on measured runs
   a power of the factor entries (:data:`FACTOR_TIME_FIT`), measured on 2
   cores: a rough guide (within 1.5x at 20k+ DOFs), not a promise.
 
-Peak memory measured / predicted (``benchmarks/bench_scaling.py``, PARDISO,
-MB; within 7 % from 2,404 to 190,404 DOFs): appB 2,404 DOFs 126 / 122; 35,524:
-619 / 657; 140,164: 2,213 / 2,369; 190,404: 3,003 / 3,193; fibT3 23,724:
-510 / 514; 163,084: 3,228 / 3,130.
+A whole solve holds more than its set-up: during the Newton iterations a
+tangent is assembled while the last one and its factors are alive, and the
+stability analysis builds the pattern of every DOF (a second set-up transient)
+and factorises each reflection class. Their peaks are fitted on full solves
+(:data:`NEWTON_PEAK_FIT`, :data:`STABILITY_PEAK_FIT`), and the prediction is
+the largest of the three phases.
+
+Peak memory of a whole solve (stability analysis included), measured / predicted
+(MB; PARDISO; appendix B plate ``appB`` with one hex2 per layer, architecture T
+``fibT3`` with three; the fit's seven runs, within 3 %): appB 9,124 DOFs 326 / 317,
+16,004: 508 / 497, 35,524: 1,003 / 1,010, 62,724: 1,681 / 1,729; fibT3 6,252:
+266 / 259, 23,724: 775 / 779, 41,612: 1,307 / 1,318. Before the fit the estimate
+was that of one iteration, which the stability analysis exceeded by 1.4-1.5x.
+The set-up alone (``benchmarks/bench_scaling.py``: set-up, one tangent and one
+factorisation), measured / predicted ``setup_mb``: within 7 % from 2,404 to
+190,404 DOFs.
 Seconds per iteration measured / predicted (same run): appB 35,524 1.00 / 1.10,
 140,164 5.6 / 5.8, 190,404 8.1 / 8.4; fibT3 92,364 5.4 / 5.4, 163,084 11.8 / 10.9.
 
@@ -50,7 +62,7 @@ if TYPE_CHECKING:
 
 __all__ = ["ResourceEstimate", "estimate_resources", "check_resources", "available_memory_mb", "peak_memory_mb",
            "assembly_words", "BASELINE_MB", "MEASURED_OVER_LISTED", "FILL_FIT", "SOLVER_FILL", "FACTOR_TIME_FIT",
-           "ASSEMBLY_S_PER_ELEMENT"]
+           "NEWTON_PEAK_FIT", "STABILITY_PEAK_FIT", "ASSEMBLY_S_PER_ELEMENT"]
 
 _NODES_PER_ELEMENT = {"hex2": 27, "hexs2": 20}
 #: Quadrature points per element (``fem3d.assembly.INTORDER`` = 4: 3 x 3 x 3 Gauss points).
@@ -86,6 +98,11 @@ SOLVER_FILL = {"pardiso": (1.0, 8.8), "superlu": (1.85, 12.0)}
 #: 14 rows of two ``bench_scaling.py`` runs with the pattern-sharing factorisation of :mod:`fem3d.linsolve`
 #: (within 1.5x); SuperLU on an earlier calibration.
 FACTOR_TIME_FIT = {"pardiso": (3.99e-8, 1.03), "superlu": (1.38e-10, 1.5)}
+#: Newton-phase peak over the persistent arrays: ``a * set-up + b * factor`` (MB), fitted with
+#: non-negative least squares on the seven solves of the module docstring (within 8 %).
+NEWTON_PEAK_FIT = (1.15, 1.26)
+#: Stability-phase peak over the persistent arrays: this times the set-up transient (same fit, within 3 %).
+STABILITY_PEAK_FIT = 1.94
 #: Assembly seconds per element for one residual and tangent (27-node hexahedra, 2 cores; 0.19-0.42 ms
 #: measured over 72-6,272 elements, the block-wise assembly).
 ASSEMBLY_S_PER_ELEMENT = 2.8e-4
@@ -93,7 +110,7 @@ ASSEMBLY_S_PER_ELEMENT = 2.8e-4
 
 @dataclass(frozen=True)
 class ResourceEstimate:
-    """Predicted size, memory and time of one Newton iteration of a solve.
+    """Predicted size and peak memory of a solve, and the time of one of its Newton iterations.
 
     Attributes
     ----------
@@ -105,9 +122,13 @@ class ResourceEstimate:
         Nonzeros of the tangent on the free DOFs (within a few % of the assembled one).
     linear_solver : str
         ``"superlu"`` or ``"pardiso"``: the solver the estimate is for.
-    assembly_mb, factor_mb, peak_mb : float
-        Assembly arrays, factorisation (factors and work space), and the
-        predicted peak resident memory of the process.
+    assembly_mb, factor_mb : float
+        Assembly arrays, and one factorisation (factors and work space).
+    setup_mb, newton_mb, stability_mb : float
+        Predicted peak resident memory of the process while the problem is set up, during
+        the Newton iterations, and during the stability analysis (0 when not requested).
+    peak_mb : float
+        The largest of the three: the predicted peak of the solve.
     seconds_per_iteration : float
         Rough time of one Newton iteration (assembly plus factorisation).
     """
@@ -120,6 +141,9 @@ class ResourceEstimate:
     linear_solver: str
     assembly_mb: float
     factor_mb: float
+    setup_mb: float
+    newton_mb: float
+    stability_mb: float
     peak_mb: float
     seconds_per_iteration: float
     _inputs: tuple | None = None
@@ -163,7 +187,7 @@ def _solver_name(linear_solver, dofs):
 
 
 def estimate_resources(layers: int, options: "MeshOptions", quarter: bool,
-                       linear_solver: str = "auto") -> ResourceEstimate:
+                       linear_solver: str = "auto", stability: bool = True) -> ResourceEstimate:
     """Predict DOFs, nonzeros, memory and time of a solve (module docstring), without allocating.
 
     Parameters
@@ -175,6 +199,8 @@ def estimate_resources(layers: int, options: "MeshOptions", quarter: bool,
     quarter : bool
         Quarter model (``fem3d.mesh.quarter_is_exact`` and ``symmetry != "full"``).
     linear_solver : {"auto", "superlu", "pardiso"}
+    stability : bool
+        The solve analyses the stability of its state (the default of ``solve_steady_state``).
 
     Returns
     -------
@@ -199,12 +225,15 @@ def estimate_resources(layers: int, options: "MeshOptions", quarter: bool,
     ratio, size = SOLVER_FILL[solver]
     entries = ratio * c * nnz**p * (layers * nz) ** q
     factor_mb = size * entries / _MB
-    k_mb = 2 * 12 * nnz / _MB  # the tangent and the solver's copy of it
-    peak_mb = BASELINE_MB + persistent + max(setup, tangent, k_mb + factor_mb)
+    held = BASELINE_MB + persistent
+    a, b = NEWTON_PEAK_FIT
+    setup_mb, newton_mb = held + setup, held + a * setup + b * factor_mb
+    stability_mb = held + STABILITY_PEAK_FIT * setup if stability else 0.0
     ct, pt = FACTOR_TIME_FIT[solver]
     seconds = ASSEMBLY_S_PER_ELEMENT * elements * (_NODES_PER_ELEMENT[element] / 27) ** 2 + ct * entries**pt
-    return ResourceEstimate(n, elements, nodes, dofs, nnz, solver, persistent + tangent, factor_mb, peak_mb, seconds,
-                            (layers, nz, element, quarter, solver))
+    return ResourceEstimate(n, elements, nodes, dofs, nnz, solver, persistent + tangent, factor_mb, setup_mb,
+                            newton_mb, stability_mb, max(setup_mb, newton_mb, stability_mb), seconds,
+                            (layers, nz, element, quarter, solver, stability))
 
 
 def _proc_mb(path, field):
@@ -254,19 +283,19 @@ def check_resources(estimate: ResourceEstimate, available: float | None = None) 
     if available is None or estimate.peak_mb <= available:
         return estimate
     assert estimate._inputs is not None  # recorded by estimate_resources
-    layers, nz, element, quarter, solver = estimate._inputs
+    layers, nz, element, quarter, solver, stability = estimate._inputs
     fits = [n for n in range(1, estimate.elements_per_side)
-            if _peak(n, layers, nz, element, quarter, solver) <= available]
+            if _peak(n, layers, nz, element, quarter, solver, stability) <= available]
     valid = f"an integer in [1, {fits[-1]}]" if fits else "none fits"
     raise ParameterError("elements_per_side", estimate.elements_per_side,
                          f"{estimate.peak_mb / 1024:.1f} GB needed, {available / 1024:.1f} GB available "
                          f"({estimate.dofs:,} DOFs with {solver}); {valid} with elements_per_layer = {nz}")
 
 
-def _peak(n, layers, nz, element, quarter, solver):
+def _peak(n, layers, nz, element, quarter, solver, stability):
     from types import SimpleNamespace
     return estimate_resources(layers, SimpleNamespace(elements_per_side=n, elements_per_layer=nz, element=element),
-                              quarter, solver).peak_mb
+                              quarter, solver, stability).peak_mb
 
 
 def peak_memory_mb() -> float | None:

@@ -23,7 +23,7 @@ from platetheory.swelling import fibre_free_swelling, free_swelling_stretch
 from .assembly import SwellingProblem
 from .contact import self_contact
 from .curvature import fe_curvature, fit_curvature, fit_midline_curvature, mid_surface_points
-from .linsolve import LINEAR_SOLVERS, LinearSolver, default_linear_solver
+from .linsolve import LINEAR_SOLVERS, LinearSolver, default_linear_solver, release as release_factors
 from .continuation import contrast_continuation, start_curvatures
 from .mesh import MeshOptions, plate_mesh, quarter_is_exact
 from .resources import check_resources, estimate_resources, peak_memory_mb
@@ -681,7 +681,7 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
     linear_solver = linear_solver or default_linear_solver()
     # Refuse, before allocating, a mesh whose predicted peak memory exceeds what is available.
     quarter = quarter_is_exact(plate) and mesh.symmetry != "full"
-    check_resources(estimate_resources(len(plate.layers), mesh, quarter, solver_name))
+    check_resources(estimate_resources(len(plate.layers), mesh, quarter, solver_name, stability))
     pm = plate_mesh(plate, mesh)
     problem = SwellingProblem(pm, plate, bath, mesh.element)
     escape = imperfection > 0 if escape_saddles is None else bool(escape_saddles)
@@ -694,6 +694,7 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
     else:
         res = newton.solve(problem)
     u = problem.full_vector(res.x)
+    release_factors()
     t_solved = time.perf_counter()
     ell = pm.length_scale
     energy_scale = bath.stress_scale * ell**3 * (4.0 if pm.quarter else 1.0)

@@ -14,8 +14,10 @@ from fem3d.mesh import plate_mesh, quarter_is_exact
 from fem3d.resources import available_memory_mb, check_resources, estimate_resources, peak_memory_mb
 from platetheory import Bath, ParameterError, bilayer
 
-#: Measured peak memory over predicted must lie in [1 / MEMORY_FACTOR, MEMORY_FACTOR].
-MEMORY_FACTOR = 1.5
+#: Measured peak memory of a whole solve over predicted must lie in [1 / MEMORY_FACTOR, MEMORY_FACTOR]:
+#: the fit's runs are within 3 % (stability phase) and 8 % (Newton phase); the rest is for other
+#: machines' interpreters and allocators.
+MEMORY_FACTOR = 1.2
 OBLIQUE = bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(1, 1, 0), fibre_stiffness=10.0)
 
 
@@ -34,27 +36,27 @@ def test_sizes_match_the_assembled_problem(plate, options):
 
 
 CHILD = """
-import json
-from fem3d import MeshOptions
-from fem3d.assembly import SwellingProblem
-from fem3d.linsolve import superlu
-from fem3d.mesh import plate_mesh
+import json, warnings
+from fem3d import MeshOptions, solve_steady_state
 from fem3d.resources import estimate_resources, peak_memory_mb
-from platetheory import Bath, bilayer
+from platetheory import bilayer
+warnings.simplefilter("ignore")
 plate, options = bilayer(1e7, 0.7, 0.6, 7e-4), MeshOptions({n}, {nz})
-prob = SwellingProblem(plate_mesh(plate, options), plate, Bath())
-r, K = prob.residual_and_tangent(prob.full_vector(0.3 * prob.basis.doflocs.T.ravel()[prob.free]))
-superlu(K)(r)
-print(json.dumps([peak_memory_mb(), estimate_resources(2, options, True, "superlu").peak_mb]))
+solve_steady_state(plate, mesh=options, linear_solver="{solver}", stability={stability})
+estimate = estimate_resources(2, options, True, "{solver}", {stability})
+print(json.dumps([peak_memory_mb(), estimate.peak_mb, estimate.setup_mb]))
 """
 
 
-@pytest.mark.parametrize("n, nz", [(24, 1), (12, 3)])
-def test_predicted_peak_memory_within_the_stated_factor(n, nz):
-    out = subprocess.run([sys.executable, "-c", CHILD.format(n=n, nz=nz)], capture_output=True, text=True,
-                         check=True, timeout=120)
-    measured, predicted = json.loads(out.stdout.splitlines()[-1])
+@pytest.mark.parametrize("n, nz, solver, stability", [(24, 1, "auto", True), (12, 3, "superlu", True),
+                                                      (24, 1, "auto", False)])
+def test_predicted_peak_memory_of_a_whole_solve_within_the_stated_factor(n, nz, solver, stability):
+    out = subprocess.run([sys.executable, "-c", CHILD.format(n=n, nz=nz, solver=solver, stability=stability)],
+                         capture_output=True, text=True, check=True, timeout=120)
+    measured, predicted, setup = json.loads(out.stdout.splitlines()[-1])
     assert 1.0 / MEMORY_FACTOR <= measured / predicted <= MEMORY_FACTOR
+    # The set-up alone, the former estimate, is exceeded by the solve's later phases.
+    assert measured > MEMORY_FACTOR * setup or not stability
 
 
 def test_a_huge_mesh_is_refused_quickly_without_allocating():
