@@ -31,8 +31,9 @@ fibT3  163,084  --           --           41.2 / 1.4  --
 ``appB``: appendix B plate, quarter, one hex2 per layer; ``fibT3``: fibres
 along y, three hex2 per layer. PARDISO's solve times include MKL's default two
 steps of iterative refinement, which :func:`pardiso` no longer runs unless a
-solve's backward error asks for one (3.5x faster solves, same accuracy). SuperLU "MMD sym" is :func:`superlu`
-(:data:`SUPERLU_OPTIONS`): 2-5x faster than COLAMD, with half the fill.
+solve's backward error asks for one (3.5x faster solves, same accuracy).
+SuperLU "MMD sym" is :func:`superlu` (:data:`SUPERLU_OPTIONS`): 2-5x faster
+than COLAMD, with half the fill.
 Smoothed aggregation (rigid-motion near-null space) does converge on the
 indefinite tangents, but needs 60-120 GMRES iterations and is 5-10x slower
 than SuperLU at every size measured. CHOLMOD (scikit-sparse) has no wheel on

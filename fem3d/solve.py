@@ -536,26 +536,27 @@ class _Newton:
         6,252 DOFs; 10 + 5 iterations, 1.77 -> 1.18 s without the stability analysis). A plate that
         the bent start solves in 3-5 iterations pays up to 0.15 s more. Halving the in-plane mesh too
         was cheaper still on architecture T, but sent a thin seeded plate to another shape first
-        (208 iterations). When the coarse state is no
-        admissible start (``J <= 1`` somewhere between its quadrature points) or the fine Newton fails,
-        the fine plate is solved from the bent start, and the coarse iterations are counted too. A
-        layer that swells by less than :data:`LAYER_START_MIN_SWELLING` is where that happens (a
-        bent layer with ``J - 1`` of 1.5e-4 at ``G = 1e9`` Pa: 23 wasted iterations at 12 per side
-        and 19 at 4, measured), so plates with one are solved from the bent start directly.
+        (208 iterations). When the coarse state is no admissible start (``J <= 1`` somewhere between
+        its quadrature points) or the fine Newton fails, the fine plate is solved from the bent
+        start, and the coarse iterations are counted too. A layer that swells by less than
+        :data:`LAYER_START_MIN_SWELLING` is where that happens (a bent layer with ``J - 1`` of
+        1.5e-4 at ``G = 1e9`` Pa: 23 wasted iterations at 12 per side and 19 at 4, measured), so
+        plates with one are solved from the bent start directly.
         """
         if np.linalg.det(_layer_free_swelling(self.plate, self.bath)).min() - 1.0 < LAYER_START_MIN_SWELLING:
             return self.solve(problem)
         coarse_problem = SwellingProblem(plate_mesh(self.plate, replace(mesh, elements_per_layer=1)), self.plate,
                                          self.bath, mesh.element)
         fine, x0 = None, None
+        its, history, steps, asm, sol = 0, [], 0, 0.0, 0.0
         try:
             coarse = self.solve(coarse_problem)
-            its, history = coarse.iterations, list(coarse.history)
+            its, history, steps = coarse.iterations, list(coarse.history), coarse.continuation_steps
             asm, sol = coarse.assembly_time, coarse.solve_time
             u = coarse_problem.full_vector(coarse.x)
             x0 = _warm_start(problem, lambda points: _displacement_at(coarse_problem, u, points))
         except ConvergenceError as err:
-            its, history, asm, sol = err.iterations, list(err.residual_history), 0.0, 0.0
+            its, history = err.iterations, list(err.residual_history)
         except ParameterError:  # the coarse state, interpolated, has J <= 1 somewhere
             pass
         layer_its = its
@@ -568,6 +569,7 @@ class _Newton:
         if fine is None:
             fine = self.solve(problem)
         fine.iterations += its
+        fine.continuation_steps += steps
         fine.history = history + fine.history
         fine.assembly_time += asm
         fine.solve_time += sol
