@@ -280,20 +280,21 @@ def _layer_resultants(l0, k, y0, layer, bath, plate_strip, s_start):
     2.6 residual evaluations per fibre solve instead of 3.6).
     """
     def state(t, s_guess):
-        y = y0 + 0.5 * t * (1.0 + _XI)
+        # The Gauss fibres and the layer's top face (last), whose thickness stretch is the
+        # derivative of the thickness update below: one vectorised transverse solve.
+        y = y0 + 0.5 * t * np.append(1.0 + _XI, 2.0)
         lam1 = l0 * (1.0 + k * y)
         if np.any(lam1 <= 0):
             raise NoSolutionError("bent strip folds over (non-positive stretch)")
-        s, l3 = _transverse_state(lam1, layer, bath, plate_strip, s_guess)
-        return y, lam1, s, l3
+        s, l3 = _transverse_state(lam1, layer, bath, plate_strip, np.append(s_guess, s_guess[-1]))
+        return y[:-1], lam1[:-1], s[:-1], l3[:-1], l3[-1]
 
     s = np.broadcast_to(np.asarray(s_start, dtype=float), _XI.shape).copy()
     l3_0 = _transverse_state(np.array([l0 * (1.0 + k * y0)]), layer, bath, plate_strip, s[:1])[1][0]
     t = l3_0 * layer.thickness
     for _ in range(50):
-        y, lam1, s, l3 = state(t, s)
+        y, lam1, s, l3, l3_end = state(t, s)
         resid = 0.5 * t * np.dot(_W, 1.0 / l3) - layer.thickness
-        l3_end = _transverse_state(np.array([l0 * (1.0 + k * (y0 + t))]), layer, bath, plate_strip, s[-1:])[1][0]
         t_new = t - resid * l3_end
         if abs(t_new - t) < 1e-12 * t:
             t = t_new
@@ -301,7 +302,7 @@ def _layer_resultants(l0, k, y0, layer, bath, plate_strip, s_start):
         t = t_new
     else:
         raise NoSolutionError("layer thickness of the bent strip did not converge")
-    y, lam1, s, l3 = state(t, s)
+    y, lam1, s, l3, _ = state(t, s)
     s1_dy = layer.modulus * (lam1 - l3**2 / lam1) / l3 * 0.5 * t * _W
     return t, float(np.sum(s1_dy)), float(np.sum(s1_dy * y)), s
 
