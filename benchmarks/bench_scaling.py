@@ -14,32 +14,34 @@ Run (about 6 minutes with PARDISO; ``--max-dofs`` bounds the largest mesh):
 
     python benchmarks/bench_scaling.py [--solver auto] [--max-dofs 200000]
 
-Measured (2 cores, ``--solver auto``, so PARDISO from 1,500 DOFs; the appendix B default
-solve took 0.94 s wall in the same run; "predicted" from :mod:`fem3d.resources` as
-calibrated on this and two earlier runs the same day):
+Measured (2 cores, ``--solver auto``, so PARDISO from 1,500 DOFs, with its solves no longer
+refined; the appendix B default solve took 0.86 s wall in the same run; "predicted" from
+:mod:`fem3d.resources`, the set-up's peak):
 
 =====  =======  ==========  ===========  =======  ===========  ============  =======  =========
 case   DOFs     assembly s  factorise s  solve s  iteration s  predicted s   peak MB  predicted
 =====  =======  ==========  ===========  =======  ===========  ============  =======  =========
-appB   2,404    0.03        0.10         0.004    0.13         0.04          126      122
-appB   9,124    0.09        0.14         0.017    0.25         0.21          221      229
-appB   16,004   0.13        0.26         0.031    0.42         0.42          325      340
-appB   35,524   0.24        0.69         0.067    1.00         1.10          619      657
-appB   62,724   0.49        1.37         0.123    1.98         2.19          1,044    1,101
-appB   140,164  1.27        3.89         0.468    5.63         5.81          2,213    2,369
-appB   190,404  1.78        5.63         0.715    8.13         8.43          3,003    3,193
-fibT3  6,252    0.05        0.12         0.013    0.19         0.19          188      193
-fibT3  23,724   0.16        0.57         0.052    0.79         1.00          510      514
-fibT3  92,364   0.88        4.20         0.286    5.37         5.39          1,867    1,798
-fibT3  163,084  1.80        9.39         0.591    11.79        10.89         3,228    3,130
+appB   2,404    0.02        0.08         0.003    0.09         0.04          127      122
+appB   9,124    0.05        0.12         0.005    0.17         0.21          226      229
+appB   16,004   0.08        0.23         0.011    0.32         0.42          334      340
+appB   35,524   0.18        0.63         0.022    0.83         1.10          643      657
+appB   62,724   0.40        1.24         0.037    1.67         2.19          1,084    1,101
+appB   140,164  0.80        2.97         0.085    3.85         5.81          2,336    2,369
+appB   190,404  1.04        4.51         0.115    5.67         8.43          3,166    3,193
+fibT3  6,252    0.03        0.08         0.003    0.12         0.19          194      193
+fibT3  23,724   0.13        0.56         0.016    0.70         1.00          532      514
+fibT3  92,364   0.67        3.84         0.077    4.59         5.39          1,959    1,798
+fibT3  163,084  2.47        10.91        0.157    13.54        10.89         3,386    3,130
 =====  =======  ==========  ===========  =======  ===========  ============  =======  =========
 
-Assembly grows linearly (0.2-0.3 ms per element from a few hundred elements up). One
-iteration grows like ``DOFs^1.25`` from 35k to 190k DOFs on appB and ``DOFs^1.4`` from
+Assembly grows about linearly (0.2-0.4 ms per element from a few hundred elements up). One
+iteration grows like ``DOFs^1.1`` from 35k to 190k DOFs on appB and ``DOFs^1.5`` from
 24k to 163k on fibT3: the factorisation, about linear in
-its factor entries (``nnz^1.25``), dominates beyond ~20k DOFs. Peak memory is set by
-building the scatter map of the element matrices while the problem is set up, about
-0.48-0.53 MB per element; predicted within 7 % at every size.
+its factor entries (``nnz^1.25``), dominates beyond ~20k DOFs. The set-up's peak, building the
+scatter map of the element matrices, is about 0.48-0.53 MB per element and predicted within
+4 % on appB; on fibT3 from 92k DOFs the factorisation's phase is 9 % above it. A whole solve
+holds more (the stability analysis); its peak is predicted separately (``peak_mb``, checked in
+``bench_hard_cases.py`` and the tests).
 """
 
 import argparse
