@@ -40,11 +40,12 @@ Peak memory of a whole solve (stability analysis included), measured / predicted
 16,004: 508 / 497, 35,524: 1,003 / 1,010, 62,724: 1,681 / 1,729; fibT3 6,252:
 266 / 259, 23,724: 775 / 779, 41,612: 1,307 / 1,318. Before the fit the estimate
 was that of one iteration, which the stability analysis exceeded by 1.4-1.5x.
+Out of the fit: appB 140,164 DOFs 3,596 / 3,782, fibT3 92,364 DOFs 2,881 / 2,858.
 The set-up alone (``benchmarks/bench_scaling.py``: set-up, one tangent and one
-factorisation), measured / predicted ``setup_mb``: within 7 % from 2,404 to
-190,404 DOFs.
-Seconds per iteration measured / predicted (same run): appB 35,524 1.00 / 1.10,
-140,164 5.6 / 5.8, 190,404 8.1 / 8.4; fibT3 92,364 5.4 / 5.4, 163,084 11.8 / 10.9.
+factorisation) against ``setup_mb``: within 4 % on appB from 2,404 to 190,404
+DOFs; on fibT3 from 92k DOFs that one factorisation rises 9 % above it.
+Seconds per iteration measured / predicted (that run): appB 35,524 0.83 / 1.10,
+140,164 3.9 / 5.8, 190,404 5.7 / 8.4; fibT3 92,364 4.6 / 5.4, 163,084 13.5 / 10.9.
 
 :func:`check_resources` refuses a mesh whose estimate exceeds the available
 memory, before the solver builds it.
