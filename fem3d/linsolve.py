@@ -73,8 +73,8 @@ from numpy.typing import NDArray
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["superlu", "pardiso", "auto", "release", "default_linear_solver", "LINEAR_SOLVERS", "PARDISO_FROM",
-           "REFINE_ABOVE", "SUPERLU_OPTIONS", "Solve", "LinearSolver"]
+__all__ = ["superlu", "pardiso", "auto", "release", "backward_error", "default_linear_solver", "LINEAR_SOLVERS",
+           "PARDISO_FROM", "REFINE_ABOVE", "SUPERLU_OPTIONS", "Solve", "LinearSolver"]
 
 #: ``solve(b) -> x`` with ``K x = b``, ``b`` and ``x`` 1-D.
 Solve = Callable[[NDArray[np.float64]], NDArray[np.float64]]
@@ -88,6 +88,18 @@ SUPERLU_OPTIONS = dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=1e-3, optio
 PARDISO_FROM = 1500
 #: Normwise backward error of a PARDISO solve above which :func:`pardiso` refines it once.
 REFINE_ABOVE = 1e-13
+
+
+def backward_error(r: NDArray[np.float64], anorm: float, x: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    """Normwise backward error ``|r| / (|A| |x| + |b|)`` (max norms) of ``x`` with residual ``r = b - A x``.
+
+    ``anorm`` is ``A``'s infinity norm; NaN when ``r`` or ``x`` is not finite, 0 for ``x = b = 0``.
+
+    >>> backward_error(np.array([1e-16]), 2.0, np.array([1.0]), np.array([2.0]))
+    2.5e-17
+    """
+    scale = anorm * np.max(np.abs(x)) + np.max(np.abs(b))
+    return 0.0 if scale == 0 else float(np.max(np.abs(r)) / scale)
 
 
 def superlu(K: sp.csr_matrix) -> Solve:
@@ -159,7 +171,7 @@ def pardiso(K: sp.csr_matrix) -> Solve:
         # (tiny unperturbed pivots; a tangent's is ~1e-16, measured on the hard cases): a matrix-vector
         # product instead of MKL's default two refinement steps on every solve (_PardisoProcess.factorize).
         r = b - K @ x
-        if np.max(np.abs(r)) > REFINE_ABOVE * (knorm * np.max(np.abs(x)) + np.max(np.abs(b))):
+        if backward_error(r, knorm, x, b) > REFINE_ABOVE:
             x = x + process.solve(A, r)
         return x
 
@@ -191,6 +203,12 @@ class _PardisoProcess:
         if process is None:
             process = registry["process"] = cls(_import_pypardiso().PyPardisoSolver(mtype=-2))
         return process
+
+    @staticmethod
+    def release_in(registry: dict[str, "_PardisoProcess"]) -> None:
+        """:meth:`release` the instance kept in ``registry``, if there is one."""
+        if "process" in registry:
+            registry["process"].release()
 
     def upper(self, K: sp.csr_matrix) -> sp.csr_matrix:
         """The upper triangle of ``K`` (CSR, canonical); ValueError for what PARDISO cannot take.
@@ -271,8 +289,7 @@ def release() -> None:
     (23,724 DOFs), the process kept 180 MB of them through the stability analysis and the
     curvature extraction (measured). A ``solve`` returned before then factorises again if called.
     """
-    if "process" in _PARDISO:
-        _PARDISO["process"].release()
+    _PardisoProcess.release_in(_PARDISO)
 
 
 def _import_pypardiso():

@@ -426,8 +426,7 @@ def _extend(problem, energy, x, path, d, Kd, solve, E_newton):
         # A trial the correctors moved off the direction d is in another valley, not further along
         # this one (once, on a G_b 1e8 plate, such a trial led to another equilibrium).
         step = y - x
-        if not (np.isfinite(Ey) and Ey < best_E
-                and _along(step, d)):
+        if not (np.isfinite(Ey) and Ey < best_E and _along(step, d)):
             break
         best_y, best_E, best_s = y, Ey, s
     return _Extension(best_s, best_y, best_E, ncorr, t_asm, t_sol)

@@ -27,7 +27,7 @@ from .linsolve import LINEAR_SOLVERS, LinearSolver, default_linear_solver, relea
 from .continuation import contrast_continuation, start_curvatures
 from .mesh import MeshOptions, plate_mesh, quarter_is_exact
 from .resources import check_resources, estimate_resources, peak_memory_mb
-from .newton import ConvergenceError, NewtonProgress, minimize_energy
+from .newton import ConvergenceError, NewtonProgress, NewtonResult, minimize_energy
 from .stability import StabilityResult, analyse_stability
 
 __all__ = ["SteadyState", "solve_steady_state", "FIT_SAMPLES", "LAYER_START_MIN_SWELLING"]
@@ -481,6 +481,11 @@ class _Equilibrium:
     solve_time: float
     layer_start_iterations: int = 0
 
+    @classmethod
+    def of(cls, res: NewtonResult, iterations: int, history: list, continuation_steps: int) -> "_Equilibrium":
+        """From the last :class:`fem3d.newton.NewtonResult` and the counts of every solve that led to it."""
+        return cls(res.x, res.energy, iterations, history, continuation_steps, res.assembly_time, res.solve_time)
+
 
 @dataclass
 class _Newton:
@@ -524,7 +529,7 @@ class _Newton:
             res, its, history, steps = contrast_continuation(
                 problem, lambda: _bent_start(problem, plate, bath, False, imperfection),
                 lambda x: self._minimise(problem, x), direct_failure)
-        return _Equilibrium(res.x, res.energy, its, history, steps, res.assembly_time, res.solve_time)
+        return _Equilibrium.of(res, its, history, steps)
 
     def through_the_thickness(self, problem: SwellingProblem, mesh: MeshOptions) -> _Equilibrium:
         """The equilibrium on ``mesh`` (several elements per layer) from the one with one element per layer.
@@ -563,7 +568,7 @@ class _Newton:
         if x0 is not None:
             try:
                 r = self._minimise(problem, x0)
-                fine = _Equilibrium(r.x, r.energy, r.iterations, r.residual_history, 0, r.assembly_time, r.solve_time)
+                fine = _Equilibrium.of(r, r.iterations, r.residual_history, 0)
             except ConvergenceError as err:
                 its, history = its + err.iterations, history + list(err.residual_history)
         if fine is None:

@@ -209,9 +209,8 @@ def _backward_error(A, solve):
     """Normwise backward error of ``solve`` on a fixed random right-hand side (inf if not finite)."""
     b = np.random.default_rng(0).standard_normal(A.shape[0])
     x = solve(b)
-    anorm = spla.norm(A, np.inf)
-    err = np.linalg.norm(A @ x - b, np.inf) / (anorm * np.linalg.norm(x, np.inf) + np.linalg.norm(b, np.inf))
-    return float(err) if np.isfinite(err) else np.inf
+    err = linsolve.backward_error(b - A @ x, spla.norm(A, np.inf), x, b)
+    return err if np.isfinite(err) else np.inf
 
 
 class _Factor:
@@ -412,6 +411,5 @@ def analyse_stability(problem: "SwellingProblem", u: NDArray[np.float64], *, ext
             n_fact += n
     finally:
         # The last class's factors are of no further use: do not hold them beside Newton's.
-        if "process" in _PARDISO:
-            _PARDISO["process"].release()
+        linsolve._PardisoProcess.release_in(_PARDISO)
     return StabilityResult(tuple(classes), eigenvalue_scale, max(tols), n_fact, time.perf_counter() - t0)
