@@ -326,6 +326,44 @@ def _warn_weak_evidence(accurate, width):
                           "with a reduced model; refine the mesh", stacklevel=3)
 
 
+def _accurate(scene, tol, mesh, progress, start):
+    """The state with its error bars: on ``mesh`` (``tol`` None) or refined from it to ``tol``."""
+    from fem3d.accuracy import estimate_error, solve_to_tolerance
+
+    if tol is None:
+        return estimate_error(scene.plate, scene.bath, mesh, progress=progress, **start)
+    return solve_to_tolerance(scene.plate, scene.bath, tol, mesh=mesh, progress=progress, **start)
+
+
+def _switch(scene, state, eps, switch_modes, progress, depth=2):
+    from fem3d.branches import switch_branch
+
+    return switch_branch(state, scene.plate, scene.bath, eps, depth=depth, modes=switch_modes, progress=progress)
+
+
+def _seeded_branch(scene, tol, mesh, eps, switch_modes, progress):
+    """``(mesh, start, switch)`` of the branch to refine: the state on the first mesh, left along its
+    unstable modes when it has any, so that the error bars and the refinement are spent on the state
+    reported, not on the saddle it came from (a thin sheet's symmetric saddle took 48 per side)."""
+    import dataclasses
+
+    from fem3d import solve_steady_state
+    from fem3d.accuracy import MIN_THREE_LEVEL
+
+    first = mesh if tol is None else dataclasses.replace(
+        mesh, elements_per_side=max(mesh.elements_per_side, MIN_THREE_LEVEL))
+    seed = solve_steady_state(scene.plate, scene.bath, first, stability=True, progress=progress)
+    if seed.stable:
+        return first, {"start": seed.displacement_at}, None
+    # One switch: a candidate still unstable on the coarse first mesh may be stable on the refined
+    # one (a thin sheet's roll: unstable at 16 per side, stable at 48); the refined state is checked.
+    switch = _switch(scene, seed, eps, switch_modes, progress, depth=1)
+    if not switch.switched:
+        return first, {"start": seed.displacement_at}, None
+    chosen = switch.selected
+    return chosen.mesh_options, {"start": chosen.displacement_at}, switch
+
+
 def solve_scene(scene: Scene, *, tolerance: float | None = None, symmetry: str | None = None,
                 imperfection: float = 0.0, switch_modes: str = "lowest",
                 progress: Callable[[Any], None] | None = None) -> SceneSolution:
@@ -377,29 +415,22 @@ def solve_scene(scene: Scene, *, tolerance: float | None = None, symmetry: str |
     if switch_modes not in SWITCH_MODES:
         raise ParameterError("switch_modes", switch_modes, " or ".join(SWITCH_MODES))
 
-    from fem3d import MeshOptions
-    from fem3d.accuracy import estimate_error, solve_to_tolerance
-    from fem3d.branches import switch_branch
-
-    from .results import FemSummary
-
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        if tol is None:
-            accurate = estimate_error(scene.plate, scene.bath, mesh, progress=progress)
-        else:
-            accurate = solve_to_tolerance(scene.plate, scene.bath, tol, mesh=mesh, progress=progress)
-        branch = None
+        on, start, branch = mesh, {}, None
+        if eps > 0:
+            on, start, branch = _seeded_branch(scene, tol, mesh, eps, switch_modes, progress)
+        accurate = _accurate(scene, tol, on, progress, start)
         if eps > 0 and not accurate.state.stable:
-            switch = switch_branch(accurate.state, scene.plate, scene.bath, eps, modes=switch_modes,
-                                   progress=progress)
+            # The branch left on the first mesh lost its stability on the refined one: switch there.
+            switch = _switch(scene, accurate.state, eps, switch_modes, progress)
             if switch.switched:
-                s = switch.selected
-                on = MeshOptions(elements_per_side=s.elements_per_side, elements_per_layer=s.elements_per_layer,
-                                 element=s.element, symmetry=s.symmetry)
-                accurate = estimate_error(scene.plate, scene.bath, on, start=s.displacement_at, progress=progress)
+                accurate = _accurate(scene, None, switch.selected.mesh_options, progress,
+                                     {"start": switch.selected.displacement_at})
                 branch = switch
         _warn_weak_evidence(accurate, scene.plate.width)
+    from .results import FemSummary
+
     state = accurate.state
     shape = classify_state(state.kappa_1, state.kappa_2, state.gaussian_curvature, scene.plate.width)
     rerun = None

@@ -385,11 +385,23 @@ def _level_above(n):
 
 
 class _Ladder:
-    """Solves on demand, every one warm-started from the first (same branch)."""
+    """Solves on demand, every one warm-started from the nearest solved mesh (same branch).
 
-    def __init__(self, plate, bath, element, solve_kwargs):
-        self.plate, self.bath, self.element, self.kwargs = plate, bath, element, solve_kwargs
-        self.states, self.first, self.log = {}, None, []
+    The nearest is the same in-plane mesh with fewer elements per layer, else the last reported
+    mesh, the finest so far: a thin sheet's state moves far between levels (a roll's curvature
+    grew by a fifth from 16 to 48 per side), and Newton from the first level's took 31 iterations
+    on 48 per side, 14 from 32 per side.
+    """
+
+    def __init__(self, plate, bath, mesh, solve_kwargs):
+        self.plate, self.bath, self.mesh, self.kwargs = plate, bath, mesh, solve_kwargs
+        self.states, self.latest, self.log = {}, None, []
+
+    def _nearest(self, n, m):
+        """The solved state to warm-start ``(n, m)`` from: the same in-plane mesh with the most
+        elements per layer below ``m`` (a thickness probe), else the last reported one."""
+        same = [k for k in self.states if k[0] == n and k[1] < m]
+        return self.states[max(same)] if same else self.latest
 
     def get(self, n, m, role, stability=False):
         key = (n, m)
@@ -400,28 +412,29 @@ class _Ladder:
             if self.kwargs.get("progress") is not None:
                 self.kwargs["progress"](StageProgress("checking stability", f"{n}x{m} {role}"))
             return state.check_stability()
-        mesh = MeshOptions(elements_per_side=n, elements_per_layer=m, element=self.element,
-                           symmetry=self.kwargs.get("symmetry", "auto"))
-        kwargs = {k: v for k, v in self.kwargs.items() if k != "symmetry"}
+        mesh = dataclasses.replace(self.mesh, elements_per_side=n, elements_per_layer=m)
+        kwargs = dict(self.kwargs)
         if kwargs.get("progress") is not None:
             report, context = kwargs["progress"], f"{n}x{m} {role}"
             kwargs["progress"] = lambda info: report(dataclasses.replace(info, context=context))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # a coarse probe may trip the mesh aspect-ratio warning
             state = None
-            if self.first is not None:
+            near = self._nearest(n, m)
+            if near is not None:
                 warm = {k: v for k, v in kwargs.items() if k not in ("imperfection", "start")}
                 try:
                     xtol = NEWTON_XTOL if role == "reported" else PROBE_XTOL
                     state = solve_steady_state(self.plate, self.bath, mesh, stability=stability,
-                                               start=self.first.displacement_at, xtol=xtol, **warm)
+                                               start=near.displacement_at, xtol=xtol, **warm)
                 except InadmissibleStartError:
-                    # A stiff layer's J - 1 is so small that the interpolated first state dips
-                    # to J <= 1 between this mesh's quadrature points: start as the first did.
+                    # A stiff layer's J - 1 is so small that the interpolated state dips
+                    # to J <= 1 between this mesh's quadrature points: start as the first level did.
                     pass
             if state is None:
                 state = solve_steady_state(self.plate, self.bath, mesh, stability=stability, **kwargs)
-        self.first = self.first or state
+        if self.latest is None or role == "reported":
+            self.latest = state
         self.states[key] = state
         self.log.append({"elements_per_side": n, "elements_per_layer": m, "dofs": state.dofs, "role": role,
                          "newton_iterations": state.newton_iterations, "wall_time_s": state.wall_time_s})
@@ -523,7 +536,7 @@ def estimate_error(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptions =
     """
     t0 = time.perf_counter()
     stability = solve_kwargs.pop("stability", True)
-    ladder = _Ladder(plate, bath, mesh.element, dict(solve_kwargs, symmetry=mesh.symmetry))
+    ladder = _Ladder(plate, bath, mesh, solve_kwargs)
     n, m = mesh.elements_per_side, mesh.elements_per_layer
     ladder.get(n, m, "reported", stability=stability)
     est, _ = _estimate(ladder, n, m)
@@ -566,7 +579,7 @@ def solve_to_tolerance(plate: LayeredPlate, bath: Bath = Bath(), tolerance: floa
     t0 = time.perf_counter()
     tolerance = check_tolerance("tolerance", tolerance)
     stability = solve_kwargs.pop("stability", True)
-    ladder = _Ladder(plate, bath, mesh.element, dict(solve_kwargs, symmetry=mesh.symmetry))
+    ladder = _Ladder(plate, bath, mesh, solve_kwargs)
     n, m = mesh.elements_per_side, mesh.elements_per_layer
     assert n is not None and m is not None  # MeshOptions fills in its defaults
     n = max(n, MIN_THREE_LEVEL)

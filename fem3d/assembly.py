@@ -18,6 +18,7 @@ import scipy.sparse as sp
 from skfem import Basis, ElementHex2, ElementHexS2
 
 from .material import CompositeMaterial, cofactor, gel_material, volume_ratio
+from .mixed import DilatationProjection, fbar_derivatives, fbar_energy
 
 if TYPE_CHECKING:
     from platetheory.models import Bath, LayeredPlate
@@ -48,6 +49,9 @@ class SwellingProblem:
     plate : platetheory.LayeredPlate
     bath : platetheory.Bath
     element : {"hex2", "hexs2"}
+    formulation : {"displacement", "mixed"}
+        ``"mixed"``: the mixing term on the element-wise linear projection of ``J``
+        (:mod:`fem3d.mixed`), for nearly incompressible layers.
 
     Attributes
     ----------
@@ -57,7 +61,10 @@ class SwellingProblem:
         Unconstrained DOFs (rigid motions and symmetry planes removed).
     """
 
-    def __init__(self, plate_mesh: "PlateMesh", plate: "LayeredPlate", bath: "Bath", element: str = "hex2") -> None:
+    def __init__(self, plate_mesh: "PlateMesh", plate: "LayeredPlate", bath: "Bath", element: str = "hex2",
+                 formulation: str = "displacement") -> None:
+        if formulation not in ("displacement", "mixed"):
+            raise ValueError(f"formulation = {formulation!r}; valid: 'displacement' or 'mixed'")
         mesh = plate_mesh.mesh
         self.plate_mesh = plate_mesh
         self.basis = Basis(mesh, _ELEMENTS[element](), intorder=INTORDER)
@@ -74,6 +81,8 @@ class SwellingProblem:
         self.nnodes = self.basis.N
         self.ndofs = 3 * self.nnodes
         self.element_dofs = (3 * nodes[:, :, None] + np.arange(3)).reshape(len(nodes), 3 * nb)
+        self.formulation = formulation
+        self.dilatation = DilatationProjection(self.basis) if formulation == "mixed" else None
 
         self.stress_scale = bath.stress_scale  # R T / Omega (Pa)
         layers = plate.layers
@@ -252,25 +261,51 @@ class SwellingProblem:
 
     # -- energy and derivatives -------------------------------------------
     def energy(self, u: NDArray[np.float64]) -> float:
-        """Total nondimensional energy ``E(u) / (R T L2^3 / Omega)``; ``+inf`` if ``J <= 1`` anywhere."""
-        w = self.material().energy(self.deformation_gradient(u))
+        """Total nondimensional energy ``E(u) / (R T L2^3 / Omega)``; ``+inf`` if ``J <= 1`` anywhere
+        (mixed: the projected ``J``, and ``J <= 0``)."""
+        F = self.deformation_gradient(u)
+        if self.dilatation is None:
+            w = self.material().energy(F)
+        else:
+            w = fbar_energy(self.material(), F, self.dilatation)
         if not np.all(np.isfinite(w)):
             return np.inf
         return float(np.sum(w * self.dx))
 
-    def _stress_and_tangent(self, F, with_tangent):
-        material = self.material()
-        return material.stress(F), material.tangent(F) if with_tangent else None
+    def _stress_and_tangent(self, F, with_tangent, curvature_scale=None):
+        """``(P, A, Ke)`` at every quadrature point: stress, pointwise tangent (None without
+        ``with_tangent``) and the mixed formulation's element-coupling matrices (else None)."""
+        material = self.material(curvature_scale)
+        if self.dilatation is None:
+            return material.stress(F), material.tangent(F) if with_tangent else None, None
+        d = fbar_derivatives(material, F, self.dilatation, with_tangent)
+        if not with_tangent:
+            return d.stress, None, None
+        # Through the projection coefficients c = G^{-1} int psi dJ (D du): the Hessian couples the
+        # element's points by M^T D + D^T M + D^T S D, M = int psi W_Ftheta : dF, S = int W_thth psi psi^T.
+        D = np.matmul(self.dilatation.inverse_gram, self._moments(d.cofactor))
+        M = self._moments(d.mixed)
+        cross = np.matmul(M.transpose(0, 2, 1), D)
+        coupling = cross + cross.transpose(0, 2, 1) + np.matmul(
+            D.transpose(0, 2, 1), np.matmul(self.dilatation.weighted_gram(d.dilatational), D))
+        return d.stress, d.tangent, coupling
+
+    def _moments(self, T):
+        """``int psi_k T : grad(phi_a e_i) dX`` per element, shape (nelems, 4, 3 nb), of a (ne, nq, 3, 3) field."""
+        ne, nq, nb, _ = self.grad.shape
+        weighted = self.dilatation.psi[:, :, :, None, None] * T[:, :, None]  # (e, q, k, i, J)
+        rows = np.matmul(self._gradw_a_qJ, weighted.transpose(0, 1, 4, 2, 3).reshape(ne, nq * 3, 12))
+        return rows.reshape(ne, nb, 4, 3).transpose(0, 2, 1, 3).reshape(ne, 4, -1)
 
     def residual(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
         """Gradient of the energy with respect to the free DOFs."""
-        P, _ = self._stress_and_tangent(self.deformation_gradient(u), False)
+        P, _, _ = self._stress_and_tangent(self.deformation_gradient(u), False)
         return self._assemble_vector(P)
 
     def residual_and_tangent(self, u: NDArray[np.float64]) -> tuple[NDArray[np.float64], sp.csr_matrix]:
         """``(r, K)``: gradient and Hessian of the energy on the free DOFs (CSR)."""
-        P, A = self._stress_and_tangent(self.deformation_gradient(u), True)
-        return self._assemble_vector(P), self._assemble_matrix(A)
+        P, A, Ke = self._stress_and_tangent(self.deformation_gradient(u), True)
+        return self._assemble_vector(P), self._assemble_matrix(A, coupling=Ke)
 
     def barrier_corrected_tangent(self, u: NDArray[np.float64], d: NDArray[np.float64]) -> sp.csr_matrix | None:
         """The tangent at full DOF vector ``u`` corrected for a Newton step ``d`` (free DOFs) that the barrier cuts.
@@ -290,6 +325,7 @@ class SwellingProblem:
         so the converged state is the same, and the last iterations are plain
         Newton. Measured on ``bilayer(1e9, 0.05, 0.6, 7e-4)``: 34 -> 25
         iterations at 4 per side, 53 -> 31 at 8, 42 -> 36 at 12 (docs/fem.md).
+        The mixed formulation applies the same to its projected ``J``.
 
         Returns None when no point is predicted to lose more than
         :data:`BARRIER_STEP` of its ``J - 1``: the correction would be small,
@@ -298,13 +334,17 @@ class SwellingProblem:
         F = self.deformation_gradient(u)
         dF = self.deformation_gradient(self.full_vector(d)) - np.eye(3)
         J = volume_ratio(F)
-        rho = np.einsum("eqij,eqij->eq", cofactor(F), dF) / (J - 1.0)  # dJ = cof F : dF
+        dJ = np.einsum("eqij,eqij->eq", cofactor(F), dF)  # dJ = cof F : dF
+        if self.dilatation is not None:
+            J, dJ = self.dilatation.project(J), self.dilatation.project(dJ)
+        rho = dJ / (J - 1.0)
         if not rho.min() < BARRIER_STEP:
             return None
         scale = np.ones_like(rho)
         cut = rho < 0.0
         scale[cut] = rho[cut] / np.expm1(rho[cut])
-        return self._assemble_matrix(self.material(scale).tangent(F))
+        _, A, Ke = self._stress_and_tangent(F, True, scale)
+        return self._assemble_matrix(A, coupling=Ke)
 
     def _assemble_vector(self, P):
         # r[e,a,i] = sum_{q,J} gradw[e,q,a,J] P[e,q,i,J] as one batched matmul (einsum: 30x slower, measured)
@@ -313,7 +353,7 @@ class SwellingProblem:
         r = np.bincount(self.element_dofs.ravel(), weights=re.ravel(), minlength=self.ndofs)
         return r[self.free]
 
-    def _assemble_matrix(self, A, pattern=None):
+    def _assemble_matrix(self, A, pattern=None, coupling=None):
         scatter, keep, csr, nnz = pattern or (self._scatter, self._keep, self._csr, self._nnz)
         ne, nq, nb, _ = self.grad.shape
         # K[e,(a,i),(b,k)] = sum_{q,J,L} gradw[e,q,a,J] A[e,q,i,J,k,L] grad[e,q,b,L], one (i, k) block at a
@@ -328,6 +368,8 @@ class SwellingProblem:
                 Ke[:, :, i, :, k] = block
                 if k != i:
                     Ke[:, :, k, :, i] = block.transpose(0, 2, 1)
+        if coupling is not None:
+            Ke += coupling.reshape(Ke.shape)
         data = np.bincount(scatter, weights=Ke.reshape(-1)[keep], minlength=nnz)
         return sp.csr_matrix((data, *csr[:2]), shape=csr[2])
 
@@ -347,8 +389,8 @@ class SwellingProblem:
         key = dofs.tobytes()
         if key not in self._patterns:
             self._patterns[key] = self._pattern(dofs)
-        _, A = self._stress_and_tangent(self.deformation_gradient(u), True)
-        return self._assemble_matrix(A, self._patterns[key])
+        _, A, Ke = self._stress_and_tangent(self.deformation_gradient(u), True)
+        return self._assemble_matrix(A, self._patterns[key], Ke)
 
     def mass_matrix(self, dofs: NDArray[np.intp]) -> sp.csr_matrix:
         """Consistent mass matrix ``int v . w dX`` of displacements on ``dofs`` (dry volume, CSR)."""

@@ -15,7 +15,7 @@ symmetric), so states of different kinds are compared in energy: on a square pas
 pitchfork the side roll (the SS mode ``x^2 - y^2``) and the diagonal roll (the AA twist).
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -25,7 +25,7 @@ from platetheory.errors import ParameterError
 from platetheory.models import Bath, check_real
 
 from .fields import field_at
-from .mesh import MeshOptions
+from .newton import ConvergenceError
 from .options import SWITCH_MODES
 from .solve import SteadyState, solve_steady_state
 
@@ -180,8 +180,7 @@ def _along(state, plate, bath, name, eigenvalue, mode, amplitude, solve_kwargs):
     pm = problem.plate_mesh
     ell = pm.length_scale
     full = pm.quarter and name != "SS"
-    mesh = MeshOptions(elements_per_side=state.elements_per_side, elements_per_layer=state.elements_per_layer,
-                       element=state.element, symmetry="full" if full or not pm.quarter else "quarter")
+    mesh = replace(state.mesh_options, symmetry="full" if full or not pm.quarter else "quarter")
     u = state.displacement / ell
     direction = mode / np.abs(mode.reshape(-1, 3)).max()
     # A mode antisymmetric about a mirror plane gives mirror-image states for either sign: one suffices.
@@ -193,10 +192,29 @@ def _along(state, plate, bath, name, eigenvalue, mode, amplitude, solve_kwargs):
         def start(points, eps=eps):
             seed = mode_at(problem, direction, name, np.asarray(points) / ell) * eps
             return state.displacement_at(points) + seed * ell
-        out.append(BranchCandidate(name, eigenvalue, int(sign),
-                                   solve_steady_state(plate, bath, mesh, start=start, stability=True,
-                                                      escape_saddles=True, **solve_kwargs)))
+        out.append(BranchCandidate(name, eigenvalue, int(sign), _seeded_solve(plate, bath, mesh, name, start,
+                                                                              amplitude, solve_kwargs)))
     return out
+
+
+def _seeded_solve(plate, bath, mesh, name, start, amplitude, solve_kwargs):
+    """The state Newton reaches from the seeded ``start``.
+
+    A thin sheet's roll lies far from its nearly flat symmetric saddle (h/L 0.01: kappa 6 against
+    600 1/m), farther than Newton goes in its iterations; the contrast continuation it then fell
+    back to took minutes and drifted with the roundoff (measured: 44 s in one run, 300 s in the
+    next). Where the mode is the side roll's (SS), Newton starts instead from the seeded cylinder
+    of :func:`fem3d.solve_steady_state` (``imperfection``), the end of that mode.
+    """
+    seeded = {k: v for k, v in solve_kwargs.items() if k != "continuation"}
+    try:
+        return solve_steady_state(plate, bath, mesh, start=start, stability=True, escape_saddles=True,
+                                  continuation=name not in ("SS", "full"), **seeded)
+    except ConvergenceError:
+        if name not in ("SS", "full"):
+            raise
+    return solve_steady_state(plate, bath, mesh, imperfection=amplitude, stability=True, escape_saddles=True,
+                              **seeded)
 
 
 def _seed_amplitude(problem, u, direction, name, amplitude):

@@ -35,7 +35,8 @@ from numpy.typing import ArrayLike, NDArray
 from platetheory.errors import ParameterError
 
 __all__ = ["Material", "CompositeMaterial", "NeoHooke", "FloryHuggins", "Fibres", "gel_material",
-           "energy_density", "first_piola", "tangent_modulus", "volume_ratio", "cofactor"]
+           "energy_density", "first_piola", "tangent_modulus", "volume_ratio", "cofactor",
+           "volume_ratio_hessian"]
 
 _EYE = np.eye(3)
 
@@ -67,6 +68,22 @@ def cofactor(F: NDArray[np.float64]) -> NDArray[np.float64]:
             j1, j2 = (j + 1) % 3, (j + 2) % 3
             C[..., i, j] = F[..., i1, j1] * F[..., i2, j2] - F[..., i1, j2] * F[..., i2, j1]
     return C
+
+
+def volume_ratio_hessian(F: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+    """``(J, cof F, d^2 J / dF dF)``; with ``H = F^{-T}`` the last is ``J (H_iJ H_kL - H_iL H_kJ)``,
+    shape (..., 3, 3, 3, 3).
+
+    >>> J, cof, d2J = volume_ratio_hessian(np.diag([1.0, 2.0, 3.0]))
+    >>> float(d2J[0, 0, 1, 1]), float(d2J[0, 1, 1, 0])   # d^2 J / dF_00 dF_11 = F_22; / dF_01 dF_10 = -F_22
+    (3.0, -3.0)
+    """
+    J = volume_ratio(F)
+    cof = cofactor(F)
+    H = cof / J[..., None, None]
+    d2J = (H[..., :, :, None, None] * H[..., None, None, :, :]
+           - H[..., :, None, None, :] * H.swapaxes(-1, -2)[..., None, :, :, None]) * J[..., None, None, None, None]
+    return J, cof, d2J
 
 
 class Material:
@@ -108,6 +125,9 @@ class CompositeMaterial(Material):
         out = getattr(whole[0], method)(F)
         for term in whole[1:]:
             out = out + getattr(term, method)(F)
+        full = F.shape[:-2] + out.shape[F.ndim - 2:]
+        if out.shape != full:  # per-element parameters alone, shape (ne, 1): one value per point
+            out = np.array(np.broadcast_to(out, full))
         for term in self.terms:
             if term.elements is not None and len(term.elements):
                 out[term.elements] += getattr(term, method)(F[term.elements])
@@ -151,8 +171,9 @@ class FloryHuggins(Material):
         self.chi, self.m = np.asarray(chi, dtype=float), m
         self.curvature_scale = None if curvature_scale is None else np.asarray(curvature_scale, dtype=float)
 
-    def _derivatives(self, J):
-        """``W_v(J)``, ``W_v'(J)``, ``W_v''(J)``."""
+    def derivatives(self, J: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        """``W_v(J)``, ``W_v'(J)``, ``W_v''(J)`` of the volume ratio ``J > 1`` (any shape broadcasting
+        against ``chi``): the mixed formulation evaluates them on a projected ``J`` (:mod:`fem3d.mixed`)."""
         inv = 1.0 / J
         log_term = np.log1p(-inv)
         w = (J - 1.0) * log_term + self.chi * (1.0 - inv) - self.m * (J - 1.0)
@@ -163,26 +184,22 @@ class FloryHuggins(Material):
     def energy(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         J = volume_ratio(F)
         ok = J > 1.0
-        w, _, _ = self._derivatives(np.where(ok, J, 2.0))
+        w, _, _ = self.derivatives(np.where(ok, J, 2.0))
         return np.where(ok, w, np.inf)
 
     def stress(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         """``W' J F^{-T}``; requires ``J > 1``."""
-        _, dw, _ = self._derivatives(volume_ratio(F))
+        _, dw, _ = self.derivatives(volume_ratio(F))
         return dw[..., None, None] * cofactor(F)
 
     def tangent(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
-        """With ``H = F^{-T}``: ``(W'' J^2 + W' J) H_iJ H_kL - W' J H_iL H_kJ``."""
-        J = volume_ratio(F)
-        H = cofactor(F) / J[..., None, None]
-        Finv = H.swapaxes(-1, -2)
-        _, dw, d2w = self._derivatives(J)
+        """``W'' cof F (x) cof F + W' d^2 J / dF^2`` (:func:`volume_ratio_hessian`)."""
+        J, cof, d2J = volume_ratio_hessian(F)
+        _, dw, d2w = self.derivatives(J)
         if self.curvature_scale is not None:
             d2w = d2w * self.curvature_scale
-        a = (d2w * J**2 + dw * J)[..., None, None, None, None]
-        b = (dw * J)[..., None, None, None, None]
-        return a * H[..., :, :, None, None] * H[..., None, None, :, :] \
-            - b * H[..., :, None, None, :] * Finv[..., None, :, :, None]
+        return d2w[..., None, None, None, None] * cof[..., :, :, None, None] * cof[..., None, None, :, :] \
+            + dw[..., None, None, None, None] * d2J
 
 
 class Fibres(Material):

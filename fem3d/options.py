@@ -5,7 +5,7 @@ parsed and validated (:mod:`comparison.scene`) without loading the solver.
 :mod:`fem3d.mesh` builds the mesh these options describe.
 
 >>> MeshOptions()
-MeshOptions(elements_per_side=12, elements_per_layer=1, element='hex2', symmetry='auto')
+MeshOptions(elements_per_side=12, elements_per_layer=1, element='hex2', symmetry='auto', formulation='displacement')
 >>> check_imperfection("imperfection", 2)
 Traceback (most recent call last):
 ...
@@ -18,13 +18,15 @@ import numbers
 from platetheory.errors import ParameterError
 from platetheory.models import check_real
 
-__all__ = ["MeshOptions", "ELEMENTS", "SYMMETRIES", "MAX_ELEMENTS", "DEFAULT_ELEMENTS_PER_SIDE",
+__all__ = ["MeshOptions", "ELEMENTS", "SYMMETRIES", "FORMULATIONS", "MAX_ELEMENTS", "DEFAULT_ELEMENTS_PER_SIDE",
            "DEFAULT_ELEMENTS_PER_LAYER", "check_imperfection", "check_tolerance"]
 
 ELEMENTS = ("hex2", "hexs2")
 """Element families: 27-node triquadratic and 20-node serendipity hexahedra."""
 SYMMETRIES = ("auto", "quarter", "full")
 """Accepted :attr:`MeshOptions.symmetry` values."""
+FORMULATIONS = ("auto", "displacement", "mixed")
+"""Accepted :attr:`MeshOptions.formulation` values (:mod:`fem3d.mixed`)."""
 #: Which negative directions :func:`fem3d.branches.switch_branch` follows: the lowest, or every one.
 SWITCH_MODES = ("lowest", "all")
 MAX_ELEMENTS = 512
@@ -70,6 +72,14 @@ class MeshOptions:
     symmetry : {"auto", "quarter", "full"}
         ``"auto"`` uses a quarter model exactly when it is exact (every fibre
         along x or y, or no fibres); ``"quarter"`` raises if it is not exact.
+    formulation : {"displacement", "auto", "mixed"}
+        The element's treatment of the volume: ``"mixed"`` evaluates the energy on the
+        element-wise linear projection of ``J`` (F-bar, a condensed P1-disc pressure) against
+        volumetric locking; ``"auto"`` takes it where a layer is nearly incompressible about its
+        swollen state (:func:`fem3d.mixed.formulation_for`). The default stays
+        ``"displacement"`` until the error estimate's thickness part is sharp for the mixed
+        element: on G_b 1e9, alpha 0.05 its thickness probes at 8 per side did not settle and the
+        tolerance loop refined to 5 elements per layer.
 
     Notes
     -----
@@ -99,6 +109,7 @@ class MeshOptions:
     elements_per_layer: int | None = None
     element: str = "hex2"
     symmetry: str = "auto"
+    formulation: str = "displacement"
 
     def __post_init__(self):
         for name, default in (("elements_per_side", DEFAULT_ELEMENTS_PER_SIDE),
@@ -114,3 +125,5 @@ class MeshOptions:
             raise ParameterError("element", self.element, " or ".join(f'"{e}"' for e in ELEMENTS))
         if self.symmetry not in SYMMETRIES:
             raise ParameterError("symmetry", self.symmetry, ", ".join(SYMMETRIES))
+        if self.formulation not in FORMULATIONS:
+            raise ParameterError("formulation", self.formulation, ", ".join(FORMULATIONS))

@@ -158,7 +158,7 @@ def classify_pitchfork(result: Any, plate: LayeredPlate, bath: Bath = Bath(), me
                            **solve_kwargs)
     solves += len(switch.candidates)
     roll = switch.selected
-    roll_mesh = MeshOptions(roll.elements_per_side, roll.elements_per_layer, roll.element, symmetry=roll.symmetry)
+    roll_mesh = roll.mesh_options
     unstable_side = [PitchforkStation(dome_value, _asymmetry(roll) ** 2, roll.energy - dome.energy, bool(roll.stable),
                                       roll.kappa_1, roll.kappa_2)]
     state, dome_state = roll, dome

@@ -23,6 +23,7 @@ from .fields import mid_surface_points
 from .linsolve import LINEAR_SOLVERS, LinearSolver, default_linear_solver, release as release_factors
 from .continuation import contrast_continuation
 from .mesh import MeshOptions, plate_mesh, quarter_is_exact
+from .mixed import formulation_for
 from .resources import check_resources, estimate_resources, peak_memory_mb
 from .newton import ConvergenceError, NewtonProgress, NewtonResult, minimize_energy
 from .stability import analyse_stability
@@ -103,7 +104,13 @@ class _Newton:
         return _Equilibrium.of(res, its, history, steps)
 
     def through_the_thickness(self, problem: SwellingProblem, mesh: MeshOptions) -> _Equilibrium:
-        """The equilibrium on ``mesh`` (several elements per layer) from the one with one element per layer.
+        """The equilibrium on ``mesh`` from the displacement element's with one element per layer.
+
+        Used for several elements per layer, and for the mixed formulation (:mod:`fem3d.mixed`),
+        which starts from the displacement element's state on the same mesh: from the bent
+        start, Newton on the mixed element of the G_b 1e9, alpha 0.05 plate stalled at the dry
+        barrier of the projected ``J`` (128 iterations at 16 per side, no convergence at 2 per
+        layer, even under contrast continuation), from the displacement state it takes 6-11.
 
         Why: the in-plane mesh resolves the shape, and refining through the thickness changes the
         state only by a small correction, so the coarse equilibrium starts the fine Newton in its
@@ -117,20 +124,30 @@ class _Newton:
         start, and the coarse iterations are counted too. A layer that swells by less than
         :data:`LAYER_START_MIN_SWELLING` is where that happens (a bent layer with ``J - 1`` of
         1.5e-4 at ``G = 1e9`` Pa: 23 wasted iterations at 12 per side and 19 at 4, measured), so
-        plates with one are solved from the bent start directly.
+        plates with one are solved from the bent start directly, unless the element is mixed.
         """
-        if np.linalg.det(_layer_free_swelling(self.plate, self.bath)).min() - 1.0 < LAYER_START_MIN_SWELLING:
+        mixed = problem.formulation == "mixed"
+        if not mixed and np.linalg.det(_layer_free_swelling(self.plate, self.bath)).min() - 1.0 \
+                < LAYER_START_MIN_SWELLING:
             return self.solve(problem)
-        coarse_problem = SwellingProblem(plate_mesh(self.plate, replace(mesh, elements_per_layer=1)), self.plate,
-                                         self.bath, mesh.element)
+        if mixed:
+            # The displacement element on the same mesh: its state is admissible here as it is
+            # (J > 1 at every point), whereas a mixed state interpolated to more elements per
+            # layer is not (its pointwise J strays from the projected one).
+            coarse_problem = SwellingProblem(problem.plate_mesh, self.plate, self.bath, mesh.element)
+        else:
+            coarse_problem = SwellingProblem(plate_mesh(self.plate, replace(mesh, elements_per_layer=1)), self.plate,
+                                             self.bath, mesh.element)
         fine, x0 = None, None
         its, history, steps, asm, sol = 0, [], 0, 0.0, 0.0
         try:
-            coarse = self.solve(coarse_problem)
+            several = (mesh.elements_per_layer or 1) > 1
+            coarse = self.through_the_thickness(coarse_problem, mesh) if mixed and several \
+                else self.solve(coarse_problem)
             its, history, steps = coarse.iterations, list(coarse.history), coarse.continuation_steps
             asm, sol = coarse.assembly_time, coarse.solve_time
             u = coarse_problem.full_vector(coarse.x)
-            x0 = _warm_start(problem, lambda points: _displacement_at(coarse_problem, u, points))
+            x0 = coarse.x if mixed else _warm_start(problem, lambda points: _displacement_at(coarse_problem, u, points))
         except ConvergenceError as err:
             its, history = err.iterations, list(err.residual_history)
         except InadmissibleStartError:  # the coarse state, interpolated, has J <= 1 somewhere
@@ -246,13 +263,14 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
     quarter = quarter_is_exact(plate) and mesh.symmetry != "full"
     check_resources(estimate_resources(len(plate.layers), mesh, quarter, solver_name, stability))
     pm = plate_mesh(plate, mesh)
-    problem = SwellingProblem(pm, plate, bath, mesh.element)
+    formulation = formulation_for(plate, bath, mesh.formulation)
+    problem = SwellingProblem(pm, plate, bath, mesh.element, formulation)
     escape = imperfection > 0 if escape_saddles is None else bool(escape_saddles)
     newton = _Newton(plate, bath, imperfection, bool(bent_start), continuation, linear_solver, maxiter, escape,
                      progress, xtol)
     if start is not None:
         res = newton.solve(problem, _warm_start(problem, start))
-    elif mesh.elements_per_layer > 1 and bent_start:
+    elif (mesh.elements_per_layer > 1 or formulation == "mixed") and bent_start:
         res = newton.through_the_thickness(problem, mesh)
     else:
         res = newton.solve(problem)
@@ -271,7 +289,7 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
                             res.assembly_time, res.solve_time),
         mesh=MeshRecord(len(problem.free), "quarter" if pm.quarter else "full",
                         2 * -(-mesh.elements_per_side // 2) if pm.quarter or pm.curved else mesh.elements_per_side,
-                        mesh.elements_per_layer, mesh.element),
+                        mesh.elements_per_layer, mesh.element, formulation),
         volume_ratio_layers=J_layers, deformed_aspect_ratio=_deformed_aspect_ratio(problem, u),
         stability_time_s=t_stab - t_solved, wall_time_s=time.perf_counter() - t_start, peak_memory_mb=peak_memory_mb(),
         problem=problem, displacement=u * ell)

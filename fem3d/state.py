@@ -24,6 +24,7 @@ from .contact import SelfContact, self_contact
 from .curvature import (CurvatureProfile, MidlineCurvature, SurfaceCurvature, fe_curvature, fit_curvature,
                         fit_midline_curvature)
 from .stability import StabilityResult, analyse_stability
+from .options import MeshOptions
 
 __all__ = ["SteadyState", "NewtonRecord", "MeshRecord", "JSON_KEYS", "FIT_SAMPLES"]
 
@@ -37,7 +38,7 @@ JSON_KEYS = ("kappa_1", "kappa_2", "gaussian_curvature", "kappa_xx", "kappa_yy",
              "principal_angle_deg", "curvature_alignment", "self_contact", "self_contact_penetration", "energy",
              "stable", "negative_directions", "negative_directions_by_class", "lowest_eigenvalues",
              "newton_iterations", "residual_history", "continuation_steps", "layer_start_iterations", "dofs",
-             "symmetry", "elements_per_side", "elements_per_layer", "element", "volume_ratio_top",
+             "symmetry", "elements_per_side", "elements_per_layer", "element", "formulation", "volume_ratio_top",
              "volume_ratio_bottom", "volume_ratio_layers", "deformed_aspect_ratio", "profile_x", "profile_y",
              "curvature_fit_spread", "kappa_fe", "kappa_1_geometric", "kappa_2_geometric",
              "gaussian_curvature_geometric", "assembly_time_s", "linear_solve_time_s", "stability_time_s",
@@ -84,6 +85,8 @@ class MeshRecord:
         Counted on the full plate (a quarter model has half as many per side; a disk's or an
         ellipse's O-grid has ``2 ceil(n/2)`` across its diameter).
     element : str
+    formulation : {"displacement", "mixed"}
+        As solved (:attr:`fem3d.options.MeshOptions.formulation` with ``"auto"`` resolved).
     """
 
     dofs: int
@@ -91,6 +94,7 @@ class MeshRecord:
     elements_per_side: int
     elements_per_layer: int
     element: str
+    formulation: str = "displacement"
 
 
 @dataclass
@@ -337,6 +341,17 @@ class SteadyState:
     def element(self) -> str:
         """The element family."""
         return self.mesh.element
+
+    @property
+    def formulation(self) -> str:
+        """``"displacement"`` or ``"mixed"`` (:mod:`fem3d.mixed`)."""
+        return self.mesh.formulation
+
+    @property
+    def mesh_options(self) -> MeshOptions:
+        """The :class:`fem3d.options.MeshOptions` that solve this mesh again (formulation resolved)."""
+        return MeshOptions(elements_per_side=self.elements_per_side, elements_per_layer=self.elements_per_layer,
+                           element=self.element, symmetry=self.symmetry, formulation=self.formulation)
 
     @property
     def stable(self) -> bool | None:

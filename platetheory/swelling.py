@@ -15,7 +15,7 @@ from ._validate import check_array
 from .errors import NoSolutionError, ParameterError
 from .models import Bath
 
-__all__ = ["chemical_potential", "free_swelling_stretch", "fibre_free_swelling",
+__all__ = ["chemical_potential", "free_swelling_stretch", "fibre_free_swelling", "effective_poisson_ratio",
            "reduced_chemical_potential", "bracketed_newton", "MODULUS_RANGE", "CHI_RANGE"]
 
 #: Shear moduli (Pa) for which the free-swelling solve is validated.
@@ -229,6 +229,46 @@ def free_swelling_stretch(shear_modulus: ArrayLike, chi: ArrayLike = 0.4, bath: 
     J = np.cbrt(1.0 + np.exp(s)) if s.max() < 700.0 else np.exp(np.logaddexp(0.0, s) / 3.0)
     stretch = J.reshape(g.shape)
     return stretch if stretch.ndim else float(stretch)
+
+
+def effective_poisson_ratio(shear_modulus: ArrayLike, chi: ArrayLike = 0.4, bath: Bath = Bath()) -> float | np.ndarray:
+    """Poisson ratio of small strains about the free-swollen state of a gel (docs/theory.md §2).
+
+    Linearising the Cauchy stress of the steady-state energy about ``F = l_o I`` gives the
+    shear modulus ``mu = G / l_o`` and the Lamé modulus ``J_o W''(J_o) - mu`` of the swollen
+    gel, where ``W(J)`` is the mixing-and-bath part of the energy per dry volume and
+    ``J_o = l_o^3`` (eq. 2.7), so that
+
+        nu = 1/2 - mu / (2 J_o W''(J_o)),    W''(J) = (R T / Omega) [1 / (J^2 (J - 1)) - 2 chi / J^3].
+
+    A stiff gel barely swells, ``J_o - 1`` is small and ``W''`` large: the gel is nearly
+    incompressible about its swollen state, the setting of volumetric locking of a pure
+    displacement element (:mod:`fem3d.mixed`). Fibres are left out (they stiffen one
+    direction, not the volume).
+
+    Parameters
+    ----------
+    shear_modulus, chi, bath
+        As for :func:`free_swelling_stretch`.
+
+    Returns
+    -------
+    float or ndarray
+        ``nu`` (dimensionless), broadcast shape of the inputs.
+
+    Examples
+    --------
+    >>> [round(float(nu), 4) for nu in effective_poisson_ratio([1e5, 1e7, 1e9])]
+    [0.2672, 0.3343, 0.4994]
+    """
+    g, chi_b, m = _bath_terms(shear_modulus, chi, bath)
+    if bath.chemical_potential > 0:
+        free_swelling_stretch(shear_modulus, chi, bath)  # raises NoSolutionError
+    excess = np.exp(_isotropic_log_excess(g.ravel(), chi_b.ravel(), m.ravel())).reshape(g.shape)
+    J = 1.0 + excess
+    curvature = 1.0 / (J**2 * excess) - 2.0 * chi_b / J**3
+    nu = 0.5 - g / np.cbrt(J) / (2.0 * J * curvature)
+    return nu if nu.ndim else float(nu)
 
 
 def fibre_free_swelling(shear_modulus: ArrayLike, fibre_stiffness: ArrayLike, chi: ArrayLike = 0.4,

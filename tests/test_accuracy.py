@@ -188,7 +188,7 @@ def test_probes_of_a_stiff_gel_start_cold_when_the_warm_start_is_inadmissible(mo
             raise
 
     monkeypatch.setattr(accuracy, "solve_steady_state", spy)
-    r = estimate_error(bilayer(1e9, 0.05, 0.6, 7e-4), mesh=MeshOptions(elements_per_side=6))
+    r = estimate_error(bilayer(1e9, 0.05, 0.6, 7e-4), mesh=MeshOptions(elements_per_side=6, formulation="displacement"))
     assert refused[:2] == [(8, 1), (6, 2)]                  # the probes, then solved cold
     assert [(m["elements_per_side"], m["elements_per_layer"]) for m in r.estimate.meshes] == [(6, 1), (8, 1), (6, 2),
                                                                                                (6, 3)]
@@ -197,7 +197,7 @@ def test_probes_of_a_stiff_gel_start_cold_when_the_warm_start_is_inadmissible(mo
     assert 0 < r.estimate.errors["kappa_1"] < 0.3 * abs(r.state.kappa_1)
     # a start the caller gives is still checked as input
     with pytest.raises(ParameterError, match="J > 1 everywhere"):
-        solve_steady_state(bilayer(1e9, 0.05, 0.6, 7e-4), mesh=MeshOptions(elements_per_side=8),
+        solve_steady_state(bilayer(1e9, 0.05, 0.6, 7e-4), mesh=MeshOptions(elements_per_side=8, formulation="displacement"),
                            start=r.state.displacement_at, stability=False)
 
 

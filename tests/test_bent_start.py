@@ -72,7 +72,7 @@ def test_nearly_dry_stiff_layer_converges_without_continuation():
     # centre) and is halved once; its 1e9 layer is raised to an admissible J. Measured: 34
     # iterations (the previous start: 56; raising that J by 1.1-3 times the shortfall: 34-58);
     # with the Newton barrier correction 25.
-    state = solve_steady_state(STIFF, mesh=MeshOptions(4), stability=False)
+    state = solve_steady_state(STIFF, mesh=MeshOptions(4, formulation="displacement"), stability=False)
     assert state.continuation_steps == 0
     assert state.newton_iterations <= 25
     assert state.residual_history[-1] < 1e-10 * state.residual_history[0]
@@ -121,13 +121,13 @@ def test_several_elements_per_layer_start_from_the_solve_with_one(monkeypatch):
 
 def test_an_inadmissible_layer_start_falls_back_to_the_bent_start(monkeypatch):
     # A nearly dry layer is solved from the bent start at once ...
-    direct = solve_steady_state(STIFF, mesh=MeshOptions(4, 2), stability=False)
+    direct = solve_steady_state(STIFF, mesh=MeshOptions(4, 2, formulation="displacement"), stability=False)
     assert direct.layer_start_iterations == 0
     # ... because the one-element-per-layer state has J <= 1 between its quadrature points: forced
     # to try it, the solve counts its iterations and still reaches the same state.
     monkeypatch.setattr(fs, "LAYER_START_MIN_SWELLING", -np.inf)
-    tried = solve_steady_state(STIFF, mesh=MeshOptions(4, 2), stability=False)
-    coarse = solve_steady_state(STIFF, mesh=MeshOptions(4, 1), stability=False)
+    tried = solve_steady_state(STIFF, mesh=MeshOptions(4, 2, formulation="displacement"), stability=False)
+    coarse = solve_steady_state(STIFF, mesh=MeshOptions(4, 1, formulation="displacement"), stability=False)
     assert tried.layer_start_iterations == coarse.newton_iterations
     assert tried.newton_iterations == coarse.newton_iterations + direct.newton_iterations
     assert tried.gaussian_curvature == pytest.approx(direct.gaussian_curvature, rel=1e-9)

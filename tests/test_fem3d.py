@@ -239,7 +239,7 @@ def test_continuation_rescues_a_solve_the_direct_newton_cannot_do():
     stiff_contrast = bilayer(1e9, 0.05, 0.5, 7e-4)
     # The direct solve needs 25 iterations from the volume-keeping start (131 with continuation
     # before it): capped at 15, it fails.
-    res = solve_steady_state(stiff_contrast, mesh=MeshOptions(4, 1), stability=False, maxiter=15)
+    res = solve_steady_state(stiff_contrast, mesh=MeshOptions(4, 1, formulation="displacement"), stability=False, maxiter=15)
     # Continuation runs only after the direct Newton solve has failed.
     assert res.continuation_steps >= 1
     assert res.residual_history[-1] < 1e-8 * max(res.residual_history)

@@ -180,9 +180,9 @@ def test_valley_extension_saves_iterations_on_the_strongest_contrast_and_keeps_t
     from fem3d import newton
 
     plate = bilayer(1e9, 0.05, 0.6, 7e-4)
-    extended = solve_steady_state(plate, mesh=MeshOptions(4), stability=False)
+    extended = solve_steady_state(plate, mesh=MeshOptions(4, formulation="displacement"), stability=False)
     monkeypatch.setattr(newton, "EXTEND_STEPS", ())
-    plain = solve_steady_state(plate, mesh=MeshOptions(4), stability=False)
+    plain = solve_steady_state(plate, mesh=MeshOptions(4, formulation="displacement"), stability=False)
     assert extended.newton_iterations <= 21 < plain.newton_iterations
     assert extended.gaussian_curvature == pytest.approx(plain.gaussian_curvature, rel=1e-8)
     assert extended.energy == pytest.approx(plain.energy, rel=1e-12)
@@ -198,7 +198,7 @@ def test_valley_extension_records_its_corrections(monkeypatch):
         return results[-1]
 
     monkeypatch.setattr(fem3d.solve, "minimize_energy", recording)
-    solve_steady_state(bilayer(1e9, 0.05, 0.6, 7e-4), mesh=MeshOptions(4), stability=False)
+    solve_steady_state(bilayer(1e9, 0.05, 0.6, 7e-4), mesh=MeshOptions(4, formulation="displacement"), stability=False)
     (res,) = results
     extended = [rec for rec in res.records if rec.extension > 0]
     assert res.extensions == len(extended) > 0

@@ -232,10 +232,14 @@ def stand_in(monkeypatch):
         return StandInAccurate(module.result, tolerance, module.errors)
 
     monkeypatch.setattr(fem3d.accuracy, "estimate_error",
-                        lambda plate, bath, mesh, progress=None: run("explicit", plate, bath, mesh, progress=progress))
+                        lambda plate, bath, mesh, progress=None, **start: run("explicit", plate, bath, mesh,
+                                                                              progress=progress))
     monkeypatch.setattr(fem3d.accuracy, "solve_to_tolerance",
-                        lambda plate, bath, tol, *, mesh, progress=None: run("tolerance", plate, bath, mesh, tol,
-                                                                             progress))
+                        lambda plate, bath, tol, *, mesh, progress=None, **start: run("tolerance", plate, bath, mesh,
+                                                                                      tol, progress))
+    # the seeded solve on the first mesh, before the branch switch (--imperfection)
+    monkeypatch.setattr(fem3d, "solve_steady_state", lambda plate, bath, mesh, **kwargs: types.SimpleNamespace(
+        stable=module.result.stable, displacement_at=None))
     return module
 
 

@@ -336,6 +336,9 @@ def _viewing(r):
     return lines
 
 
+_MIXED = ", mixed element (F-bar on a linear J per element: nearly incompressible layers)"
+
+
 def solve_text(r):
     """Human-readable summary of a :func:`run_solve` result."""
     est = r["error_estimate"]
@@ -351,7 +354,7 @@ def solve_text(r):
         f"scene         {r['scene']}  (sha256 {r['scene_sha256'][:12]})",
         *_input_lines(r["inputs"]),
         f"mesh          {r['elements_per_side']} per side, {r['elements_per_layer']} per layer, {r['symmetry']} "
-        f"model, {r['dofs']} DOFs; {how}",
+        f"model, {r['dofs']} DOFs{_MIXED if r.get('formulation') == 'mixed' else ''}; {how}",
         f"solve         {_count(r['newton_iterations'], 'Newton iteration')}, "
         f"{_count(r['continuation_steps'], 'continuation step')}, {r['wall_time_s']:.3g} s in all",
         f"kappa_1       {r['kappa_1']:.6g} +- {r['kappa_1_error']:.2g} 1/m   {l1}",
