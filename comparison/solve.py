@@ -276,6 +276,9 @@ class SceneSolution:
         branch = None if self.branch is None else {
             "mode_class": self.branch.mode_class, "mode_eigenvalue": self.branch.mode_eigenvalue,
             "candidates": len(self.branch.candidates),
+            # the mesh the switch was made on (the first mesh of a refined solve), its states' mesh
+            "elements_per_side": self.branch.symmetric.elements_per_side,
+            "elements_per_layer": self.branch.symmetric.elements_per_layer,
             "states": [{"mode_class": c.mode_class, "sign": c.sign, "stable": c.state.stable, "energy": c.state.energy,
                                "kappa_1": c.state.kappa_1, "kappa_2": c.state.kappa_2,
                                "principal_angle_deg": c.state.principal_angle_deg,

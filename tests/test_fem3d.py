@@ -182,6 +182,46 @@ def test_branch_switching_leaves_the_unstable_dome_for_a_stable_lower_state():
     assert abs(chosen.kappa_1 - chosen.kappa_2) > 0.3 * max(abs(chosen.kappa_1), abs(chosen.kappa_2))
 
 
+def test_a_side_roll_seed_that_newton_cannot_follow_starts_from_the_seeded_cylinder(monkeypatch):
+    # A thin sheet's roll lies farther from its saddle than Newton goes (fem3d.branches._seeded_solve):
+    # the mode-seeded solve is made to fail here, and the SS candidates come from the cylinder start.
+    import fem3d.branches as branches
+    from fem3d import ConvergenceError as Failure
+
+    plate = bilayer(1e7, 0.6, 0.6, 7e-4)
+    symmetric = solve_steady_state(plate, mesh=MeshOptions(8, 1))
+    solve, seeded = branches.solve_steady_state, []
+
+    def failing_from_the_mode(*args, **kwargs):
+        if "start" in kwargs:
+            seeded.append(kwargs["continuation"])
+            raise Failure("stand-in", 60, [1.0])
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(branches, "solve_steady_state", failing_from_the_mode)
+    switch = branches.switch_branch(symmetric, plate, depth=1)
+    assert seeded == [False, False]          # both signs tried from the mode, without continuation
+    assert switch.switched and switch.selected.stable and switch.selected.energy < symmetric.energy
+    assert abs(switch.selected.kappa_1 - switch.selected.kappa_2) > 0.3 * abs(switch.selected.kappa_1)
+
+
+def test_a_seeded_scene_refines_the_branch_it_reports_not_the_saddle():
+    # comparison.solve._seeded_branch: the switch is made on the first mesh, and the error bars are
+    # those of the roll, whose reported solve starts from the switched state (a warm start).
+    from comparison.scene import Scene
+    from comparison.solve import solve_scene
+
+    plate = bilayer(1e7, 0.6, 0.6, 7e-4)
+    solution = solve_scene(Scene(plate, mesh=MeshOptions(8, 1), explicit_mesh=True), imperfection=0.02)
+    branch = solution.to_dict()["branch"]
+    assert (branch["elements_per_side"], branch["elements_per_layer"]) == (8, 1)
+    state = solution.state
+    assert state.stable and abs(state.kappa_1 - state.kappa_2) > 0.3 * abs(state.kappa_1)
+    assert state.estimate.meshes[0]["role"] == "reported"
+    assert state.estimate.meshes[0]["newton_iterations"] <= 2   # from the switched roll
+    assert branch["states"][0]["energy"] == pytest.approx(state.energy, rel=1e-9)
+
+
 def test_vtu_export_round_trips(tmp_path):
     meshio = pytest.importorskip("meshio")
     res = solve_steady_state(APPENDIX_B, mesh=SMALL, stability=False)

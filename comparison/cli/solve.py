@@ -375,13 +375,14 @@ def solve_text(r):
                      "(no contact in the model: this state is not physical)")
     if r.get("branch"):
         b = r["branch"]
-        lines.append(f"branch        switched from the symmetric state along its {b['mode_class']} mode "
+        on = f" on {b['elements_per_side']}x{b['elements_per_layer']}" if "elements_per_side" in b else ""
+        lines.append(f"branch        switched{on} from the symmetric state along its {b['mode_class']} mode "
                      f"(eigenvalue {b['mode_eigenvalue']:.3g} Pa/m^2), {_count(b['candidates'], 'candidate')} solved")
         states = b.get("states") or []
         if states:
             stable = sum(bool(st["stable"]) for st in states)
-            lines.append(f"states        {len(states)} distinct along the negative modes ({stable} stable), lowest "
-                         "energy first:")
+            lines.append(f"states        {len(states)} distinct along the negative modes{on} ({stable} stable there), "
+                         "lowest energy first:")
             lines += [f"  {st['mode_class']} {st['sign']:+d}  {'stable  ' if st['stable'] else 'unstable'}  "
                       f"{st['shape_class']:<10} kappa_1 {st['kappa_1']:.5g}, kappa_2 {st['kappa_2']:.5g} 1/m, "
                       f"energy {st['energy']:.8g} J" + ("" if st is states[0] else
