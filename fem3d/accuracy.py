@@ -64,6 +64,7 @@ from platetheory.models import Bath, LayeredPlate
 
 from .curvature import fit_curvature
 from .mesh import MeshOptions
+from .mixed import formulation_for
 from .options import check_tolerance
 from .solve import FIT_SAMPLES, NEWTON_XTOL, SteadyState, solve_steady_state
 from .start import InadmissibleStartError
@@ -91,6 +92,12 @@ NOT_ASYMPTOTIC_SAFETY = 3.0
 #: Observed orders in the asymptotic range: at least first order, capped at the superconvergent order
 #: ``2k = 4`` of smooth functionals of quadratic elements.
 MIN_ORDER, MAX_ORDER = 1.0, 4.0
+#: In-plane order cap of the displacement element where a layer is nearly incompressible (effective
+#: Poisson ratio above :data:`fem3d.mixed.MIXED_POISSON_RATIO`): locking lowers the order as the mesh
+#: is refined. Measured on G_b 1e9, alpha 0.05 at 2 per layer: orders 4.0, 2.7, 2.0, 1.6 from the
+#: triples 8-12-16, 12-16-24, 16-24-32, 24-32-48 per side; with the cap of 4 the 16 x 2 bar (0.124 1/m)
+#: missed the value both elements extrapolate to (about 0.16 from it, benchmarks/bench_locking.py).
+LOCKING_MAX_ORDER = 2.0
 #: Relative spread of the levels below which they differ by roundoff only.
 ROUNDOFF = 1e-12
 #: In-plane safety factor of a mesh coarser than :data:`MIN_ESTIMATED_LEVEL`, probed by a finer level:
@@ -191,7 +198,7 @@ def observed_order(values: tuple[float, float, float], counts: tuple[float, floa
 
 
 def three_level_error(values: tuple[float, float, float], counts: tuple[float, float, float],
-                      reported: int = 2) -> Convergence:
+                      reported: int = 2, max_order: float = MAX_ORDER) -> Convergence:
     """Error of level ``reported`` (2: the finest, 0: the coarsest) from three levels (module docstring).
 
     Parameters
@@ -201,6 +208,9 @@ def three_level_error(values: tuple[float, float, float], counts: tuple[float, f
     reported : {0, 2}
         The finest level (in-plane: the probes are coarser) or the coarsest (through the
         thickness: the probes are finer, and the error is the whole tail of the changes).
+    max_order : float
+        Cap of the order the tail is extrapolated with (:data:`MAX_ORDER`; :data:`LOCKING_MAX_ORDER`
+        for a locking element).
 
     Returns
     -------
@@ -221,7 +231,7 @@ def three_level_error(values: tuple[float, float, float], counts: tuple[float, f
     p = observed_order(values, counts)
     if p is None:
         return _without_order(d1, d2, reported)
-    q = min(p, MAX_ORDER)
+    q = min(p, max_order)
     if reported == 2:
         tail = abs(d2) / ((n2 / n1) ** q - 1.0)
     else:
@@ -395,6 +405,9 @@ class _Ladder:
 
     def __init__(self, plate, bath, mesh, solve_kwargs):
         self.plate, self.bath, self.mesh, self.kwargs = plate, bath, mesh, solve_kwargs
+        # the displacement element on a nearly incompressible layer (fem3d.mixed)
+        self.locking = formulation_for(plate, bath, mesh.formulation) == "displacement" \
+            and formulation_for(plate, bath) == "mixed"
         self.states, self.latest, self.log = {}, None, []
 
     def _nearest(self, n, m):
@@ -451,7 +464,8 @@ def _in_plane(ladder, n, m, fine):
         v0, v1 = (_values(ladder.get(k, m, "in-plane probe")) for k in (n0, n1))
         # The thickness probes stay on the two coarsest levels whatever n: the thickness error hardly
         # depends on n, the drift term bounds what does, and a refinement in-plane then costs one solve.
-        return ({q: three_level_error((v0[q], v1[q], v[q]), (n0, n1, n)) for q in ESTIMATED_QUANTITIES},
+        cap = LOCKING_MAX_ORDER if ladder.locking else MAX_ORDER
+        return ({q: three_level_error((v0[q], v1[q], v[q]), (n0, n1, n), max_order=cap) for q in ESTIMATED_QUANTITIES},
                 IN_PLANE_LEVELS[:2])
     if n >= MIN_ESTIMATED_LEVEL:
         n1 = below[-1]

@@ -128,3 +128,17 @@ def test_scene_files_choose_the_formulation():
     assert mixed.mesh.formulation == "mixed" and scene_hash(mixed) != scene_hash(scene)
     with pytest.raises(ParameterError, match="formulation"):
         MeshOptions(formulation="hybrid")
+
+
+def test_the_in_plane_order_of_a_locking_displacement_element_is_capped():
+    # Locking lowers the observed order as the mesh is refined (fem3d.accuracy.LOCKING_MAX_ORDER):
+    # an exact fourth-order sequence gets the second-order tail, (4/3)^4 - 1 over (4/3)^2 - 1 wider.
+    from fem3d.accuracy import LOCKING_MAX_ORDER, _Ladder, three_level_error
+
+    values, levels = tuple(1.0 + n**-4.0 for n in (8, 12, 16)), (8, 12, 16)
+    free, capped = three_level_error(values, levels), three_level_error(values, levels, max_order=LOCKING_MAX_ORDER)
+    assert capped.error / free.error == pytest.approx(((4 / 3) ** 4 - 1) / ((4 / 3) ** 2 - 1), rel=1e-9)
+    stiff, soft = bilayer(1e9, 0.05, 0.6, 7e-4), bilayer(1e7, 0.7, 0.6, 7e-4)
+    assert _Ladder(stiff, Bath(), MeshOptions(), {}).locking
+    assert not _Ladder(stiff, Bath(), MeshOptions(formulation="mixed"), {}).locking
+    assert not _Ladder(soft, Bath(), MeshOptions(), {}).locking
