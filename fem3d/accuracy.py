@@ -376,12 +376,13 @@ def _values(state):
 
 
 def _fit_error(state):
-    """``|Q(degree 6) - Q(degree 8)|`` of the centre fit on ``state``."""
+    """``|Q(degree 6) - Q(degree 8)|`` of the centre fit on ``state`` (its own fit is the degree-6 one)."""
     pm = state.problem.plate_mesh
-    u, ell = state.displacement / pm.length_scale, pm.length_scale
-    c6, c8 = (fit_curvature(state.problem, u, degree=d, samples=FIT_SAMPLES) for d in (6, 8))
-    return {"kappa_1": abs(c6.kappa_1 - c8.kappa_1) / ell, "kappa_2": abs(c6.kappa_2 - c8.kappa_2) / ell,
-            "gaussian_curvature": abs(c6.gaussian - c8.gaussian) / ell**2}
+    c6 = state.curvature
+    c8 = fit_curvature(state.problem, state.displacement / pm.length_scale, degree=8,
+                       samples=FIT_SAMPLES).scaled(pm.length_scale)
+    return {"kappa_1": abs(c6.kappa_1 - c8.kappa_1), "kappa_2": abs(c6.kappa_2 - c8.kappa_2),
+            "gaussian_curvature": abs(c6.gaussian - c8.gaussian)}
 
 
 def _level_below(n):
