@@ -13,8 +13,9 @@ mesh is refined until the estimated relative error of the principal curvatures
 is below the tolerance (:func:`fem3d.accuracy.solve_to_tolerance`). Stability
 is counted over every reflection class of the full plate; with an imperfection
 an unstable state is left along its lowest mode or every negative mode, both signs
-(:func:`fem3d.branches.switch_branch`), and every distinct state found is reported with its
-stability and energy (``branch.states``).
+(:func:`fem3d.branches.switch_branch`), on the first mesh (the explicit one, or the
+tolerance loop's first), and the branch reached is the one refined and given error bars; every
+distinct state found is reported with its stability and energy on that mesh (``branch.states``).
 
 The reduced predictions are compared with the FEM values and their error bars: a verdict the bars
 do not decide is "unresolved" (:mod:`comparison.tables`). A reported mesh coarser than the
