@@ -426,7 +426,7 @@ def solve_scene(scene: Scene, *, tolerance: float | None = None, symmetry: str |
             on, start, branch = _seeded_branch(scene, tol, mesh, eps, switch_modes, progress)
         accurate = _accurate(scene, tol, on, progress, start)
         if eps > 0 and not accurate.state.stable:
-            # The branch left on the first mesh lost its stability on the refined one: switch there.
+            # Stable on the first mesh (or switched there) but unstable on the refined one: switch there.
             switch = _switch(scene, accurate.state, eps, switch_modes, progress)
             if switch.switched:
                 accurate = _accurate(scene, None, switch.selected.mesh_options, progress,
