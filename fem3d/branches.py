@@ -207,11 +207,12 @@ def _seeded_solve(plate, bath, mesh, name, start, amplitude, solve_kwargs):
     of :func:`fem3d.solve_steady_state` (``imperfection``), the end of that mode.
     """
     seeded = {k: v for k, v in solve_kwargs.items() if k != "continuation"}
+    side_roll = name in ("SS", "full")
     try:
         return solve_steady_state(plate, bath, mesh, start=start, stability=True, escape_saddles=True,
-                                  continuation=name not in ("SS", "full"), **seeded)
+                                  continuation=not side_roll, **seeded)
     except ConvergenceError:
-        if name not in ("SS", "full"):
+        if not side_roll:
             raise
     return solve_steady_state(plate, bath, mesh, imperfection=amplitude, stability=True, escape_saddles=True,
                               **seeded)

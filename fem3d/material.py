@@ -171,9 +171,8 @@ class FloryHuggins(Material):
         self.chi, self.m = np.asarray(chi, dtype=float), m
         self.curvature_scale = None if curvature_scale is None else np.asarray(curvature_scale, dtype=float)
 
-    def derivatives(self, J: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
-        """``W_v(J)``, ``W_v'(J)``, ``W_v''(J)`` of the volume ratio ``J > 1`` (any shape broadcasting
-        against ``chi``): the mixed formulation evaluates them on a projected ``J`` (:mod:`fem3d.mixed`)."""
+    def _derivatives(self, J):
+        """``W_v(J)``, ``W_v'(J)``, ``W_v''(J)``."""
         inv = 1.0 / J
         log_term = np.log1p(-inv)
         w = (J - 1.0) * log_term + self.chi * (1.0 - inv) - self.m * (J - 1.0)
@@ -184,18 +183,18 @@ class FloryHuggins(Material):
     def energy(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         J = volume_ratio(F)
         ok = J > 1.0
-        w, _, _ = self.derivatives(np.where(ok, J, 2.0))
+        w, _, _ = self._derivatives(np.where(ok, J, 2.0))
         return np.where(ok, w, np.inf)
 
     def stress(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         """``W' J F^{-T}``; requires ``J > 1``."""
-        _, dw, _ = self.derivatives(volume_ratio(F))
+        _, dw, _ = self._derivatives(volume_ratio(F))
         return dw[..., None, None] * cofactor(F)
 
     def tangent(self, F: NDArray[np.float64]) -> NDArray[np.float64]:
         """``W'' cof F (x) cof F + W' d^2 J / dF^2`` (:func:`volume_ratio_hessian`)."""
         J, cof, d2J = volume_ratio_hessian(F)
-        _, dw, d2w = self.derivatives(J)
+        _, dw, d2w = self._derivatives(J)
         if self.curvature_scale is not None:
             d2w = d2w * self.curvature_scale
         return d2w[..., None, None, None, None] * cof[..., :, :, None, None] * cof[..., None, None, :, :] \

@@ -79,6 +79,8 @@ class DilatationProjection:
         centred at the element's centroid and scaled by the cube root of its volume.
     inverse_gram : ndarray, shape (nelems, 4, 4)
         ``(int psi psi^T dX)^{-1}``.
+    coordinates : ndarray, shape (3, nelems, nq)
+        The quadrature points (dry, nondimensional).
 
     Examples
     --------
@@ -118,14 +120,11 @@ class DilatationProjection:
         return np.einsum("eqk,eq,eql->ekl", self.weighted, values, self.psi)
 
 
-def _modified(F, projection):
-    """``(J, theta, s, F_bar)`` with ``s = (theta / J)^(1/3)``; None where ``J <= 0`` somewhere."""
-    J = volume_ratio(F)
-    if not J.min() > 0.0:
-        return None
+def _modified(F, J, projection):
+    """``(theta, s, F_bar)`` with ``s = (theta / J)^(1/3)``, for ``J = det F > 0``."""
     theta = projection.project(J)
     s = np.cbrt(theta / J)
-    return J, theta, s, s[..., None, None] * F
+    return theta, s, s[..., None, None] * F
 
 
 def fbar_energy(material: Material, F: NDArray[np.float64], projection: DilatationProjection) -> NDArray[np.float64]:
@@ -133,10 +132,10 @@ def fbar_energy(material: Material, F: NDArray[np.float64], projection: Dilatati
 
     ``F`` has shape (nelems, nq, 3, 3), ``material`` is the composed gel of the elements.
     """
-    modified = _modified(F, projection)
-    if modified is None:
+    J = volume_ratio(F)
+    if not J.min() > 0.0:
         return np.full(F.shape[:-2], np.inf)
-    return material.energy(modified[3])
+    return material.energy(_modified(F, J, projection)[2])
 
 
 @dataclass
@@ -176,15 +175,15 @@ def fbar_derivatives(material: Material, F: NDArray[np.float64], projection: Dil
     ``W_hat_thetatheta = f : C : f - (2 s / 9 theta^2) P : F`` with ``f = (s / 3 theta) F``.
     Requires an admissible ``F`` (:func:`fbar_energy` finite).
     """
-    J, theta, s, Fb = _modified(F, projection)
-    cof = cofactor(F)
+    J, cof, d2J = volume_ratio_hessian(F) if with_tangent else (volume_ratio(F), cofactor(F), None)
+    theta, s, Fb = _modified(F, J, projection)
     H = cof / J[..., None, None]
     P = material.stress(Fb)
     PF = np.einsum("...ij,...ij->...", P, F)
     beta = s * PF / 3.0  # theta W_hat_theta
     p = projection.project(beta / theta)
     stress = s[..., None, None] * P + (p - beta / J)[..., None, None] * cof
-    if not with_tangent:
+    if d2J is None:  # no tangent asked for
         return FbarDerivatives(stress, None, cof, None, None)
     shape = F.shape[:-2]
     F9, H9, P9 = F.reshape(shape + (9,)), H.reshape(shape + (9,)), P.reshape(shape + (9,))
@@ -195,7 +194,6 @@ def fbar_derivatives(material: Material, F: NDArray[np.float64], projection: Dil
     X = (Finv[..., None, :, :, None] * Finv.swapaxes(-1, -2)[..., :, None, None, :]).reshape(shape + (9, 9))
     T = (s / 3.0)[..., None, None] * (PF[..., None, None] * (H9[..., :, None] * H9[..., None, :] / 3.0 + X)
                                       - P9[..., :, None] * H9[..., None, :] - H9[..., :, None] * P9[..., None, :])
-    _, _, d2J = volume_ratio_hessian(F)
     tangent = (np.matmul(G.swapaxes(-1, -2), np.matmul(C, G)) + T).reshape(d2J.shape) \
         + p[..., None, None, None, None] * d2J
     f = (s / (3.0 * theta))[..., None] * F9
