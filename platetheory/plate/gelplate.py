@@ -1,0 +1,156 @@
+"""A layered gel plate solved with the plate model, with error bars from a mesh ladder.
+
+:func:`solve_gel_plate` turns the plate and bath into a section (:func:`gel_section`), solves
+the symmetric state on three nested quarter meshes (refinements ``r - 2``, ``r - 1``, ``r``),
+estimates the error of the finest from their changes (:mod:`platetheory.convergence`), counts
+the unstable directions of every reflection class, and where the symmetric class is unstable
+follows its lowest mode to the state it leads to (the side roll).
+"""
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..convergence import Convergence, three_level_error
+from ..errors import ParameterError, SolverError
+from ..models import Bath, LayeredPlate
+from .branch import follow_branch, switch_branch
+from .gel import DEFAULT_PLATE_CURVATURE, GelSection, gel_section
+from .mesh import MAX_REFINEMENTS, quarter_mesh
+from .solve import ClassStability, PlateState, plate_stability, solve_plate
+from .vonkarman import VonKarmanPlate
+
+__all__ = ["GelPlateSolution", "PlateLevel", "solve_gel_plate", "DEFAULT_REFINEMENTS", "PLATE_QUANTITIES"]
+
+DEFAULT_REFINEMENTS = 3
+"""Refinements of the reported mesh: appendix B's centre curvature within 2e-5 of the next level."""
+
+PLATE_QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature")
+
+# natural-curvature fractions of the continuation used when Newton from the flat plate fails
+_CONTINUATION = (4, 16)
+# amplitude of a branch switch, in units of the plate's half-width
+_SWITCH_AMPLITUDE = 0.05
+
+
+@dataclass(frozen=True)
+class PlateLevel:
+    """One mesh of the ladder: refinements, DOFs, Newton iterations and the estimated quantities."""
+
+    refinements: int
+    dofs: int
+    iterations: int
+    values: dict[str, float]
+
+
+@dataclass(frozen=True)
+class GelPlateSolution:
+    """The plate model's answer for a layered gel plate.
+
+    Attributes
+    ----------
+    gel : GelSection
+        Section, swollen planform, natural curvature.
+    planform : str
+    state : PlateState
+        The reported state (finest level; after a branch switch, the state reached).
+    stability : dict of str to ClassStability
+        At the reported state, by reflection class.
+    errors : dict of str to float
+        Absolute error bars of :data:`PLATE_QUANTITIES` (1/m, 1/m^2), from the ladder.
+    convergence : dict of str to Convergence
+        The observed orders and regimes behind ``errors``.
+    levels : tuple of PlateLevel
+        The ladder, coarsest first.
+    switched_from : PlateState or None
+        The unstable symmetric state a branch switch started from.
+    wall_time_s : float
+    """
+
+    gel: GelSection
+    planform: str
+    state: PlateState
+    stability: dict[str, ClassStability]
+    errors: dict[str, float]
+    convergence: dict[str, Convergence]
+    levels: tuple[PlateLevel, ...]
+    switched_from: PlateState | None
+    wall_time_s: float
+
+    @property
+    def stable(self) -> bool:
+        return all(s.negative == 0 for s in self.stability.values())
+
+    @property
+    def negative_directions_by_class(self) -> dict[str, int]:
+        return {c: s.negative for c, s in self.stability.items()}
+
+
+def _values(state: PlateState) -> dict[str, float]:
+    return {"kappa_1": state.kappa_1, "kappa_2": state.kappa_2, "gaussian_curvature": state.gaussian_curvature}
+
+
+def _symmetric_state(problem: VonKarmanPlate) -> PlateState:
+    """The symmetric state at the section's natural curvature: Newton from flat, else continuation."""
+    try:
+        return solve_plate(problem)
+    except SolverError as first:
+        target = problem.section.natural_curvature
+        for steps in _CONTINUATION:
+            def family(s):
+                return problem.section.with_natural_curvature(s * target)
+            try:
+                return follow_branch(problem, family, np.linspace(1 / steps, 1, steps))[-1]
+            except SolverError:
+                continue
+        raise SolverError(f"plate model: no symmetric state from the flat plate ({first}) nor by continuation "
+                          f"in {_CONTINUATION[-1]} steps of the natural curvature") from first
+
+
+def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int = DEFAULT_REFINEMENTS,
+                    curvature_model: str = DEFAULT_PLATE_CURVATURE, switch: bool = True) -> GelPlateSolution:
+    """Solve a layered gel plate with the plate model, with error bars.
+
+    Parameters
+    ----------
+    plate : LayeredPlate
+        Isotropic layers, bottom first; its planform (rectangle, disk or ellipse).
+    bath : Bath
+    refinements : int
+        Of the reported quarter mesh, 3 to 7; the two coarser levels are the error probes.
+    curvature_model : str
+        The natural curvature (:func:`~platetheory.plate.gel.gel_section`).
+    switch : bool
+        Follow the symmetric class's lowest mode where it is unstable.
+
+    Raises
+    ------
+    ParameterError
+        Bad ``refinements``, fibre-reinforced layers, or an unknown model.
+    SolverError
+        Newton or the branch switch failed (the message says what to try).
+    """
+    if isinstance(refinements, bool) or not isinstance(refinements, int) or not 3 <= refinements <= MAX_REFINEMENTS:
+        raise ParameterError("refinements", refinements, f"an integer in [3, {MAX_REFINEMENTS}]")
+    t0 = time.perf_counter()
+    gel = gel_section(plate, bath, curvature_model)
+    levels = []
+    half = min(gel.length, gel.width) / 2
+    for level in range(refinements - 2, refinements + 1):
+        problem = VonKarmanPlate(quarter_mesh(plate.planform, gel.length, gel.width, level), gel.section)
+        state = symmetric = _symmetric_state(problem)
+        iterations = state.iterations
+        if switch:
+            # every level switches, so that the ladder measures the branch reported
+            ss = plate_stability(problem, state, classes=("SS",))["SS"]
+            if ss.negative:
+                state = switch_branch(problem, state, ss.modes[:, 0], _SWITCH_AMPLITUDE * half)
+                iterations += state.iterations
+        levels.append(PlateLevel(level, problem.size, iterations, _values(state)))
+    counts = tuple(float(2 ** lv.refinements) for lv in levels)
+    convergence = {q: three_level_error(tuple(lv.values[q] for lv in levels), counts) for q in PLATE_QUANTITIES}
+    stability = plate_stability(problem, state)
+    switched_from = None if state is symmetric else symmetric
+    return GelPlateSolution(gel, plate.planform, state, stability, {q: c.error for q, c in convergence.items()},
+                            convergence, tuple(levels), switched_from, time.perf_counter() - t0)

@@ -1,0 +1,107 @@
+"""Quarter-plate meshes and the reflection classes of the plate model.
+
+The plate's planforms are symmetric about both axes, so a state of one reflection class is
+exact on the quarter ``x, y >= 0`` with the class's conditions on the two cut lines. A class
+is named by its parity under ``x -> -x`` and then ``y -> -y`` (``S`` symmetric, ``A``
+antisymmetric) of the transverse displacement ``w``; the in-plane displacement transforms
+as a vector: for ``S`` in ``x``, ``u_1`` is odd in ``x`` and ``u_2`` even, for ``A`` the reverse.
+The symmetric shapes (dome, cap, side roll) are ``SS``; the twist is ``AA``.
+"""
+
+import numpy as np
+import skfem
+from numpy.typing import NDArray
+
+from .._validate import check_real
+from ..errors import ParameterError
+from ..models import PLANFORMS
+
+__all__ = ["REFLECTION_CLASSES", "quarter_mesh", "class_constraints"]
+
+REFLECTION_CLASSES = ("SS", "AS", "SA", "AA")
+
+MAX_REFINEMENTS = 7
+
+# Argyris vertex DOFs that vanish on a cut line, by the parity of w across it; index 0 of
+# each pair is the cut normal to x (the line x = 0), 1 the line y = 0
+_ARGYRIS_ZERO = {
+    "S": (("u_x", "u_xy"), ("u_y", "u_xy")),
+    "A": (("u", "u_y", "u_xx", "u_yy"), ("u", "u_x", "u_xx", "u_yy")),
+}
+_ARGYRIS_ORDER = ("u", "u_x", "u_y", "u_xx", "u_xy", "u_yy")
+
+
+def quarter_mesh(planform: str, length: float, width: float, refinements: int) -> skfem.MeshTri:
+    """The quarter ``[0, length/2] x [0, width/2]`` of a planform, triangulated.
+
+    A disk or ellipse is the first quadrant of scikit-fem's circle mesh (edges on both axes,
+    symmetric about the diagonal) scaled to the semi-axes; a rectangle is the diagonal-
+    symmetric square mesh scaled to the half sides. Each refinement quarters every triangle.
+
+    Parameters
+    ----------
+    planform : str
+        ``"rectangle"``, ``"disk"`` or ``"ellipse"``.
+    length, width : float
+        Full extents along x and y (m); a disk's are its diameter.
+    refinements : int
+        1 to 7.
+
+    >>> quarter_mesh("disk", 2.0, 2.0, 3).t.shape
+    (3, 64)
+    """
+    if planform not in PLANFORMS:
+        raise ParameterError("planform", planform, ", ".join(PLANFORMS))
+    a = check_real("length", length, 0, lo_open=True, unit="m") / 2
+    b = check_real("width", width, 0, lo_open=True, unit="m") / 2
+    if planform == "disk" and a != b:
+        raise ParameterError("width", width, f"equal to length ({length}) for a disk")
+    if isinstance(refinements, bool) or not isinstance(refinements, int) or not 1 <= refinements <= MAX_REFINEMENTS:
+        raise ParameterError("refinements", refinements, f"an integer in [1, {MAX_REFINEMENTS}]")
+    if planform == "rectangle":
+        mesh = skfem.MeshTri.init_sqsymmetric().refined(refinements - 1)
+    else:
+        full = skfem.MeshTri.init_circle(refinements)
+        centroids = full.p[:, full.t].mean(axis=1)
+        mesh = full.restrict(np.nonzero((centroids[0] > 0) & (centroids[1] > 0))[0])
+    return skfem.MeshTri(mesh.p * np.array([[a], [b]]), mesh.t)
+
+
+def _line_facets(mesh: skfem.MeshTri, axis: int) -> NDArray[np.int64]:
+    tol = 1e-12 * np.abs(mesh.p).max()
+    return mesh.facets_satisfying(lambda x: np.abs(x[axis]) <= tol)
+
+
+def class_constraints(mesh: skfem.MeshTri, ubasis: skfem.Basis, wbasis: skfem.Basis,
+                      reflection_class: str) -> NDArray[np.int64]:
+    """Indices, in the unknown vector ``[u; w]``, fixed at zero for a reflection class.
+
+    The cut-line conditions of the class, and one DOF for each rigid motion the class
+    contains, so that the Hessian on the other DOFs has the inertia of the full one:
+    ``SS`` the translation in ``w``, ``AS`` (``SA``) the rotation about the y (x) axis and the
+    in-plane translation along x (y), ``AA`` the in-plane rotation.
+    """
+    if reflection_class not in REFLECTION_CLASSES:
+        raise ParameterError("reflection_class", reflection_class, ", ".join(REFLECTION_CLASSES))
+    offset = ubasis.N
+    fixed = []
+    for axis, parity in enumerate(reflection_class):
+        facets = _line_facets(mesh, axis)
+        # u_axis is odd across the line when w is even (S), the other component when w is odd
+        component = f"u^{axis + 1}" if parity == "S" else f"u^{2 - axis}"
+        fixed.append(ubasis.get_dofs(facets).all([component]))
+        names = list(_ARGYRIS_ZERO[parity][axis]) + (["u_n"] if parity == "S" else [])
+        fixed.append(offset + wbasis.get_dofs(facets).all(names))
+    origin = int(np.argmin(np.hypot(*mesh.p)))
+    rigid_w = {"SS": "u", "AS": "u_x", "SA": "u_y"}
+    rigid_u = {"AS": 0, "SA": 1}
+    if reflection_class in rigid_w:
+        fixed.append([offset + wbasis.nodal_dofs[_ARGYRIS_ORDER.index(rigid_w[reflection_class]), origin]])
+    if reflection_class in rigid_u:
+        fixed.append([ubasis.nodal_dofs[rigid_u[reflection_class], origin]])
+    if reflection_class == "AA":
+        # u_1 = -y of the rotation, fixed at the far vertex of the line x = 0
+        on_axis = np.nonzero(np.abs(mesh.p[0]) <= 1e-12 * np.abs(mesh.p).max())[0]
+        far = on_axis[np.argmax(mesh.p[1, on_axis])]
+        fixed.append([ubasis.nodal_dofs[0, far]])
+    return np.unique(np.concatenate([np.asarray(f, dtype=np.int64) for f in fixed]))

@@ -1,0 +1,185 @@
+"""The von Kármán plate on a quarter mesh: energy, residual and Hessian.
+
+Unknowns: the in-plane displacement ``u`` (vector quartic Lagrange, enough to cancel the
+compatible part of ``1/2 grad w (x) grad w`` for a quadratic ``w`` exactly) and the
+transverse displacement ``w`` (C1 Argyris quintic triangles, so the curvature ``grad grad w``
+is square-integrable). The energy of the quarter plate (J) is
+
+    Pi = int 1/2 (e - e0)^T s A (e - e0) + 1/2 (k - k0)^T s^3 D (k - k0) dA,
+    e = sym grad u + 1/2 grad w (x) grad w,      k = grad grad w,
+
+in Voigt form (engineering shear), ``s`` the thickness profile, ``e0`` and ``k0`` the
+section's natural strain and curvature. Moderate rotations: the membrane strain keeps only
+the quadratic term of ``w``, so slopes must stay small (``|grad w| << 1``).
+"""
+
+import numpy as np
+import skfem
+from numpy.typing import NDArray
+from scipy import sparse
+
+from .section import PlateSection
+
+__all__ = ["VonKarmanPlate", "DEFAULT_INTORDER"]
+
+# Quadrature order of the triangle rules: products of quartic slopes, exact for the
+# quadratic shapes of the uniform-curvature tests; raising it to 10 changes the Mansfield
+# critical curvature by < 1e-9 (tests/test_plate.py)
+DEFAULT_INTORDER = 8
+
+
+# Field arrays end in (nel, nqp); the Voigt helpers act on the axes just before those, so a
+# leading axis of local basis functions passes through
+
+def _voigt_of_gradient(g):
+    """Voigt strain of a displacement gradient ``g[..., i, j, :, :] = d u_i / d x_j``."""
+    return np.stack([g[..., 0, 0, :, :], g[..., 1, 1, :, :], g[..., 0, 1, :, :] + g[..., 1, 0, :, :]], axis=-3)
+
+
+def _voigt_of_slopes(a, b):
+    """Voigt form of ``sym(a (x) b)`` (engineering shear ``a_1 b_2 + a_2 b_1``) of two slope fields."""
+    a0, a1, b0, b1 = a[..., 0, :, :], a[..., 1, :, :], b[..., 0, :, :], b[..., 1, :, :]
+    return np.stack([a0 * b0, a1 * b1, a0 * b1 + a1 * b0], axis=-3)
+
+
+def _voigt_of_hessian(h):
+    return np.stack([h[..., 0, 0, :, :], h[..., 1, 1, :, :], 2 * h[..., 0, 1, :, :]], axis=-3)
+
+
+def _times(matrix, field):
+    """``matrix @ field`` of a Voigt matrix (3, 3) with a Voigt field (3, nel, nqp)."""
+    return np.einsum("ij,j...->i...", matrix, field)
+
+
+def _dot(a, b):
+    return np.einsum("i...,i...->...", a, b)
+
+
+def _assemble_matrix(rows, cols, blocks, shape):
+    """Global sparse matrix of element blocks (nel, n_rows_local, n_cols_local)."""
+    r = np.broadcast_to(rows.T[:, :, None], blocks.shape)
+    c = np.broadcast_to(cols.T[:, None, :], blocks.shape)
+    return sparse.coo_matrix((blocks.ravel(), (r.ravel(), c.ravel())), shape=shape).tocsr()
+
+
+def _assemble_vector(rows, blocks, size):
+    return np.bincount(rows.T.ravel(), weights=blocks.ravel(), minlength=size)
+
+
+class VonKarmanPlate:
+    """A von Kármán plate of one section on one quarter mesh.
+
+    Parameters
+    ----------
+    mesh : skfem.MeshTri
+        The quarter plate (:func:`~platetheory.plate.mesh.quarter_mesh`), in m.
+    section : PlateSection
+        Stiffness, thickness profile, natural strain and curvature.
+    intorder : int
+        Quadrature order.
+
+    Notes
+    -----
+    The unknown vector is ``x = [u; w]`` (``u`` first, :attr:`n_u` entries); every method
+    takes and returns SI quantities of the quarter plate.
+    """
+
+    def __init__(self, mesh: skfem.MeshTri, section: PlateSection, intorder: int = DEFAULT_INTORDER):
+        self.mesh = mesh
+        self.ubasis = skfem.Basis(mesh, skfem.ElementVector(skfem.ElementTriP4()), intorder=intorder)
+        self.wbasis = skfem.Basis(mesh, skfem.ElementTriArgyris(), quadrature=self.ubasis.quadrature)
+        self.n_u = int(self.ubasis.N)
+        self.size = self.n_u + int(self.wbasis.N)
+        self.section = section
+        x = np.asarray(self.ubasis.global_coordinates())
+        self._s = section.profile(x[0], x[1])
+        self._dx = self.ubasis.dx
+        # the local basis functions at the quadrature points, local index first
+        self._uval = np.stack([np.asarray(phi[0]) for phi in self.ubasis.basis])
+        self._ugrad = np.stack([phi[0].grad for phi in self.ubasis.basis])
+        self._wval = np.stack([np.asarray(phi[0]) for phi in self.wbasis.basis])
+        self._wgrad = np.stack([phi[0].grad for phi in self.wbasis.basis])
+        self._whess = np.stack([phi[0].hess for phi in self.wbasis.basis])
+        self._bu = _voigt_of_gradient(self._ugrad)
+        self._bk = _voigt_of_hessian(self._whess)
+        self._uu_cache: tuple[NDArray[np.float64], sparse.csr_matrix] | None = None
+
+    def with_section(self, section: PlateSection) -> "VonKarmanPlate":
+        """The same mesh and bases with another section (same thickness profile: bases reused)."""
+        other = object.__new__(VonKarmanPlate)
+        other.__dict__.update(self.__dict__)
+        other.section = section
+        if section.thickness_profile is not self.section.thickness_profile:
+            x = np.asarray(self.ubasis.global_coordinates())
+            other._s = section.profile(x[0], x[1])
+            other._uu_cache = None
+        return other
+
+    def split(self, x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(u, w)`` DOF vectors of the unknown vector."""
+        return x[:self.n_u], x[self.n_u:]
+
+    def _fields(self, x):
+        """Slopes, strains and stress resultants at the quadrature points (shapes (2|3, nel, nqp))."""
+        u, w = self.split(x)
+        sec = self.section
+        ue, we = u[self.ubasis.element_dofs], w[self.wbasis.element_dofs]
+        ugrad = np.einsum("ie,iabeq->abeq", ue, self._ugrad)
+        slope = np.einsum("ie,iaeq->aeq", we, self._wgrad)
+        hess = np.einsum("ie,iabeq->abeq", we, self._whess)
+        strain = _voigt_of_gradient(ugrad) + _voigt_of_slopes(slope, slope) / 2 - sec.natural_strain[:, None, None]
+        bend = _voigt_of_hessian(hess) - sec.natural_curvature[:, None, None]
+        force = self._s * _times(sec.stretching, strain)
+        moment = self._s ** 3 * _times(sec.bending, bend)
+        return slope, strain, bend, force, moment
+
+    def energy(self, x: NDArray[np.float64]) -> float:
+        """Elastic energy of the quarter plate (J)."""
+        _, strain, bend, force, moment = self._fields(x)
+        return float(((_dot(force, strain) + _dot(moment, bend)) * self._dx).sum() / 2)
+
+    def residual(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Gradient of :meth:`energy` (N, or N m for the derivative DOFs of ``w``)."""
+        slope, _, _, force, moment = self._fields(x)
+        ru = np.einsum("aeq,iaeq,eq->ei", force, self._bu, self._dx, optimize=True)
+        bw = _voigt_of_slopes(slope, self._wgrad)
+        rw = (np.einsum("aeq,iaeq,eq->ei", force, bw, self._dx, optimize=True)
+              + np.einsum("aeq,iaeq,eq->ei", moment, self._bk, self._dx, optimize=True))
+        return np.concatenate([_assemble_vector(self.ubasis.element_dofs, ru, self.n_u),
+                               _assemble_vector(self.wbasis.element_dofs, rw, self.wbasis.N)])
+
+    def hessian(self, x: NDArray[np.float64]) -> sparse.csr_matrix:
+        """Hessian of :meth:`energy`, symmetric, shape (size, size)."""
+        slope, _, _, force, _ = self._fields(x)
+        sec = self.section
+        bw = _voigt_of_slopes(slope, self._wgrad)
+        abw = self._s * np.einsum("ab,ibeq->iaeq", sec.stretching, bw)
+        wu = np.einsum("jaeq,iaeq,eq->eij", abw, self._bu, self._dx, optimize=True)
+        # geometric term: N : sym(grad dw (x) grad v)
+        n_tensor = np.array([[force[0], force[2]], [force[2], force[1]]])
+        ww = (np.einsum("jaeq,iaeq,eq->eij", abw, bw, self._dx, optimize=True)
+              + np.einsum("iaeq,abeq,jbeq,eq->eij", self._wgrad, n_tensor, self._wgrad, self._dx, optimize=True)
+              + np.einsum("iaeq,ab,jbeq,eq->eij", self._bk, sec.bending, self._bk, self._s ** 3 * self._dx,
+                          optimize=True))
+        ue, we = self.ubasis.element_dofs, self.wbasis.element_dofs
+        shape_uw = (self.n_u, self.wbasis.N)
+        uw = _assemble_matrix(ue, we, wu, shape_uw)
+        return sparse.bmat([[self._uu(), uw], [uw.T, _assemble_matrix(we, we, ww, (self.wbasis.N,) * 2)]],
+                           format="csr")
+
+    def _uu(self) -> sparse.csr_matrix:
+        """The in-plane block: linear, the same at every state of one section's stiffness."""
+        if self._uu_cache is None or self._uu_cache[0] is not self.section.stretching:
+            k = np.einsum("iaeq,ab,jbeq,eq->eij", self._bu, self.section.stretching, self._bu, self._s * self._dx,
+                          optimize=True)
+            self._uu_cache = (self.section.stretching,
+                              _assemble_matrix(self.ubasis.element_dofs, self.ubasis.element_dofs, k, (self.n_u,) * 2))
+        return self._uu_cache[1]
+
+    def mass(self) -> sparse.csr_matrix:
+        """The L2 mass matrix of ``[u; w]`` (m^2), the metric of the stability eigenproblem."""
+        mu = np.einsum("iaeq,jaeq,eq->eij", self._uval, self._uval, self._dx, optimize=True)
+        mw = np.einsum("ieq,jeq,eq->eij", self._wval, self._wval, self._dx, optimize=True)
+        ue, we = self.ubasis.element_dofs, self.wbasis.element_dofs
+        return sparse.block_diag([_assemble_matrix(ue, ue, mu, (self.n_u,) * 2),
+                                  _assemble_matrix(we, we, mw, (self.wbasis.N,) * 2)], format="csr")
