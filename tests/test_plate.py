@@ -8,8 +8,10 @@ import pytest
 
 from platetheory.errors import ParameterError, SolverError
 from platetheory.mansfield import mansfield_critical_curvature, mansfield_curvatures
-from platetheory.plate import (REFLECTION_CLASSES, PlateSection, VonKarmanPlate, isotropic_section,
-                               lenticular_profile, plate_stability, quarter_mesh, solve_plate)
+from platetheory.models import bilayer
+from platetheory.plate import (REFLECTION_CLASSES, KoiterPlate, PlateSection, VonKarmanPlate, gel_section,
+                               isotropic_section, lenticular_profile, plate_model, plate_stability, quarter_mesh,
+                               solve_gel_plate, solve_plate)
 from platetheory.plate.branch import critical_point, switch_branch
 from platetheory.plate.checks import lenticular_disk_check
 
@@ -21,12 +23,14 @@ def _anisotropic_section(rng):
                         rng.standard_normal(3), lambda x, y: 1 + 0.3 * x - 0.2 * y ** 2)
 
 
+@pytest.mark.parametrize("kinematics", ["von-karman", "koiter"])
 @pytest.mark.parametrize("planform", ["rectangle", "disk", "ellipse"])
-def test_residual_and_hessian_are_the_derivatives_of_the_energy(planform):
+def test_residual_and_hessian_are_the_derivatives_of_the_energy(planform, kinematics):
     rng = np.random.default_rng(3)
     width = 2.0 if planform == "disk" else 1.2
-    problem = VonKarmanPlate(quarter_mesh(planform, 2.0, width, 2), _anisotropic_section(rng))
-    x = rng.standard_normal(problem.size) * 1e-2
+    problem = plate_model(kinematics, quarter_mesh(planform, 2.0, width, 2), _anisotropic_section(rng))
+    # Koiter: rotations of order 0.1-1 rad, where its normal's derivatives matter
+    x = rng.standard_normal(problem.size) * (5e-2 if kinematics == "koiter" else 1e-2)
     d = rng.standard_normal(problem.size) * 1e-2
     h = 1e-5
     fd_energy = (problem.energy(x + h * d) - problem.energy(x - h * d)) / (2 * h)
@@ -51,6 +55,28 @@ def test_a_developable_natural_shape_is_reached_exactly_with_zero_energy():
     assert state.centre_curvature == pytest.approx([k, 0.0, 0.0], abs=1e-9)
     assert state.mean_curvature == pytest.approx([k, 0.0, 0.0], abs=1e-9)
     assert state.kappa_1 == pytest.approx(k) and state.gaussian_curvature == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_koiter_plate_is_indifferent_to_rigid_motions_and_rolls_without_stretching():
+    mesh = quarter_mesh("rectangle", 1.0, 0.6, 2)
+    problem = KoiterPlate(mesh, isotropic_section(1e6, 0.3, 1e-2))
+    # a finite rotation of the flat plate (linear in x, so exact in the element space) costs nothing
+    c, s_ = np.cos(0.7), np.sin(0.7)
+    rotation = np.array([[1.0, 0.0, 0.0], [0.0, c, -s_], [0.0, s_, c]]) @ np.array([[c, 0.0, s_], [0.0, 1.0, 0.0],
+                                                                                    [-s_, 0.0, c]])
+    displacement = rotation - np.eye(3)
+    x = np.concatenate([problem.basis.project(lambda p, c=c: displacement[c, 0] * p[0] + displacement[c, 1] * p[1])
+                        for c in range(3)])
+    # the energy of a membrane strain of 1e-6 would be 1e-12 A area; what is left is the projection's roundoff
+    assert problem.energy(x) <= 1e-12 * problem.section.stretching[0, 0] * 0.5 * 0.3
+    # a roll of kappa L/2 = 1.5 rad: von Kármán cannot, Koiter reaches it with the natural curvature
+    k = 3.0
+    roll = KoiterPlate(mesh, isotropic_section(1e6, 0.3, 1e-2, (k, 0.0, 0.0)))
+    state = solve_plate(roll)
+    assert state.kappa_1 == pytest.approx(k, rel=1e-3) and abs(state.kappa_2) < 1e-3 * k
+    assert state.max_rotation == pytest.approx(1.5, rel=1e-2)
+    # bending a cylinder exactly costs no stretching: what is left is the element's error, small
+    assert state.energy <= 1e-6 * roll.section.bending[0, 0] * k ** 2 * 0.6
 
 
 def test_every_class_of_the_flat_unstressed_plate_is_stable_once_its_rigid_motions_are_fixed():
@@ -109,6 +135,13 @@ def test_the_lenticular_disk_reproduces_mansfield_within_half_a_percent_and_conv
     assert abs(fine.critical_error) < abs(coarse.critical_error) / 4
 
 
+def test_koiter_and_von_karman_agree_on_mansfield_where_rotations_are_small():
+    # slopes of order k0 a = 0.05 there: the kinematics differ at their square, 0.25 %
+    koiter = lenticular_disk_check(2, kinematics="koiter")
+    assert abs(koiter.critical_error) < 5e-3 and max(map(abs, koiter.post_critical_errors)) < 5e-3
+    assert koiter.critical_curvature == pytest.approx(lenticular_disk_check(2).critical_curvature, rel=1e-3)
+
+
 def test_the_isotropic_disk_loses_stability_in_the_side_roll_and_the_twist_at_once():
     kc = mansfield_critical_curvature(0.01, 1.0, 0.3)
     section = isotropic_section(1.0, 0.3, 0.01, thickness_profile=lenticular_profile(1.0))
@@ -133,6 +166,45 @@ def test_the_isotropic_disk_loses_stability_in_the_side_roll_and_the_twist_at_on
         switch_branch(past, cap, in_plane, 1e-2)
 
 
+SMALL_MISMATCH = dict(bottom_modulus=1e7, alpha=0.95, beta=0.6, thickness=7e-4)
+
+
+def test_the_gel_plate_agrees_with_3d_where_the_layers_barely_differ():
+    solution = solve_gel_plate(bilayer(**SMALL_MISMATCH))
+    assert solution.stable and solution.switched_from is None and solution.warnings == ()
+    # the 3D model of this plate (16x1, tol 0.002): -9.6104 +- 0.0005 1/m; the plate is 0.05 % off where
+    # the layers' swelling misfit is 0.6 % (the drained laminate is exact to first order in it)
+    assert solution.state.kappa_1 == pytest.approx(-9.6104, rel=2e-3)
+    assert solution.errors["kappa_1"] < 1e-4 * abs(solution.state.kappa_1)
+
+
+@pytest.mark.slow
+def test_the_gel_plate_error_bar_covers_the_next_mesh():
+    plate = bilayer(**SMALL_MISMATCH)
+    solution = solve_gel_plate(plate, refinements=3)
+    finer = solve_gel_plate(plate, refinements=4, switch=False)
+    error = abs(solution.state.kappa_1 - finer.state.kappa_1)
+    assert error <= solution.errors["kappa_1"] <= 20 * max(error, 1e-7 * abs(finer.state.kappa_1))
+
+
+def test_a_gel_section_is_the_drained_laminate_of_its_layers():
+    g = gel_section(bilayer(1e7, 0.7, 0.6, 7e-4))
+    a, d = g.section.stretching, g.section.bending
+    # isotropic: A_11 = A_22, A_33 = (A_11 - A_12)/2, the same for D
+    for m in (a, d):
+        assert m[0, 0] == pytest.approx(m[1, 1]) and m[2, 2] == pytest.approx((m[0, 0] - m[0, 1]) / 2, rel=1e-3)
+    # stiffness over the swollen thickness: between the layers' plane-stress moduli
+    swollen = sum(mod.stretch * f for mod, f in zip(g.moduli, (0.4, 0.6))) * 7e-4
+    moduli = [mod.young_modulus for mod in g.moduli]
+    assert min(moduli) < a[0, 0] * (1 - (a[0, 1] / a[0, 0]) ** 2) / swollen < max(moduli)
+    assert g.length == pytest.approx(g.reference_stretch * 1e-2)
+    assert g.section.natural_curvature[0] == pytest.approx(-g.natural_curvature)
+    with pytest.raises(ParameterError, match="curvature_model"):
+        gel_section(bilayer(1e7, 0.7, 0.6, 7e-4), curvature_model="beam")
+    with pytest.raises(ParameterError, match="refinements"):
+        solve_gel_plate(bilayer(1e7, 0.7, 0.6, 7e-4), refinements=2)
+
+
 def test_bad_input_is_refused_naming_the_parameter():
     with pytest.raises(ParameterError, match="planform"):
         quarter_mesh("square", 1.0, 1.0, 2)
@@ -149,6 +221,10 @@ def test_bad_input_is_refused_naming_the_parameter():
         solve_plate(problem, "XY")
     with pytest.raises(ParameterError, match="start"):
         solve_plate(problem, start=np.zeros(3))
+    with pytest.raises(ParameterError, match="kinematics"):
+        plate_model("kirchhoff", quarter_mesh("disk", 1.0, 1.0, 1), isotropic_section(1.0, 0.3, 0.01))
+    with pytest.raises(ParameterError, match="reflection_class"):
+        KoiterPlate(quarter_mesh("disk", 1.0, 1.0, 1), isotropic_section(1.0, 0.3, 0.01)).constraints("S")
 
 
 def test_newton_that_cannot_converge_says_what_to_try():

@@ -17,7 +17,7 @@ from .._validate import check_real
 from ..errors import ParameterError, SolverError
 from .section import PlateSection
 from .solve import PlateState, plate_stability, solve_plate
-from .vonkarman import VonKarmanPlate
+from .model import PlateModel
 
 __all__ = ["PlateCriticalPoint", "follow_branch", "critical_point", "switch_branch"]
 
@@ -55,7 +55,7 @@ class PlateCriticalPoint:
     wall_time_s: float
 
 
-def follow_branch(problem: VonKarmanPlate, section_at: SectionFamily, values: Iterable[float],
+def follow_branch(problem: PlateModel, section_at: SectionFamily, values: Iterable[float],
                   start: PlateState | None = None, reflection_class: str = "SS") -> list[PlateState]:
     """Solve at each parameter value in turn, each solve warm-started from the last state."""
     states = []
@@ -67,7 +67,7 @@ def follow_branch(problem: VonKarmanPlate, section_at: SectionFamily, values: It
     return states
 
 
-def critical_point(problem: VonKarmanPlate, section_at: SectionFamily, lo: float, hi: float,
+def critical_point(problem: PlateModel, section_at: SectionFamily, lo: float, hi: float,
                    reflection_class: str = "SS", stations: int = 5, rtol: float = 1e-5,
                    branch_class: str = "SS") -> PlateCriticalPoint:
     """The first value in ``[lo, hi]`` where ``reflection_class`` loses stability on the branch.
@@ -131,7 +131,7 @@ def critical_point(problem: VonKarmanPlate, section_at: SectionFamily, lo: float
                               len(record), time.perf_counter() - t0)
 
 
-def switch_branch(problem: VonKarmanPlate, state: PlateState, mode: NDArray[np.float64], amplitude: float,
+def switch_branch(problem: PlateModel, state: PlateState, mode: NDArray[np.float64], amplitude: float,
                   reflection_class: str = "SS") -> PlateState:
     """An equilibrium reached from ``state`` pushed along ``mode``.
 
@@ -145,9 +145,7 @@ def switch_branch(problem: VonKarmanPlate, state: PlateState, mode: NDArray[np.f
         past the critical point, is needed.
     """
     amplitude = check_real("amplitude", amplitude, 0, lo_open=True, unit="m")
-    _, w = problem.split(mode)
-    value_dofs = problem.wbasis.nodal_dofs[0]
-    scale = np.abs(w[value_dofs]).max()
+    scale = np.abs(problem.deflection(mode)).max()
     if scale == 0:
         raise ParameterError("mode", "a mode without deflection", "a mode that moves the plate out of plane")
     found = solve_plate(problem, reflection_class, state.dofs + amplitude / scale * mode)

@@ -15,8 +15,8 @@ from ..mansfield import mansfield_critical_curvature, mansfield_curvatures
 from .branch import critical_point, follow_branch, switch_branch
 from .mesh import quarter_mesh
 from .section import isotropic_section, lenticular_profile
+from .model import plate_model
 from .solve import solve_plate
-from .vonkarman import VonKarmanPlate
 
 __all__ = ["LenticularDiskCheck", "lenticular_disk_check"]
 
@@ -54,17 +54,20 @@ class LenticularDiskCheck:
 
 
 def lenticular_disk_check(refinements: int = 3, thickness: float = 0.01, radius: float = 1.0,
-                          poisson_ratio: float = 0.3, young_modulus: float = 1.0) -> LenticularDiskCheck:
+                          poisson_ratio: float = 0.3, young_modulus: float = 1.0,
+                          kinematics: str = "von-karman") -> LenticularDiskCheck:
     """Solve Mansfield's disk and compare with the closed forms (FEniCS-Shells' case by default).
 
     The cap is followed from half the closed-form critical curvature; the critical point is
     where the symmetric class's lowest eigenvalue crosses zero; the branch is switched along
-    that mode 5 % past it and followed to twice the closed-form critical curvature.
+    that mode 5 % past it and followed to twice the closed-form critical curvature. The closed
+    forms are von Kármán's (the default kinematics); the Koiter plate differs from them by the
+    rotations it does not neglect, of the order of the slope squared.
     """
     t0 = time.perf_counter()
     closed = mansfield_critical_curvature(thickness, radius, poisson_ratio)
     section = isotropic_section(young_modulus, poisson_ratio, thickness, thickness_profile=lenticular_profile(radius))
-    problem = VonKarmanPlate(quarter_mesh("disk", 2 * radius, 2 * radius, refinements), section)
+    problem = plate_model(kinematics, quarter_mesh("disk", 2 * radius, 2 * radius, refinements), section)
 
     def family(k):
         return section.with_natural_curvature((k, k, 0.0))

@@ -18,8 +18,8 @@ from ..models import Bath, LayeredPlate
 from .branch import follow_branch, switch_branch
 from .gel import DEFAULT_PLATE_CURVATURE, GelSection, gel_section
 from .mesh import MAX_REFINEMENTS, quarter_mesh
-from .solve import ClassStability, PlateState, plate_stability, solve_plate
-from .vonkarman import VonKarmanPlate
+from .model import PlateModel, plate_model
+from .solve import ClassStability, PlateState, plate_stability
 
 __all__ = ["GelPlateSolution", "PlateLevel", "solve_gel_plate", "DEFAULT_REFINEMENTS", "PLATE_QUANTITIES"]
 
@@ -28,10 +28,16 @@ DEFAULT_REFINEMENTS = 3
 
 PLATE_QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature")
 
-# natural-curvature fractions of the continuation used when Newton from the flat plate fails
+# continuation steps in the natural curvature from the flat plate: every level follows the same
+# path, so the ladder stays on one branch (Newton from the flat plate straight to the natural
+# curvature reached other unstable symmetric states at h/L 0.03); more steps where Newton fails
 _CONTINUATION = (4, 16)
 # amplitude of a branch switch, in units of the plate's half-width
 _SWITCH_AMPLITUDE = 0.05
+# rotations (rad) past which the answer is flagged: von Kármán's neglected terms are of order
+# rotation^2 (10 % at 0.3); past a right angle the edge of a Koiter plate curls over
+VON_KARMAN_ROTATION = 0.3
+CURLED_ROTATION = np.pi / 2
 
 
 @dataclass(frozen=True)
@@ -52,7 +58,7 @@ class GelPlateSolution:
     ----------
     gel : GelSection
         Section, swollen planform, natural curvature.
-    planform : str
+    planform, kinematics : str
     state : PlateState
         The reported state (finest level; after a branch switch, the state reached).
     stability : dict of str to ClassStability
@@ -65,17 +71,21 @@ class GelPlateSolution:
         The ladder, coarsest first.
     switched_from : PlateState or None
         The unstable symmetric state a branch switch started from.
+    warnings : tuple of str
+        Where the answer is outside the model's range (rotations) or its bars are not asymptotic.
     wall_time_s : float
     """
 
     gel: GelSection
     planform: str
+    kinematics: str
     state: PlateState
     stability: dict[str, ClassStability]
     errors: dict[str, float]
     convergence: dict[str, Convergence]
     levels: tuple[PlateLevel, ...]
     switched_from: PlateState | None
+    warnings: tuple[str, ...]
     wall_time_s: float
 
     @property
@@ -91,25 +101,25 @@ def _values(state: PlateState) -> dict[str, float]:
     return {"kappa_1": state.kappa_1, "kappa_2": state.kappa_2, "gaussian_curvature": state.gaussian_curvature}
 
 
-def _symmetric_state(problem: VonKarmanPlate) -> PlateState:
-    """The symmetric state at the section's natural curvature: Newton from flat, else continuation."""
-    try:
-        return solve_plate(problem)
-    except SolverError as first:
-        target = problem.section.natural_curvature
-        for steps in _CONTINUATION:
-            def family(s):
-                return problem.section.with_natural_curvature(s * target)
-            try:
-                return follow_branch(problem, family, np.linspace(1 / steps, 1, steps))[-1]
-            except SolverError:
-                continue
-        raise SolverError(f"plate model: no symmetric state from the flat plate ({first}) nor by continuation "
-                          f"in {_CONTINUATION[-1]} steps of the natural curvature") from first
+def _symmetric_state(problem: PlateModel) -> PlateState:
+    """The symmetric state at the section's natural curvature, by continuation from the flat plate."""
+    target = problem.section.natural_curvature
+
+    def family(fraction):
+        return problem.section.with_natural_curvature(fraction * target)
+    failure = None
+    for steps in _CONTINUATION:
+        try:
+            return follow_branch(problem, family, np.linspace(1 / steps, 1, steps))[-1]
+        except SolverError as exc:
+            failure = exc
+    raise SolverError(f"plate model: no symmetric state by continuation in {_CONTINUATION[-1]} steps of the "
+                      f"natural curvature ({failure})") from failure
 
 
 def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int = DEFAULT_REFINEMENTS,
-                    curvature_model: str = DEFAULT_PLATE_CURVATURE, switch: bool = True) -> GelPlateSolution:
+                    curvature_model: str = DEFAULT_PLATE_CURVATURE, switch: bool = True,
+                    kinematics: str = "koiter") -> GelPlateSolution:
     """Solve a layered gel plate with the plate model, with error bars.
 
     Parameters
@@ -123,6 +133,8 @@ def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int =
         The natural curvature (:func:`~platetheory.plate.gel.gel_section`).
     switch : bool
         Follow the symmetric class's lowest mode where it is unstable.
+    kinematics : str
+        ``"koiter"`` (large rotations) or ``"von-karman"`` (:data:`~platetheory.plate.model.KINEMATICS`).
 
     Raises
     ------
@@ -138,7 +150,7 @@ def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int =
     levels = []
     half = min(gel.length, gel.width) / 2
     for level in range(refinements - 2, refinements + 1):
-        problem = VonKarmanPlate(quarter_mesh(plate.planform, gel.length, gel.width, level), gel.section)
+        problem = plate_model(kinematics, quarter_mesh(plate.planform, gel.length, gel.width, level), gel.section)
         state = symmetric = _symmetric_state(problem)
         iterations = state.iterations
         if switch:
@@ -148,9 +160,26 @@ def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int =
                 state = switch_branch(problem, state, ss.modes[:, 0], _SWITCH_AMPLITUDE * half)
                 iterations += state.iterations
         levels.append(PlateLevel(level, problem.size, iterations, _values(state)))
-    counts = tuple(float(2 ** lv.refinements) for lv in levels)
-    convergence = {q: three_level_error(tuple(lv.values[q] for lv in levels), counts) for q in PLATE_QUANTITIES}
+    coarse, middle, fine = levels
+    counts = (2.0 ** coarse.refinements, 2.0 ** middle.refinements, 2.0 ** fine.refinements)
+    convergence = {q: three_level_error((coarse.values[q], middle.values[q], fine.values[q]), counts)
+                   for q in PLATE_QUANTITIES}
     stability = plate_stability(problem, state)
     switched_from = None if state is symmetric else symmetric
-    return GelPlateSolution(gel, plate.planform, state, stability, {q: c.error for q, c in convergence.items()},
-                            convergence, tuple(levels), switched_from, time.perf_counter() - t0)
+    errors = {q: c.error for q, c in convergence.items()}
+    return GelPlateSolution(gel, plate.planform, kinematics, state, stability, errors, convergence, tuple(levels), switched_from, _warnings(kinematics, state, convergence),
+                            time.perf_counter() - t0)
+
+
+def _warnings(kinematics: str, state: PlateState, convergence: dict[str, Convergence]) -> tuple[str, ...]:
+    out = []
+    if kinematics == "von-karman" and state.max_rotation > VON_KARMAN_ROTATION:
+        out.append(f"largest rotation {state.max_rotation:.2f} rad: beyond the moderate rotations of von Kármán "
+                   "kinematics (error of order its square); use kinematics 'koiter'")
+    if state.max_rotation > CURLED_ROTATION:
+        out.append(f"largest rotation {state.max_rotation:.2f} rad: an edge curls past the vertical (the plate "
+                   "model has no self-contact)")
+    for q, c in convergence.items():
+        if c.regime not in ("monotone", "roundoff"):
+            out.append(f"{q}: mesh ladder {c.regime}, its error bar is the cautious bound")
+    return tuple(out)

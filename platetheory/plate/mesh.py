@@ -16,7 +16,7 @@ from .._validate import check_real
 from ..errors import ParameterError
 from ..models import PLANFORMS
 
-__all__ = ["REFLECTION_CLASSES", "quarter_mesh", "class_constraints"]
+__all__ = ["REFLECTION_CLASSES", "quarter_mesh", "class_constraints", "argyris_parity_dofs", "line_vertices"]
 
 REFLECTION_CLASSES = ("SS", "AS", "SA", "AA")
 
@@ -72,6 +72,26 @@ def _line_facets(mesh: skfem.MeshTri, axis: int) -> NDArray[np.int64]:
     return mesh.facets_satisfying(lambda x: np.abs(x[axis]) <= tol)
 
 
+def line_vertices(mesh: skfem.MeshTri, axis: int) -> NDArray[np.int64]:
+    """The vertices on the cut line ``x_axis = 0``, ordered along it."""
+    on = np.nonzero(np.abs(mesh.p[axis]) <= 1e-12 * np.abs(mesh.p).max())[0]
+    return on[np.argsort(mesh.p[1 - axis, on])]
+
+
+def argyris_parity_dofs(mesh: skfem.MeshTri, basis: skfem.Basis, parities: tuple[str, str]) -> NDArray[np.int64]:
+    """The Argyris DOFs of a scalar field that vanish for its parities across the two cut lines.
+
+    ``parities[0]`` is the parity under ``x -> -x`` (``"S"`` even, ``"A"`` odd), ``parities[1]``
+    under ``y -> -y``: an odd field vanishes on the line with its tangential derivatives and its
+    second normal derivative, an even one has zero normal slope (vertex and mid-edge DOFs).
+    """
+    fixed = []
+    for axis, parity in enumerate(parities):
+        names = list(_ARGYRIS_ZERO[parity][axis]) + (["u_n"] if parity == "S" else [])
+        fixed.append(basis.get_dofs(_line_facets(mesh, axis)).all(names))
+    return np.unique(np.concatenate(fixed)).astype(np.int64)
+
+
 def class_constraints(mesh: skfem.MeshTri, ubasis: skfem.Basis, wbasis: skfem.Basis,
                       reflection_class: str) -> NDArray[np.int64]:
     """Indices, in the unknown vector ``[u; w]``, fixed at zero for a reflection class.
@@ -90,8 +110,7 @@ def class_constraints(mesh: skfem.MeshTri, ubasis: skfem.Basis, wbasis: skfem.Ba
         # u_axis is odd across the line when w is even (S), the other component when w is odd
         component = f"u^{axis + 1}" if parity == "S" else f"u^{2 - axis}"
         fixed.append(ubasis.get_dofs(facets).all([component]))
-        names = list(_ARGYRIS_ZERO[parity][axis]) + (["u_n"] if parity == "S" else [])
-        fixed.append(offset + wbasis.get_dofs(facets).all(names))
+    fixed.append(offset + argyris_parity_dofs(mesh, wbasis, (reflection_class[0], reflection_class[1])))
     origin = int(np.argmin(np.hypot(*mesh.p)))
     rigid_w = {"SS": "u", "AS": "u_x", "SA": "u_y"}
     rigid_u = {"AS": 0, "SA": 1}
@@ -101,7 +120,5 @@ def class_constraints(mesh: skfem.MeshTri, ubasis: skfem.Basis, wbasis: skfem.Ba
         fixed.append([ubasis.nodal_dofs[rigid_u[reflection_class], origin]])
     if reflection_class == "AA":
         # u_1 = -y of the rotation, fixed at the far vertex of the line x = 0
-        on_axis = np.nonzero(np.abs(mesh.p[0]) <= 1e-12 * np.abs(mesh.p).max())[0]
-        far = on_axis[np.argmax(mesh.p[1, on_axis])]
-        fixed.append([ubasis.nodal_dofs[0, far]])
+        fixed.append([ubasis.nodal_dofs[0, line_vertices(mesh, 0)[-1]]])
     return np.unique(np.concatenate([np.asarray(f, dtype=np.int64) for f in fixed]))

@@ -15,8 +15,8 @@ from scipy import sparse
 from scipy.sparse import linalg as splinalg
 
 from ..errors import ParameterError, SolverError
-from .mesh import REFLECTION_CLASSES, class_constraints
-from .vonkarman import VonKarmanPlate
+from .mesh import REFLECTION_CLASSES
+from .model import PlateModel
 
 __all__ = ["PlateState", "ClassStability", "solve_plate", "plate_stability", "MAX_ITERATIONS"]
 
@@ -43,6 +43,9 @@ class PlateState:
         ``(w_xx, w_yy, w_xy)`` averaged over the plate (1/m).
     iterations, residual_norm, wall_time_s :
         Newton iterations, final residual (2-norm over the free DOFs) and wall time (s).
+    max_rotation : float
+        Largest rotation of the normal from the reference's (rad): the range check of the
+        von Kármán kinematics (small against 1), a measure of curling for Koiter's.
     """
 
     dofs: NDArray[np.float64]
@@ -53,7 +56,7 @@ class PlateState:
     iterations: int
     residual_norm: float
     wall_time_s: float
-    max_slope: float = field(default=0.0)
+    max_rotation: float = field(default=0.0)
 
     @property
     def principal_curvatures(self) -> tuple[float, float]:
@@ -108,31 +111,19 @@ def _check_class(reflection_class: str) -> None:
         raise ParameterError("reflection_class", reflection_class, ", ".join(REFLECTION_CLASSES))
 
 
-def _free(problem: VonKarmanPlate, reflection_class: str) -> NDArray[np.int64]:
-    fixed = class_constraints(problem.mesh, problem.ubasis, problem.wbasis, reflection_class)
+def _free(problem: PlateModel, reflection_class: str) -> NDArray[np.int64]:
+    fixed = problem.constraints(reflection_class)
     return np.setdiff1d(np.arange(problem.size), fixed)
 
 
-def _measure(problem: VonKarmanPlate, x: NDArray[np.float64]) -> tuple[NDArray, NDArray, float]:
-    _, w = problem.split(x)
-    origin = int(np.argmin(np.hypot(*problem.mesh.p)))
-    centre = w[problem.wbasis.nodal_dofs[3:, origin]][[0, 2, 1]]
-    field_w = problem.wbasis.interpolate(w)
-    weights = problem.wbasis.dx
-    area = weights.sum()
-    hess = field_w.hess
-    mean = np.array([(hess[0, 0] * weights).sum(), (hess[1, 1] * weights).sum(), (hess[0, 1] * weights).sum()]) / area
-    return centre, mean, float(np.abs(field_w.grad).max())
-
-
-def solve_plate(problem: VonKarmanPlate, reflection_class: str = "SS", start: NDArray[np.float64] | None = None,
+def solve_plate(problem: PlateModel, reflection_class: str = "SS", start: NDArray[np.float64] | None = None,
                 max_iterations: int = MAX_ITERATIONS) -> PlateState:
     """An equilibrium of the plate in one reflection class by Newton's method.
 
     Parameters
     ----------
-    problem : VonKarmanPlate
-        Mesh, bases and section.
+    problem : PlateModel
+        Mesh, bases and section (:data:`~platetheory.plate.model.KINEMATICS`).
     reflection_class : str
         One of :data:`~platetheory.plate.mesh.REFLECTION_CLASSES`; ``"SS"`` for the
         symmetric shapes.
@@ -174,15 +165,15 @@ def solve_plate(problem: VonKarmanPlate, reflection_class: str = "SS", start: ND
         x[free] += step
         if np.abs(step).max() <= STEP_TOLERANCE * max(np.abs(x).max(), size):
             r = problem.residual(x)[free]
-            centre, mean, slope = _measure(problem, x)
+            centre, mean, rotation = problem.measure(x)
             return PlateState(x, reflection_class, 4 * problem.energy(x), centre, mean, iteration,
-                              float(np.linalg.norm(r)), time.perf_counter() - t0, slope)
+                              float(np.linalg.norm(r)), time.perf_counter() - t0, rotation)
     raise SolverError(f"plate Newton did not converge in {len(history)} iterations (residual norms "
                       f"{', '.join(f'{v:.3g}' for v in history[-4:])}); try a smaller continuation step "
                       "in the loading parameter, or a start closer to the state")
 
 
-def plate_stability(problem: VonKarmanPlate, state: PlateState,
+def plate_stability(problem: PlateModel, state: PlateState,
                     classes: Sequence[str] = REFLECTION_CLASSES, count: int = 4) -> dict[str, ClassStability]:
     """The lowest ``count`` eigenvalues of the Hessian at ``state`` in each reflection class.
 

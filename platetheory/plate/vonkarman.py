@@ -18,6 +18,7 @@ import skfem
 from numpy.typing import NDArray
 from scipy import sparse
 
+from .mesh import class_constraints
 from .section import PlateSection
 
 __all__ = ["VonKarmanPlate", "DEFAULT_INTORDER"]
@@ -175,6 +176,25 @@ class VonKarmanPlate:
             self._uu_cache = (self.section.stretching,
                               _assemble_matrix(self.ubasis.element_dofs, self.ubasis.element_dofs, k, (self.n_u,) * 2))
         return self._uu_cache[1]
+
+    def constraints(self, reflection_class: str) -> NDArray[np.int64]:
+        """Indices of ``x`` fixed at zero in a reflection class (:func:`~platetheory.plate.mesh.class_constraints`)."""
+        return class_constraints(self.mesh, self.ubasis, self.wbasis, reflection_class)
+
+    def deflection(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``w`` at the mesh vertices (m)."""
+        return self.split(x)[1][self.wbasis.nodal_dofs[0]]
+
+    def measure(self, x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+        """Centre curvature ``(w_xx, w_yy, w_xy)``, its plate average (1/m) and the largest rotation
+        ``arctan |grad w|`` (rad)."""
+        _, w = self.split(x)
+        origin = int(np.argmin(np.hypot(*self.mesh.p)))
+        centre = w[self.wbasis.nodal_dofs[3:, origin]][[0, 2, 1]]
+        hess = np.einsum("ie,iabeq->abeq", w[self.wbasis.element_dofs], self._whess)
+        slope = np.einsum("ie,iaeq->aeq", w[self.wbasis.element_dofs], self._wgrad)
+        mean = np.array([(h * self._dx).sum() for h in (hess[0, 0], hess[1, 1], hess[0, 1])]) / self._dx.sum()
+        return centre, mean, float(np.arctan(np.sqrt((slope ** 2).sum(axis=0)).max()))
 
     def mass(self) -> sparse.csr_matrix:
         """The L2 mass matrix of ``[u; w]`` (m^2), the metric of the stability eigenproblem."""

@@ -1,0 +1,238 @@
+"""The Koiter plate on a quarter mesh: large rotations, energy, residual and Hessian.
+
+The mid-surface position ``phi = X + U`` of the flat reference ``X = (x, y, 0)`` is unknown in
+all three components, each on C1 Argyris quintic triangles. With ``g_a = d phi/d x_a``, the
+unit normal ``n = g_1 x g_2 / |g_1 x g_2|``, the metric ``a_ab = g_a . g_b`` and the second
+fundamental form ``b_ab = phi_,ab . n``, the energy of the quarter plate (J) is
+
+    Pi = int 1/2 (e - e0)^T s A (e - e0) + 1/2 (k - k0)^T s^3 D (k - k0) dA,
+    e = (a - I)/2,      k = b,
+
+in Voigt form (engineering shear), as for :mod:`~platetheory.plate.vonkarman` but without
+its moderate-rotation approximation: the energy is invariant under every rigid motion, so
+rolls of any curvature are in range while the membrane strain stays small. The derivatives
+of ``n`` (``dn = P dm / |m|``, ``P = I - n n``, with its second derivative) are written out in
+:meth:`KoiterPlate.hessian`; the tests check them against finite differences.
+"""
+
+import numpy as np
+import skfem
+from numpy.typing import NDArray
+from scipy import sparse
+
+from .mesh import REFLECTION_CLASSES, argyris_parity_dofs, line_vertices
+from .section import PlateSection
+from ..errors import ParameterError
+from .vonkarman import DEFAULT_INTORDER, _assemble_matrix, _assemble_vector, _times
+
+__all__ = ["KoiterPlate"]
+
+_E = np.eye(3)
+# Levi-Civita symbol
+_LEVI = np.zeros((3, 3, 3))
+for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+    _LEVI[_i, _j, _k], _LEVI[_j, _i, _k] = 1.0, -1.0
+
+# parity of each displacement component under x -> -x in a class symmetric (S) in x: u_1 odd,
+# u_2 and w even; an antisymmetric class flips all three
+_PARITY_S = (("A", "S", "S"), ("S", "A", "S"))
+_FLIP = {"S": "A", "A": "S"}
+
+
+def _dot(a, b):
+    """Inner product along the component axis -3 (broadcasting a leading axis of local DOFs)."""
+    return np.sum(a * b, axis=-3)
+
+
+def _cross(a, b):
+    """Cross product along the component axis -3 (fields end in (nel, nqp))."""
+    return np.moveaxis(np.cross(np.moveaxis(a, -3, -1), np.moveaxis(b, -3, -1)), -1, -3)
+
+
+class KoiterPlate:
+    """A Koiter (large-rotation) plate of one section on one quarter mesh.
+
+    Parameters
+    ----------
+    mesh : skfem.MeshTri
+        The quarter plate (:func:`~platetheory.plate.mesh.quarter_mesh`), in m.
+    section : PlateSection
+    intorder : int
+        Quadrature order.
+
+    Notes
+    -----
+    The unknown vector is ``x = [U_1; U_2; U_3]``, each an Argyris DOF vector of
+    :attr:`n_scalar` entries (``U_3`` the deflection).
+    """
+
+    def __init__(self, mesh: skfem.MeshTri, section: PlateSection, intorder: int = DEFAULT_INTORDER):
+        self.mesh = mesh
+        self.basis = skfem.Basis(mesh, skfem.ElementTriArgyris(), intorder=intorder)
+        self.n_scalar = int(self.basis.N)
+        self.size = 3 * self.n_scalar
+        self.section = section
+        x = np.asarray(self.basis.global_coordinates())
+        self._s = section.profile(x[0], x[1])
+        self._dx = self.basis.dx
+        self._val = np.stack([np.asarray(phi[0]) for phi in self.basis.basis])
+        self._grad = np.stack([phi[0].grad for phi in self.basis.basis])
+        self._hess = np.stack([phi[0].hess for phi in self.basis.basis])
+        nb = len(self.basis.basis)
+        # local DOF L = c nb + i: component c of scalar function i
+        self._dofs = np.concatenate([self.basis.element_dofs + c * self.n_scalar for c in range(3)])
+        self._component = np.repeat(np.arange(3), nb)
+        self._function = np.tile(np.arange(nb), 3)
+
+    def with_section(self, section: PlateSection) -> "KoiterPlate":
+        """The same mesh and basis with another section."""
+        other = object.__new__(KoiterPlate)
+        other.__dict__.update(self.__dict__)
+        other.section = section
+        if section.thickness_profile is not self.section.thickness_profile:
+            x = np.asarray(self.basis.global_coordinates())
+            other._s = section.profile(x[0], x[1])
+        return other
+
+    def _state(self, x):
+        """Tangents ``g`` (2, 3, nel, nqp), second derivatives (2, 2, 3, nel, nqp), ``m``, ``J``, ``n``."""
+        coeff = x.reshape(3, self.n_scalar)[:, self.basis.element_dofs]  # (3, nb, nel)
+        g = np.einsum("cie,iaeq->aceq", coeff, self._grad) + _E[:2, :, None, None]
+        second = np.einsum("cie,iabeq->abceq", coeff, self._hess)
+        m = _cross(g[0], g[1])
+        jac = np.sqrt(_dot(m, m))
+        return g, second, m, jac, m / jac
+
+    def _strains(self, g, second, n):
+        sec = self.section
+        strain = np.stack([(_dot(g[0], g[0]) - 1) / 2, (_dot(g[1], g[1]) - 1) / 2, _dot(g[0], g[1])])
+        b = np.einsum("abceq,ceq->abeq", second, n)
+        bend = np.stack([b[0, 0], b[1, 1], 2 * b[0, 1]])
+        return strain - sec.natural_strain[:, None, None], bend - sec.natural_curvature[:, None, None], b
+
+    def energy(self, x: NDArray[np.float64]) -> float:
+        """Elastic energy of the quarter plate (J)."""
+        g, second, _, _, n = self._state(x)
+        strain, bend, _ = self._strains(g, second, n)
+        sec = self.section
+        density = (self._s * _dot(_times(sec.stretching, strain), strain)
+                   + self._s ** 3 * _dot(_times(sec.bending, bend), bend))
+        return float((density * self._dx).sum() / 2)
+
+    def _variations(self, x):
+        """Everything the residual and the Hessian share, per local DOF ``L`` (leading axis)."""
+        g, second, m, jac, n = self._state(x)
+        strain, bend, b = self._strains(g, second, n)
+        sec = self.section
+        force = self._s * _times(sec.stretching, strain)
+        moment = self._s ** 3 * _times(sec.bending, bend)
+        c, f = self._component, self._function
+        grad = self._grad[f]                                      # (L, 2, nel, nqp)
+        unit = _E[c][:, :, None, None]                            # (L, 3, 1, 1)
+        dg = grad[:, :, None] * unit[:, None]                     # (L, 2, 3, nel, nqp)
+        de = np.stack([grad[:, 0] * g[0][c], grad[:, 1] * g[1][c],
+                       grad[:, 1] * g[0][c] + grad[:, 0] * g[1][c]], axis=1)
+        dm = _cross(dg[:, 0], g[1]) + _cross(g[0], dg[:, 1])      # (L, 3, nel, nqp)
+        n_dm = _dot(n, dm)
+        p_dm = (dm - n * n_dm[:, None]) / jac
+        # c_ab = P phi_ab / J: the normal's variation seen by b_ab
+        c_ab = (second - n * b[:, :, None]) / jac
+        hess = self._hess[f]                                      # (L, 2, 2, nel, nqp)
+        db = hess * n[c][:, None, None] + np.einsum("abkeq,Lkeq->Labeq", c_ab, dm)
+        dk = np.stack([db[:, 0, 0], db[:, 1, 1], 2 * db[:, 0, 1]], axis=1)
+        return dict(g=g, second=second, jac=jac, n=n, b=b, force=force, moment=moment, dg=dg, de=de, dm=dm,
+                    n_dm=n_dm, p_dm=p_dm, dk=dk, grad=grad, hess=hess, unit=unit)
+
+    def residual(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Gradient of :meth:`energy` (N, or N m for derivative DOFs)."""
+        v = self._variations(x)
+        r = np.einsum("aeq,Laeq,eq->eL", v["force"], v["de"], self._dx, optimize=True) \
+            + np.einsum("aeq,Laeq,eq->eL", v["moment"], v["dk"], self._dx, optimize=True)
+        return _assemble_vector(self._dofs, r, self.size)
+
+    def hessian(self, x: NDArray[np.float64]) -> sparse.csr_matrix:
+        """Hessian of :meth:`energy`, symmetric, shape (size, size)."""
+        v = self._variations(x)
+        sec, dx = self.section, self._dx
+        force, moment, jac, n = v["force"], v["moment"], v["jac"], v["n"]
+        ade = self._s * np.einsum("ab,Lbeq->Laeq", sec.stretching, v["de"])
+        ddk = self._s ** 3 * np.einsum("ab,Lbeq->Laeq", sec.bending, v["dk"])
+        k = np.einsum("Laeq,Kaeq,eq->eLK", ade, v["de"], dx, optimize=True)
+        k += np.einsum("Laeq,Kaeq,eq->eLK", ddk, v["dk"], dx, optimize=True)
+        # membrane: N . d2e is (grad psi_i . N grad psi_j) on equal components
+        n_tensor = np.array([[force[0], force[2]], [force[2], force[1]]])
+        same = (self._component[:, None] == self._component[None, :])[None]
+        k += same * np.einsum("Laeq,abeq,Kbeq,eq->eLK", v["grad"], n_tensor, v["grad"], dx, optimize=True)
+        # bending: M : d2b, with M_hat the tensor of the Voigt moment (2 M_12 pairs with 2 b_12)
+        m_hat = np.array([[moment[0], moment[2]], [moment[2], moment[1]]])
+        mu = np.einsum("abeq,Labeq->Leq", m_hat, v["hess"])[:, None] * v["unit"]   # (L, 3, nel, nqp)
+        phi_hat = np.einsum("abeq,abceq->ceq", m_hat, v["second"])
+        beta = _dot(phi_hat, n)
+        c_vec = (phi_hat - n * beta) / jac
+        c_dm = _dot(c_vec, v["dm"])
+        p_dm, dm, n_dm = v["p_dm"], v["dm"], v["n_dm"]
+        mu_pdm = np.einsum("Lceq,Kceq,eq->eLK", mu, p_dm, dx, optimize=True)
+        k += mu_pdm + mu_pdm.transpose(0, 2, 1)
+        cross_term = np.einsum("Keq,Leq,eq->eLK", n_dm, c_dm, dx / jac, optimize=True)
+        k -= cross_term + cross_term.transpose(0, 2, 1)
+        k -= np.einsum("Lceq,Kceq,eq->eLK", dm, p_dm, dx * beta / jac, optimize=True)
+        # C . d2m with d2m = dg1_L x dg2_K + dg1_K x dg2_L
+        dg = v["dg"]
+        w2 = _cross(dg[:, 1], c_vec)
+        twist = np.einsum("Lceq,Kceq,eq->eLK", dg[:, 0], w2, dx, optimize=True)
+        k += twist + twist.transpose(0, 2, 1)
+        return _assemble_matrix(self._dofs, self._dofs, k, (self.size, self.size))
+
+    def mass(self) -> sparse.csr_matrix:
+        """The L2 mass matrix of the three components (m^2)."""
+        mw = np.einsum("ieq,jeq,eq->eij", self._val, self._val, self._dx, optimize=True)
+        one = _assemble_matrix(self.basis.element_dofs, self.basis.element_dofs, mw, (self.n_scalar,) * 2)
+        return sparse.block_diag([one, one, one], format="csr")
+
+    def constraints(self, reflection_class: str) -> NDArray[np.int64]:
+        """Indices of ``x`` fixed at zero in a reflection class, rigid motions included.
+
+        Each component takes the Argyris conditions of its parity on the two cut lines; the
+        rigid motions a class contains are fixed at the centre: ``SS`` the translation along z,
+        ``AS`` (``SA``) the rotation about the y (x) axis and the translation along x (y), ``AA``
+        the rotation about z (``U_1`` at the far end of the line x = 0).
+        """
+        if reflection_class not in REFLECTION_CLASSES:
+            raise ParameterError("reflection_class", reflection_class, ", ".join(REFLECTION_CLASSES))
+        fixed = []
+        for c in range(3):
+            px, py = (_PARITY_S[axis][c] if reflection_class[axis] == "S" else _FLIP[_PARITY_S[axis][c]]
+                      for axis in range(2))
+            parities = (px, py)
+            fixed.append(c * self.n_scalar + argyris_parity_dofs(self.mesh, self.basis, parities))
+        origin = int(np.argmin(np.hypot(*self.mesh.p)))
+        nodal = self.basis.nodal_dofs
+        pins = {"SS": [(2, 0, origin)], "AS": [(2, 1, origin), (0, 0, origin)], "SA": [(2, 2, origin), (1, 0, origin)],
+                "AA": [(0, 0, line_vertices(self.mesh, 0)[-1])]}
+        for c, dof, vertex in pins[reflection_class]:
+            fixed.append(np.array([c * self.n_scalar + nodal[dof, vertex]]))
+        return np.unique(np.concatenate(fixed)).astype(np.int64)
+
+    def deflection(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``U_3`` at the mesh vertices (m)."""
+        return x[2 * self.n_scalar:][self.basis.nodal_dofs[0]]
+
+    def measure(self, x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+        """Centre curvature ``(S_11, S_22, S_12)`` of the shape operator ``a^-1 b`` (1/m), its plate
+        average, and the largest rotation of the normal from z (rad, up to pi where an edge curls over)."""
+        g, second, _, _, n = self._state(x)
+        b = np.einsum("abceq,ceq->abeq", second, n)
+        metric = np.einsum("aceq,bceq->abeq", g, g)
+        shape = np.einsum("abeq,bceq->aceq", np.linalg.inv(metric.transpose(2, 3, 0, 1)).transpose(2, 3, 0, 1), b)
+        avg = np.array([(s * self._dx).sum() for s in (shape[0, 0], shape[1, 1], (shape[0, 1] + shape[1, 0]) / 2)])
+        origin = int(np.argmin(np.hypot(*self.mesh.p)))
+        nodal = self.basis.nodal_dofs[:, origin]
+        u = x.reshape(3, self.n_scalar)[:, nodal]                 # (3 components, 6 nodal DOFs)
+        g0 = np.stack([_E[0] + u[:, 1], _E[1] + u[:, 2]])
+        n0 = np.cross(g0[0], g0[1])
+        n0 /= np.linalg.norm(n0)
+        b0 = np.array([[u[:, 3] @ n0, u[:, 4] @ n0], [u[:, 4] @ n0, u[:, 5] @ n0]])
+        s0 = np.linalg.solve(g0 @ g0.T, b0)
+        centre = np.array([s0[0, 0], s0[1, 1], (s0[0, 1] + s0[1, 0]) / 2])
+        return centre, avg / self._dx.sum(), float(np.arctan2(np.hypot(n[0], n[1]), n[2]).max())
+
