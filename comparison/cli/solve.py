@@ -5,12 +5,15 @@ Usage::
     gelsheets solve SCENE [--json] [--quiet] [--tol REL] [--symmetry auto|quarter|full]
                           [--imperfection EPS] [--switch lowest|all] [--vtu FILE]
                           [--vtu-reference deformed|dry]
-                          [--modes FILE]
+                          [--modes FILE] [--model 3d|plate [--with-3d]]
 
 The arguments become one call of :func:`comparison.solve.solve_scene` (the
 error bars, the refinement to ``--tol``, the stability verdict, the branch
 switch of ``--imperfection`` and the reduced predictions are described there),
 and its :class:`~comparison.solve.SceneSolution` is rendered as text or JSON.
+With ``--model plate`` the scene is solved with the plate model instead
+(:func:`comparison.plate.solve_scene_plate`; ``--with-3d`` adds the 3D solve and the
+difference), with the same JSON keys for the curvatures, their bars and the stability.
 
 ``SCENE`` is a scene TOML file (:mod:`comparison.scene`) or the name of a
 built-in scene (``appendix_b``); an existing file of that name wins. Every
@@ -34,6 +37,7 @@ import time
 from platetheory.errors import ParameterError
 from platetheory.files import writable_directory
 
+from ..plate import MODELS
 from ..scene import BUILTIN_SCENES, load_scene, scene_hash
 from ..solve import DEFAULT_TOLERANCE, REMEDY_IMPERFECTION, SYMMETRIES, ReducedPredictions, solve_scene
 from .common import parse_real
@@ -96,8 +100,18 @@ def add_solve(subparsers):
                    help="with --imperfection: follow the lowest negative mode (default) or every one, and "
                         "compare the states found in energy (all: a full-plate solve per mode that breaks the "
                         "quarter model's symmetry)")
+    p.add_argument("--model", choices=MODELS, default="3d",
+                   help="3d (default): the finite-element model of the layered plate; plate: the plate model "
+                        "(a Koiter plate of the drained laminate, error bars from three nested meshes)")
+    p.add_argument("--with-3d", action="store_true",
+                   help="with --model plate: also solve in 3D and print the difference of every curvature")
     p.set_defaults(run=run_solve, text=solve_text)
     return p
+
+
+_NOT_FOR_PLATE = (("--vtu", "vtu", None), ("--modes", "modes", None), ("--imperfection", "imperfection", None),
+                  ("--symmetry", "symmetry", None), ("--switch", "switch", "lowest"))
+"""The 3D options the plate model takes no part in, with their defaults."""
 
 
 def _check_output(path, option):
@@ -181,9 +195,9 @@ def _count(n, word, plural=None):
     return f"{n} {word if n == 1 else plural or word + 's'}"
 
 
-def _input_lines(inputs):
-    scene = inputs["scene"]
-    plate, bath, mesh = scene["plate"], scene["bath"], scene["mesh"]
+def _scene_lines(scene):
+    """The plate, its layers and the bath of a scene dict."""
+    plate, bath = scene["plate"], scene["bath"]
     if "diameter" in plate:
         outline, width = f"disk D {plate['diameter']:.4g} m", plate["diameter"]
     else:
@@ -202,6 +216,12 @@ def _input_lines(inputs):
                      f"{fibres}")
     lines.append(f"bath          T {bath['temperature']:g} K, mu_e {bath['chemical_potential']:g} J/mol, "
                  f"Omega {bath['molar_volume']:g} m^3/mol")
+    return lines
+
+
+def _input_lines(inputs):
+    lines = _scene_lines(inputs["scene"])
+    mesh = inputs["scene"]["mesh"]
     if "elements_per_side" in mesh:
         request = f"the scene's mesh, {mesh['elements_per_side']} per side, {mesh['elements_per_layer']} per layer"
     else:
@@ -339,8 +359,59 @@ def _viewing(r):
 _MIXED = ", mixed element (F-bar on a linear J per element: nearly incompressible layers)"
 
 
+def _run_plate(args, scene, tol):
+    """``gelsheets solve --model plate``: the plate model's answer as a dict of :func:`run_solve`'s keys."""
+    from ..plate import solve_scene_plate
+
+    for option, name, default in _NOT_FOR_PLATE:
+        if getattr(args, name) != default:
+            raise ParameterError(option, getattr(args, name), "not with --model plate (3D only)")
+    try:
+        solution = solve_scene_plate(scene, tolerance=tol, with_3d=args.with_3d)
+    except ParameterError as err:
+        if err.name != "tolerance":
+            raise
+        raise ParameterError("--tol", err.value, err.valid) from None
+    if not args.json:
+        for message in solution.solution.warnings:
+            print(f"gelsheets: warning: {message}", file=sys.stderr)
+    return {"scene": args.scene, "scene_sha256": scene_hash(scene), **solution.to_dict()}
+
+
+def plate_text(r):
+    """Human-readable summary of a ``--model plate`` result."""
+    p, est = r["plate"], r["error_estimate"]
+    ladder = ", ".join(f"{lv['refinements']} ({lv['dofs']:,} DOFs)" for lv in p["levels"])
+    by_class = ", ".join(f"{k} {v}" for k, v in r["negative_directions_by_class"].items())
+    lines = [
+        f"scene         {r['scene']}  (sha256 {r['scene_sha256'][:12]})",
+        *_scene_lines(r["inputs"]["scene"]),
+        f"model         plate ({p['kinematics']} kinematics, drained laminate, natural curvature "
+        f"{p['natural_curvature']:.5g} 1/m by {p['curvature_model']}); swollen planform "
+        f"{p['swollen_length']:.4g} x {p['swollen_width']:.4g} m (stretch {p['reference_stretch']:.4f})",
+        f"mesh          quarter {p['planform']}, refinements {ladder}; tol {est['tolerance']:g} "
+        f"({'met' if est['met'] else 'NOT met'}); {r['wall_time_s']:.3g} s in all",
+        f"kappa_1       {r['kappa_1']:.6g} +- {r['kappa_1_error']:.2g} 1/m",
+        f"kappa_2       {r['kappa_2']:.6g} +- {r['kappa_2_error']:.2g} 1/m",
+        f"tensor        kappa_xx {r['kappa_xx']:.6g}  kappa_yy {r['kappa_yy']:.6g}  kappa_xy {r['kappa_xy']:.4g} 1/m",
+        f"K             {r['gaussian_curvature']:.6g} +- {r['gaussian_curvature_error']:.2g} 1/m^2",
+        f"shape         {r['shape_class']}; largest rotation of the normal {p['max_rotation']:.3g} rad"
+        + ("; reached by a switch along the symmetric class's lowest mode" if p["switched"] else ""),
+        f"stability     {'stable' if r['stable'] else 'UNSTABLE'}: by class {by_class}",
+    ]
+    if r["three_d"] is not None:
+        t = r["three_d"]
+        lines.append(f"3D            {t['elements_per_side']}x{t['elements_per_layer']}, {t['dofs']:,} DOFs, "
+                     f"{t['wall_time_s']:.3g} s; plate against 3D:")
+        lines += [f"  {c['quantity']:<19} plate {c['plate']:.6g} +- {c['plate_error']:.2g}   3D {c['three_d']:.6g} +- "
+                  f"{c['three_d_error']:.2g}   {100 * c['difference']:+.3g} %  {c['verdict']}" for c in t["comparisons"]]
+    return "\n".join(lines)
+
+
 def solve_text(r):
     """Human-readable summary of a :func:`run_solve` result."""
+    if r.get("model") == "plate":
+        return plate_text(r)
     est = r["error_estimate"]
     meshes = ", ".join(f"{m['elements_per_side']}x{m['elements_per_layer']}" for m in est["meshes"])
     how = (f"explicit mesh; error from probes {meshes}" if est["tolerance"] is None
@@ -438,6 +509,10 @@ def run_solve(args):
     """
     scene = load_scene(args.scene)
     tol = None if args.tol is None else parse_real("--tol", args.tol, "a finite real in [1e-05, 0.5]")
+    if getattr(args, "model", "3d") == "plate":
+        return _run_plate(args, scene, tol)
+    if getattr(args, "with_3d", False):
+        raise ParameterError("--with-3d", True, "only with --model plate")
     eps = 0.0 if args.imperfection is None else parse_real(
         "--imperfection", args.imperfection, "a finite real in [0, 1] (units of the plate width L2)")
     for path, option in ((args.vtu, "--vtu"), (args.modes, "--modes")):

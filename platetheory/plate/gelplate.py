@@ -19,7 +19,7 @@ from .branch import follow_branch, switch_branch
 from .gel import DEFAULT_PLATE_CURVATURE, GelSection, gel_section
 from .mesh import MAX_REFINEMENTS, quarter_mesh
 from .model import PlateModel, plate_model
-from .solve import ClassStability, PlateState, plate_stability
+from .solve import ClassStability, PlateState, plate_stability, solve_plate
 
 __all__ = ["GelPlateSolution", "PlateLevel", "solve_gel_plate", "DEFAULT_REFINEMENTS", "PLATE_QUANTITIES"]
 
@@ -117,6 +117,33 @@ def _symmetric_state(problem: PlateModel) -> PlateState:
                       f"natural curvature ({failure})") from failure
 
 
+def _refined_state(problem: PlateModel, coarse: PlateModel, state: PlateState) -> PlateState:
+    """The symmetric state on a finer mesh, from the coarser one's (by continuation if Newton fails)."""
+    try:
+        return solve_plate(problem, start=problem.transfer_from(coarse, state.dofs))
+    except SolverError:
+        return _symmetric_state(problem)
+
+
+def _refined_branch(problem: PlateModel, coarse: PlateModel, state: PlateState) -> PlateState:
+    """A switched branch's state on a finer mesh, from the coarser one's."""
+    return solve_plate(problem, start=problem.transfer_from(coarse, state.dofs))
+
+
+def _switched(problem: PlateModel, state: PlateState, mode, amplitude: float) -> PlateState:
+    """The state the symmetric class's lowest mode leads to; where Newton cannot follow the mode (a
+    thin sheet's roll is far from its nearly flat saddle), the state reached from the cylinder of
+    the natural curvature."""
+    try:
+        return switch_branch(problem, state, mode, amplitude)
+    except SolverError as first:
+        try:
+            return solve_plate(problem, start=problem.cylinder(float(problem.section.natural_curvature[0])))
+        except SolverError as second:
+            raise SolverError(f"plate model: the branch switch failed ({first}) and so did the start from the "
+                              f"natural cylinder ({second})") from second
+
+
 def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int = DEFAULT_REFINEMENTS,
                     curvature_model: str = DEFAULT_PLATE_CURVATURE, switch: bool = True,
                     kinematics: str = "koiter") -> GelPlateSolution:
@@ -149,17 +176,27 @@ def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int =
     gel = gel_section(plate, bath, curvature_model)
     levels = []
     half = min(gel.length, gel.width) / 2
+    previous: tuple[PlateModel, PlateState, PlateState] | None = None
     for level in range(refinements - 2, refinements + 1):
         problem = plate_model(kinematics, quarter_mesh(plate.planform, gel.length, gel.width, level), gel.section)
-        state = symmetric = _symmetric_state(problem)
-        iterations = state.iterations
-        if switch:
+        # the coarsest level follows the natural curvature up from the flat plate; each finer one
+        # starts from the coarser states it refines, so the ladder stays on one branch
+        if previous is None:
+            state = symmetric = _symmetric_state(problem)
+        else:
+            coarser, coarser_symmetric, coarser_state = previous
+            symmetric = _refined_state(problem, coarser, coarser_symmetric)
+            state = (symmetric if coarser_state is coarser_symmetric
+                     else _refined_branch(problem, coarser, coarser_state))
+        iterations = symmetric.iterations + (0 if state is symmetric else state.iterations)
+        if switch and state is symmetric:
             # every level switches, so that the ladder measures the branch reported
             ss = plate_stability(problem, state, classes=("SS",))["SS"]
             if ss.negative:
-                state = switch_branch(problem, state, ss.modes[:, 0], _SWITCH_AMPLITUDE * half)
+                state = _switched(problem, state, ss.modes[:, 0], _SWITCH_AMPLITUDE * half)
                 iterations += state.iterations
         levels.append(PlateLevel(level, problem.size, iterations, _values(state)))
+        previous = (problem, symmetric, state)
     coarse, middle, fine = levels
     counts = (2.0 ** coarse.refinements, 2.0 ** middle.refinements, 2.0 ** fine.refinements)
     convergence = {q: three_level_error((coarse.values[q], middle.values[q], fine.values[q]), counts)

@@ -189,6 +189,24 @@ class KoiterPlate:
         one = _assemble_matrix(self.basis.element_dofs, self.basis.element_dofs, mw, (self.n_scalar,) * 2)
         return sparse.block_diag([one, one, one], format="csr")
 
+    def cylinder(self, curvature: float) -> NDArray[np.float64]:
+        """The unstretched cylinder of ``curvature`` (1/m) bent about the y axis, projected (a start)."""
+        k = float(curvature)
+        if k == 0:
+            return np.zeros(self.size)
+        points = np.asarray(self.basis.global_coordinates())
+        x = points[0]
+        fields = (np.sin(k * x) / k - x, np.zeros_like(x), (1 - np.cos(k * x)) / k)
+        return np.concatenate([self.basis.project(f) for f in fields])
+
+    def transfer_from(self, other: "KoiterPlate", x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """A state of ``other`` (another mesh of the same plate) L2-projected onto this model's basis."""
+        points = np.asarray(self.basis.global_coordinates())
+        flat = points.reshape(2, -1)
+        probes = other.basis.probes(flat)  # one evaluation matrix for the three components
+        coeff = x.reshape(3, other.n_scalar)
+        return np.concatenate([self.basis.project((probes @ coeff[c]).reshape(points.shape[1:])) for c in range(3)])
+
     def constraints(self, reflection_class: str) -> NDArray[np.int64]:
         """Indices of ``x`` fixed at zero in a reflection class, rigid motions included.
 

@@ -42,6 +42,12 @@ class PlateModel(Protocol):
     def mass(self) -> sparse.csr_matrix:
         """L2 mass matrix, the metric of the stability eigenproblem."""
 
+    def cylinder(self, curvature: float) -> NDArray[np.float64]:
+        """A start: the unstretched cylinder of ``curvature`` (1/m) bent about the y axis."""
+
+    def transfer_from(self, other, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """A state of ``other`` (the same model on another mesh) projected onto this mesh."""
+
     def constraints(self, reflection_class: str) -> NDArray[np.int64]:
         """DOFs fixed at zero in a reflection class (cut lines and rigid motions)."""
 

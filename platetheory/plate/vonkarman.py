@@ -177,6 +177,23 @@ class VonKarmanPlate:
                               _assemble_matrix(self.ubasis.element_dofs, self.ubasis.element_dofs, k, (self.n_u,) * 2))
         return self._uu_cache[1]
 
+    def cylinder(self, curvature: float) -> NDArray[np.float64]:
+        """The unstretched (to second order) cylinder ``w = k x^2/2`` about the y axis (a start)."""
+        k = float(curvature)
+        points = np.asarray(self.ubasis.global_coordinates())
+        x = points[0]
+        u = self.ubasis.project(np.stack([-k ** 2 * x ** 3 / 6, np.zeros_like(x)]))
+        return np.concatenate([u, self.wbasis.project(k * x ** 2 / 2)])
+
+    def transfer_from(self, other: "VonKarmanPlate", x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """A state of ``other`` (another mesh of the same plate) L2-projected onto this model's bases."""
+        u, w = other.split(x)
+        points = np.asarray(self.ubasis.global_coordinates())
+        flat = points.reshape(2, -1)
+        uq = other.ubasis.interpolator(u)(flat).reshape(points.shape)
+        wq = other.wbasis.interpolator(w)(flat).reshape(points.shape[1:])
+        return np.concatenate([self.ubasis.project(uq), self.wbasis.project(wq)])
+
     def constraints(self, reflection_class: str) -> NDArray[np.int64]:
         """Indices of ``x`` fixed at zero in a reflection class (:func:`~platetheory.plate.mesh.class_constraints`)."""
         return class_constraints(self.mesh, self.ubasis, self.wbasis, reflection_class)
