@@ -7,7 +7,7 @@ curvatures at twice the closed-form critical curvature, with their relative erro
 solves and wall time; the observed order of the critical curvature's error from successive
 levels. The last line is JSON.
 
-Usage: ``python benchmarks/bench_mansfield.py [--refinements 2 3 4]`` (about 45 s on two cores).
+Usage: ``python benchmarks/bench_mansfield.py [--refinements 1 2 3]`` (about 45 s on two cores).
 """
 
 import argparse
@@ -20,7 +20,7 @@ from platetheory.plate.checks import lenticular_disk_check
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--refinements", type=int, nargs="+", default=[2, 3, 4])
+    parser.add_argument("--refinements", type=int, nargs="+", default=[1, 2, 3])
     args = parser.parse_args(argv)
     print_header("refinements", "DOFs", "critical k0", "error", "k_1 at 2 k0_c", "error", "k_2 at 2 k0_c", "error",
                  "solves", "wall (s)")

@@ -7,22 +7,24 @@ scene in 3D (:func:`comparison.solve.solve_scene`) and compares the two curvatur
 "differ" where the difference exceeds the sum of the two bars, "agree within bars" otherwise.
 """
 
+import time
 from dataclasses import dataclass
 from typing import Any
 
 from fem3d.options import check_tolerance
+from fem3d.parameters import with_parameter
+from platetheory.convergence import three_level_error
 from platetheory.errors import ParameterError
-from platetheory.plate import KINEMATICS, GelPlateSolution, solve_gel_plate
-from platetheory.plate.gelplate import DEFAULT_REFINEMENTS, PLATE_QUANTITIES
+from platetheory.plate import (KINEMATICS, GelPlateSolution, PlateSection, critical_points, gel_section, plate_model,
+                               plate_stability, quarter_mesh, solve_gel_plate)
+from platetheory.plate.gelplate import DEFAULT_REFINEMENTS, PLATE_QUANTITIES, symmetric_state
 
 from .classify import classify_state
 from .scene import Scene, scene_to_dict
 from .solve import DEFAULT_TOLERANCE, SceneSolution, solve_scene
 
-__all__ = ["MODELS", "PlateComparison", "PlateSceneSolution", "solve_scene_plate", "MAX_PLATE_REFINEMENTS"]
-
-MODELS = ("3d", "plate")
-"""The models ``gelsheets solve --model`` takes."""
+__all__ = ["PlateComparison", "PlateSceneSolution", "solve_scene_plate", "MAX_PLATE_REFINEMENTS",
+           "PLATE_PARAMETERS", "PLATE_CLASSES", "PlateCrossing", "PlateBifurcation", "plate_bifurcation"]
 
 MAX_PLATE_REFINEMENTS = 5
 """Finest quarter mesh the tolerance loop solves (about 30,000 DOFs for the Koiter plate)."""
@@ -171,3 +173,139 @@ def solve_scene_plate(scene: Scene, tolerance: float | None = None, with_3d: boo
     shape = classify_state(s.kappa_1, s.kappa_2, s.gaussian_curvature, scene.plate.width)
     three_d = solve_scene(scene, tolerance=tol) if with_3d else None
     return PlateSceneSolution(scene, solution, tol, _relative_bar(solution) <= tol, shape, three_d)
+
+
+PLATE_PARAMETERS = ("alpha", "beta", "thickness", "bottom_modulus", "chemical_potential")
+"""The parameters of ``gelsheets bifurcation --model plate``: those that leave the dry planform as it is."""
+
+PLATE_CLASSES = ("SS", "AA")
+"""The classes whose crossings the plate bifurcation locates: the side roll and the twist."""
+
+
+@dataclass(frozen=True)
+class PlateCrossing:
+    """A critical value of the plate model, with its error bar from three nested meshes.
+
+    ``levels``: ``(refinements, critical value)`` coarsest first; ``error`` the three-level bar of
+    the finest value (:func:`platetheory.convergence.three_level_error`) plus the secant bracket.
+    """
+
+    mode_class: str
+    value: float
+    error: float
+    order: float | None
+    regime: str
+    levels: tuple[tuple[int, float], ...]
+    solves: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"mode_class": self.mode_class, "value": self.value, "error": self.error, "order": self.order,
+                "regime": self.regime, "levels": [{"refinements": r, "value": v} for r, v in self.levels],
+                "solves": self.solves}
+
+
+@dataclass(frozen=True)
+class PlateBifurcation:
+    """Where the plate model's symmetric state loses stability in one parameter."""
+
+    scene: Scene
+    parameter: str
+    bounds: tuple[float, float]
+    stable_end: str
+    critical: tuple[PlateCrossing, ...]
+    kinematics: str
+    wall_time_s: float
+
+    @property
+    def first(self) -> PlateCrossing:
+        """The crossing met first coming from the stable end."""
+        key = (lambda c: -c.value) if self.stable_end == "hi" else (lambda c: c.value)
+        return min(self.critical, key=key)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"model": "plate", "parameter": self.parameter, "range": list(self.bounds),
+                "stable_end": self.stable_end, "kinematics": self.kinematics,
+                "critical": [c.to_dict() for c in self.critical], "first": self.first.mode_class,
+                "solves": sum(c.solves for c in self.critical), "wall_time_s": self.wall_time_s}
+
+
+def _scaled_family(scene: Scene, parameter: str):
+    """``p -> PlateSection`` on the dry planform: a plate of swollen size ``s L`` is the plate of size
+    ``L`` with bending stiffness ``D / s^2`` and natural curvature ``s k0`` (energy scaled by ``s^2``)."""
+
+    known: dict[float, PlateSection] = {}  # every mesh level asks for the same values
+
+    def family(value: float) -> PlateSection:
+        if value not in known:
+            plate, bath = with_parameter(scene.plate, scene.bath, parameter, value)
+            gel = gel_section(plate, bath)
+            s = gel.reference_stretch
+            sec = gel.section
+            known[value] = PlateSection(sec.stretching, sec.bending / s ** 2, sec.natural_strain,
+                                        sec.natural_curvature * s)
+        return known[value]
+    return family
+
+
+def plate_bifurcation(scene: Scene, parameter: str, bounds: tuple[float, float], *, tolerance: float = 1e-4,
+                      intervals: int = 6, kinematics: str = "koiter",
+                      refinements: int = DEFAULT_REFINEMENTS) -> PlateBifurcation:
+    """The critical values of ``parameter`` in ``bounds`` where the plate model's symmetric state
+    loses stability in the side-roll (SS) and twist (AA) classes, each with a three-level error bar.
+
+    The branch is followed from the end of the range where it is stable (found by solving both
+    ends) on the quarter meshes of refinements ``r - 2``, ``r - 1`` and ``r``.
+
+    Raises
+    ------
+    ParameterError
+        A parameter that changes the planform, bad bounds, or no crossing in the range (both ends
+        stable or both unstable: the message gives the eigenvalues).
+    """
+    if not isinstance(scene, Scene):
+        raise ParameterError("scene", scene, "a Scene")
+    if parameter not in PLATE_PARAMETERS:
+        raise ParameterError("parameter", parameter, f"one of {', '.join(PLATE_PARAMETERS)} with the plate model")
+    lo, hi = (float(b) for b in bounds)
+    if not lo < hi:
+        raise ParameterError("bounds", bounds, "two reals A < B")
+    if kinematics not in KINEMATICS:
+        raise ParameterError("kinematics", kinematics, ", ".join(KINEMATICS))
+    t0 = time.perf_counter()
+    family = _scaled_family(scene, parameter)
+    plate = scene.plate
+    levels = range(refinements - 2, refinements + 1)
+    found: dict[str, list[tuple[int, float, float, int]]] = {c: [] for c in PLATE_CLASSES}
+    stable_end = None
+    for level in levels:
+        mesh = quarter_mesh(plate.planform, plate.length, plate.width, level)
+        base = plate_model(kinematics, mesh, family(lo))
+        if stable_end is None:
+            ends = {}
+            for name, value in (("lo", lo), ("hi", hi)):
+                problem = base.with_section(family(value))
+                state = symmetric_state(problem)
+                ends[name] = plate_stability(problem, state, classes=("SS",))["SS"].lowest
+            stable = [name for name, v in ends.items() if v > 0]
+            if len(stable) != 1:
+                raise ParameterError("bounds", bounds, "a range whose one end is stable and the other not (lowest "
+                                     f"SS eigenvalues {ends['lo']:.3g} at {lo:g}, {ends['hi']:.3g} at {hi:g})")
+            stable_end = stable[0]
+        start_value = lo if stable_end == "lo" else hi
+        start_problem = base.with_section(family(start_value))
+        initial = symmetric_state(start_problem)
+        points = critical_points(base, family, lo, hi, PLATE_CLASSES, stations=intervals, rtol=tolerance,
+                                 from_end=stable_end, initial=initial)
+        for c, point in points.items():
+            bracket = max(abs(b - point.parameter) for b, _ in point.stations[-2:])
+            found[c].append((level, point.parameter, bracket, point.solves))
+    crossings = []
+    for c, rows in found.items():
+        counts = tuple(2.0 ** r for r, *_ in rows)
+        values = tuple(v for _, v, _, _ in rows)
+        conv = three_level_error((values[0], values[1], values[2]), (counts[0], counts[1], counts[2]))
+        crossings.append(PlateCrossing(c, values[-1], conv.error + rows[-1][2], conv.order, conv.regime,
+                                       tuple((r, v) for r, v, _, _ in rows), sum(n for *_, n in rows)))
+    assert stable_end is not None
+    return PlateBifurcation(scene, parameter, (lo, hi), stable_end, tuple(crossings), kinematics,
+                            time.perf_counter() - t0)

@@ -38,7 +38,7 @@ from .classify import classify_state
 from .scene import Scene, scene_to_dict
 
 __all__ = ["solve_scene", "SceneSolution", "SYMMETRIES", "ReducedRow", "ReducedPredictions", "RerunHint", "reduced_predictions",
-           "shape_description", "DEFAULT_TOLERANCE", "SIGN_CONVENTION", "REMEDY_IMPERFECTION"]
+           "shape_description", "DEFAULT_TOLERANCE", "SIGN_CONVENTION", "REMEDY_IMPERFECTION", "MODELS"]
 
 DEFAULT_TOLERANCE = 1e-2
 """Relative error of the principal curvatures a scene without element counts is refined to by default."""
@@ -46,6 +46,9 @@ DEFAULT_TOLERANCE = 1e-2
 SIGN_CONVENTION = ("magnitudes are compared: a FEM curvature is positive where the middle surface is concave "
                    "towards +z, so the dome of a top that swells more is negative")
 """How the reduced predictions are compared with the FEM."""
+
+MODELS = ("3d", "plate")
+"""The models a scene is solved with: the 3D model here, the plate model in :mod:`comparison.plate`."""
 
 REMEDY_IMPERFECTION = 1e-3
 """The imperfection (units of the plate width L2) suggested for an unstable state that was not seeded."""

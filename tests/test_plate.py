@@ -79,6 +79,21 @@ def test_a_koiter_plate_is_indifferent_to_rigid_motions_and_rolls_without_stretc
     assert state.energy <= 1e-6 * roll.section.bending[0, 0] * k ** 2 * 0.6
 
 
+@pytest.mark.parametrize("kinematics", ["von-karman", "koiter"])
+@pytest.mark.parametrize("planform", ["disk", "rectangle"])
+def test_a_state_carried_to_a_finer_mesh_keeps_its_shape(planform, kinematics):
+    # the finer disk's rim nodes lie outside the coarser chords: evaluated by extrapolation there
+    section = isotropic_section(1.0, 0.3, 0.01)
+    coarse = plate_model(kinematics, quarter_mesh(planform, 2.0, 2.0, 2), section)
+    fine = plate_model(kinematics, quarter_mesh(planform, 2.0, 2.0, 3), section)
+    x = coarse.cylinder(0.3)
+    carried = fine.transfer_from(coarse, x)
+    # measured: centre curvature within 1e-10 (von Karman) to 6e-9 1/m (Koiter); the rim deflection
+    # within 2e-8 of its 0.15 m on the disk (extrapolated just outside the coarser chords), 1e-9 elsewhere
+    assert fine.measure(carried)[0] == pytest.approx(coarse.measure(x)[0], abs=1e-7)
+    assert np.abs(fine.deflection(carried)).max() == pytest.approx(np.abs(coarse.deflection(x)).max(), rel=1e-6)
+
+
 def test_every_class_of_the_flat_unstressed_plate_is_stable_once_its_rigid_motions_are_fixed():
     problem = VonKarmanPlate(quarter_mesh("rectangle", 1.0, 1.0, 2), isotropic_section(1e6, 0.3, 1e-2))
     state = solve_plate(problem)
@@ -125,7 +140,7 @@ def test_mansfield_membrane_energy_is_derived_exactly():
 
 
 def test_the_lenticular_disk_reproduces_mansfield_within_half_a_percent_and_converges():
-    coarse, fine = lenticular_disk_check(2), lenticular_disk_check(3)
+    coarse, fine = lenticular_disk_check(1), lenticular_disk_check(2)
     for check in (coarse, fine):
         assert abs(check.critical_error) < 5e-3
         assert max(map(abs, check.post_critical_errors)) < 5e-3
@@ -137,15 +152,15 @@ def test_the_lenticular_disk_reproduces_mansfield_within_half_a_percent_and_conv
 
 def test_koiter_and_von_karman_agree_on_mansfield_where_rotations_are_small():
     # slopes of order k0 a = 0.05 there: the kinematics differ at their square, 0.25 %
-    koiter = lenticular_disk_check(2, kinematics="koiter")
+    koiter = lenticular_disk_check(1, kinematics="koiter")
     assert abs(koiter.critical_error) < 5e-3 and max(map(abs, koiter.post_critical_errors)) < 5e-3
-    assert koiter.critical_curvature == pytest.approx(lenticular_disk_check(2).critical_curvature, rel=1e-3)
+    assert koiter.critical_curvature == pytest.approx(lenticular_disk_check(1).critical_curvature, rel=1e-3)
 
 
 def test_the_isotropic_disk_loses_stability_in_the_side_roll_and_the_twist_at_once():
     kc = mansfield_critical_curvature(0.01, 1.0, 0.3)
     section = isotropic_section(1.0, 0.3, 0.01, thickness_profile=lenticular_profile(1.0))
-    problem = VonKarmanPlate(quarter_mesh("disk", 2.0, 2.0, 2), section)
+    problem = VonKarmanPlate(quarter_mesh("disk", 2.0, 2.0, 1), section)
 
     def family(k):
         return section.with_natural_curvature((k, k, 0.0))

@@ -4,15 +4,19 @@ Usage::
 
     gelsheets bifurcation SCENE --parameter NAME --range A B [--json] [--tol T]
                                 [--intervals N] [--mesh-check auto|finer|coarser|none] [--follow] [--figure FILE.png]
+                                [--model 3d|plate]
 
 The arguments become one call of :func:`comparison.bifurcation.scene_bifurcations`,
-whose result is rendered as text or JSON. Every input is checked before the
+whose result is rendered as text or JSON; with ``--model plate``, of
+:func:`comparison.plate.plate_bifurcation` (the plate model's side-roll and twist crossings,
+each with a bar from three nested meshes). Every input is checked before the
 first solve; bad input exits with 2 and one line naming the option and its
 valid range.
 """
 
 from ..bifurcation import DEFAULT_INTERVALS, DEFAULT_TOLERANCE, MESH_CHECKS, PARAMETERS, scene_bifurcations
 from ..scene import BUILTIN_SCENES, load_scene, scene_hash
+from ..solve import MODELS
 from .common import as_options, parse_real
 
 __all__ = ["add_bifurcation", "run_bifurcation", "bifurcation_text"]
@@ -48,6 +52,10 @@ def add_bifurcation(subparsers):
     p.add_argument("--figure", metavar="FILE.png", default=None,
                    help="write the branch diagram (curvatures against the parameter, solid where stable, dashed "
                         "where not, critical points, reduced predictions) to this PNG")
+    p.add_argument("--model", choices=MODELS, default="3d",
+                   help="3d (default): the finite-element model; plate: the plate model (Koiter plate of the drained "
+                        "laminate; parameters that keep the dry planform: alpha, beta, thickness, bottom_modulus, "
+                        "chemical_potential)")
     p.add_argument("--json", action="store_true", help="print the full result as JSON")
     p.set_defaults(run=run_bifurcation, text=bifurcation_text)
     return p
@@ -72,6 +80,8 @@ def run_bifurcation(args):
     """
     bounds = tuple(parse_real("--range", v, "two finite reals A < B") for v in args.range)
     tol = DEFAULT_TOLERANCE if args.tol is None else parse_real("--tol", args.tol, "a real in [1e-06, 0.1]")
+    if getattr(args, "model", "3d") == "plate":
+        return _run_plate(args, bounds, tol)
     figure = getattr(args, "figure", None)
     with as_options(_FLAGS, {"bounds": " ".join(args.range), "tolerance": args.tol, "intervals": args.intervals}):
         scene = load_scene(args.scene)
@@ -85,8 +95,44 @@ def run_bifurcation(args):
     return out
 
 
+def _run_plate(args, bounds, tol):
+    """``gelsheets bifurcation --model plate``."""
+    from platetheory.errors import ParameterError
+
+    from ..plate import plate_bifurcation
+
+    for option, value, default in (("--follow", args.follow, False), ("--figure", args.figure, None),
+                                   ("--mesh-check", args.mesh_check, "auto")):
+        if value != default:
+            raise ParameterError(option, value, "not with --model plate (3D only)")
+    intervals = parse_real("--intervals", args.intervals, "an integer in [1, 100]")
+    if intervals != int(intervals) or not 1 <= intervals <= 100:
+        raise ParameterError("--intervals", args.intervals, "an integer in [1, 100]")
+    with as_options({**_FLAGS, "parameter": "--parameter"}, {"bounds": " ".join(args.range), "tolerance": args.tol}):
+        scene = load_scene(args.scene)
+        result = plate_bifurcation(scene, args.parameter, bounds, tolerance=tol, intervals=int(intervals))
+    return {"scene": args.scene, "scene_sha256": scene_hash(scene), **result.to_dict()}
+
+
+def plate_bifurcation_text(r):
+    """Human-readable summary of a ``--model plate`` result."""
+    lo, hi = r["range"]
+    lines = [f"scene       {r['scene']}  (sha256 {r['scene_sha256'][:12]})",
+             f"parameter   {r['parameter']} in [{lo:g}, {hi:g}], plate model ({r['kinematics']}), symmetric branch "
+             f"followed from the stable end ({r['stable_end']})"]
+    for c in r["critical"]:
+        ladder = ", ".join(f"{lv['value']:.6g} ({lv['refinements']})" for lv in c["levels"])
+        order = "no order" if c["order"] is None else f"order {c['order']:.2g}"
+        lines.append(f"critical    {r['parameter']} = {c['value']:.6g} +- {c['error']:.2g}  class {c['mode_class']}"
+                     f"{'  (first)' if c['mode_class'] == r['first'] else ''}; meshes {ladder}; {c['regime']}, {order}")
+    lines.append(f"cost        {r['solves']} solves, {r['wall_time_s']:.3g} s in all")
+    return "\n".join(lines)
+
+
 def bifurcation_text(r):
     """Human-readable summary of a :func:`run_bifurcation` result."""
+    if r.get("model") == "plate":
+        return plate_bifurcation_text(r)
     lo, hi = r["range"]
     lines = [f"scene       {r['scene']}  (sha256 {r['scene_sha256'][:12]})",
              f"parameter   {r['parameter']} in [{lo:g}, {hi:g}], symmetric branch, {r['elements_per_side']} per side, "

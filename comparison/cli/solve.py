@@ -37,9 +37,8 @@ import time
 from platetheory.errors import ParameterError
 from platetheory.files import writable_directory
 
-from ..plate import MODELS
 from ..scene import BUILTIN_SCENES, load_scene, scene_hash
-from ..solve import DEFAULT_TOLERANCE, REMEDY_IMPERFECTION, SYMMETRIES, ReducedPredictions, solve_scene
+from ..solve import DEFAULT_TOLERANCE, MODELS, REMEDY_IMPERFECTION, SYMMETRIES, ReducedPredictions, solve_scene
 from .common import parse_real
 
 __all__ = ["add_solve", "run_solve", "solve_text", "PROGRESS_DELAY_S", "SolveProgress"]

@@ -14,7 +14,7 @@ from .solve import ClassStability, PlateState, plate_stability, solve_plate
 from .vonkarman import VonKarmanPlate
 from .koiter import KoiterPlate
 from .model import KINEMATICS, PlateModel, plate_model
-from .branch import PlateCriticalPoint, critical_point, follow_branch, switch_branch
+from .branch import PlateCriticalPoint, critical_point, critical_points, follow_branch, switch_branch
 from .gel import GelSection, gel_section
 from .gelplate import GelPlateSolution, PlateLevel, solve_gel_plate
 
@@ -22,5 +22,5 @@ __all__ = ["REFLECTION_CLASSES", "quarter_mesh", "class_constraints",
            "PlateSection", "isotropic_section", "lenticular_profile", "plane_stress_tensor",
            "VonKarmanPlate", "KoiterPlate", "PlateModel", "KINEMATICS", "plate_model",
            "PlateState", "ClassStability", "solve_plate", "plate_stability",
-           "PlateCriticalPoint", "critical_point", "follow_branch", "switch_branch",
+           "PlateCriticalPoint", "critical_point", "critical_points", "follow_branch", "switch_branch",
            "GelSection", "gel_section", "GelPlateSolution", "PlateLevel", "solve_gel_plate"]

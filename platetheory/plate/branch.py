@@ -19,7 +19,7 @@ from .section import PlateSection
 from .solve import PlateState, plate_stability, solve_plate
 from .model import PlateModel
 
-__all__ = ["PlateCriticalPoint", "follow_branch", "critical_point", "switch_branch"]
+__all__ = ["PlateCriticalPoint", "follow_branch", "critical_point", "critical_points", "switch_branch"]
 
 SectionFamily = Callable[[float], PlateSection]
 MAX_SECANT_STEPS = 30
@@ -69,17 +69,33 @@ def follow_branch(problem: PlateModel, section_at: SectionFamily, values: Iterab
 
 def critical_point(problem: PlateModel, section_at: SectionFamily, lo: float, hi: float,
                    reflection_class: str = "SS", stations: int = 5, rtol: float = 1e-5,
-                   branch_class: str = "SS") -> PlateCriticalPoint:
-    """The first value in ``[lo, hi]`` where ``reflection_class`` loses stability on the branch.
+                   branch_class: str = "SS", from_end: str = "lo",
+                   initial: PlateState | None = None) -> PlateCriticalPoint:
+    """The first value from one end of ``[lo, hi]`` where ``reflection_class`` loses stability.
 
-    The branch (solved in ``branch_class``) is followed from ``lo`` over ``stations`` equal
-    steps to the first sign change of the class's lowest eigenvalue, then a secant (regula
-    falsi, Illinois) iteration brackets it to ``rtol`` of the parameter.
+    :func:`critical_points` for one class.
+    """
+    return critical_points(problem, section_at, lo, hi, (reflection_class,), stations, rtol, branch_class,
+                           from_end, initial)[reflection_class]
+
+
+def critical_points(problem: PlateModel, section_at: SectionFamily, lo: float, hi: float,
+                    classes: tuple[str, ...] = ("SS",), stations: int = 5, rtol: float = 1e-5,
+                    branch_class: str = "SS", from_end: str = "lo",
+                    initial: PlateState | None = None) -> dict[str, PlateCriticalPoint]:
+    """For each class, the first value from one end of ``[lo, hi]`` where it loses stability.
+
+    The branch (solved in ``branch_class``) is followed once from the stable end ``from_end``
+    (``"lo"`` or ``"hi"``) over ``stations`` equal steps, the lowest eigenvalue of every class
+    counted at each, to the first sign change of each class; a secant (regula falsi, Illinois)
+    iteration then brackets each to ``rtol`` of the parameter. ``initial``: the state to start the
+    first solve from (default the flat plate).
 
     Raises
     ------
     ParameterError
-        ``lo >= hi``, or no sign change in ``[lo, hi]`` (the message gives the eigenvalues).
+        ``lo >= hi``, an unstable start, or a class without a sign change in ``[lo, hi]`` (the
+        message gives its eigenvalues).
     """
     lo = check_real("lo", lo)
     hi = check_real("hi", hi)
@@ -87,48 +103,69 @@ def critical_point(problem: PlateModel, section_at: SectionFamily, lo: float, hi
         raise ParameterError("hi", hi, f"> lo = {lo}")
     if isinstance(stations, bool) or not isinstance(stations, int) or stations < 1:
         raise ParameterError("stations", stations, "an integer >= 1")
+    if from_end not in ("lo", "hi"):
+        raise ParameterError("from_end", from_end, "lo or hi")
+    other_end = "hi" if from_end == "lo" else "lo"
     t0 = time.perf_counter()
-    record: list[tuple[float, float]] = []
+    records: dict[str, list[tuple[float, float]]] = {c: [] for c in classes}
 
-    def lowest(p: float, start: PlateState | None) -> tuple[float, PlateState, NDArray[np.float64]]:
+    def lowest(p: float, start: PlateState | None, which: tuple[str, ...]):
         at = problem.with_section(section_at(p))
         state = solve_plate(at, branch_class, None if start is None else start.dofs)
-        stability = plate_stability(at, state, classes=(reflection_class,), count=2)[reflection_class]
-        record.append((p, stability.lowest))
-        return stability.lowest, state, stability.modes[:, 0]
+        stability = plate_stability(at, state, classes=which, count=2)
+        for c in which:
+            records[c].append((p, stability[c].lowest))
+        return {c: stability[c].lowest for c in which}, state, {c: stability[c].modes[:, 0] for c in which}
 
     grid = np.linspace(lo, hi, stations + 1)
-    a, (fa, sa, _) = grid[0], lowest(grid[0], None)
-    if fa <= 0:
-        raise ParameterError("lo", lo, f"a stable start: class {reflection_class} has eigenvalue {fa:.3g} there")
+    if from_end == "hi":
+        grid = grid[::-1]
+    values, state, _ = lowest(float(grid[0]), initial, classes)
+    unstable = [c for c in classes if values[c] <= 0]
+    if unstable:
+        raise ParameterError(from_end, float(grid[0]), f"a stable start: class {unstable[0]} has eigenvalue "
+                             f"{values[unstable[0]]:.3g} there")
+    brackets: dict[str, tuple] = {}
+    previous = (float(grid[0]), values, state)
     for b in grid[1:]:
-        fb, sb, mode = lowest(float(b), sa)
-        if fb <= 0:
+        pending = tuple(c for c in classes if c not in brackets)
+        if not pending:
             break
-        a, fa, sa = float(b), fb, sb
-    else:
-        raise ParameterError("hi", hi, f"beyond the critical point of class {reflection_class}: its lowest "
-                             f"eigenvalue stays positive ({', '.join(f'{v:.3g}' for _, v in record)})")
-    b = float(b)
-    side = 0
-    for _ in range(MAX_SECANT_STEPS):
-        c = (a * fb - b * fa) / (fb - fa)
-        fc, sc, mode = lowest(c, sa if abs(c - a) < abs(c - b) else sb)
-        if fc > 0:
-            a, fa, sa = c, fc, sc
-            fb = fb / 2 if side == 1 else fb
-            side = 1
+        values_b, state_b, modes_b = lowest(float(b), previous[2], pending)
+        for c in pending:
+            if values_b[c] <= 0:
+                brackets[c] = (previous[0], previous[1][c], previous[2], float(b), values_b[c], state_b, modes_b[c])
+        previous = (float(b), {**previous[1], **values_b}, state_b)
+    missing = [c for c in classes if c not in brackets]
+    if missing:
+        history = ", ".join(f"{v:.3g}" for _, v in records[missing[0]])
+        raise ParameterError(other_end, float(grid[-1]), f"beyond the critical point of class {missing[0]}: its "
+                             f"lowest eigenvalue stays positive ({history})")
+    out = {}
+    for c in classes:
+        a, fa, sa, b, fb, sb, mode = brackets[c]
+        side = 0
+        sc = sb
+        for _ in range(MAX_SECANT_STEPS):
+            x = (a * fb - b * fa) / (fb - fa)
+            vals, sc, modes = lowest(x, sa if abs(x - a) < abs(x - b) else sb, (c,))
+            fc, mode = vals[c], modes[c]
+            if fc > 0:
+                a, fa, sa = x, fc, sc
+                fb = fb / 2 if side == 1 else fb
+                side = 1
+            else:
+                b, fb, sb = x, fc, sc
+                fa = fa / 2 if side == -1 else fa
+                side = -1
+            if abs(b - a) <= rtol * max(abs(a), abs(b)):
+                break
         else:
-            b, fb, sb = c, fc, sc
-            fa = fa / 2 if side == -1 else fa
-            side = -1
-        if b - a <= rtol * max(abs(a), abs(b)):
-            break
-    else:
-        raise SolverError(f"critical point of class {reflection_class} not bracketed to {rtol:g} in "
-                          f"{MAX_SECANT_STEPS} secant steps (bracket [{a:.8g}, {b:.8g}])")
-    return PlateCriticalPoint((a * fb - b * fa) / (fb - fa), reflection_class, sc, mode, tuple(record),
-                              len(record), time.perf_counter() - t0)
+            raise SolverError(f"critical point of class {c} not bracketed to {rtol:g} in {MAX_SECANT_STEPS} "
+                              f"secant steps (bracket [{a:.8g}, {b:.8g}])")
+        out[c] = PlateCriticalPoint((a * fb - b * fa) / (fb - fa), c, sc, mode, tuple(records[c]),
+                                    len(records[c]), time.perf_counter() - t0)
+    return out
 
 
 def switch_branch(problem: PlateModel, state: PlateState, mode: NDArray[np.float64], amplitude: float,

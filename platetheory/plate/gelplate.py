@@ -21,7 +21,7 @@ from .mesh import MAX_REFINEMENTS, quarter_mesh
 from .model import PlateModel, plate_model
 from .solve import ClassStability, PlateState, plate_stability, solve_plate
 
-__all__ = ["GelPlateSolution", "PlateLevel", "solve_gel_plate", "DEFAULT_REFINEMENTS", "PLATE_QUANTITIES"]
+__all__ = ["GelPlateSolution", "PlateLevel", "solve_gel_plate", "symmetric_state", "DEFAULT_REFINEMENTS", "PLATE_QUANTITIES"]
 
 DEFAULT_REFINEMENTS = 3
 """Refinements of the reported mesh: appendix B's centre curvature within 2e-5 of the next level."""
@@ -34,6 +34,9 @@ PLATE_QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature")
 _CONTINUATION = (4, 16)
 # amplitude of a branch switch, in units of the plate's half-width
 _SWITCH_AMPLITUDE = 0.05
+# switches in a row along the symmetric class's lowest mode (a state a switch reaches may itself be
+# unstable in that class, as the disk's first one at h/L 0.05)
+MAX_SWITCHES = 2
 # rotations (rad) past which the answer is flagged: von Kármán's neglected terms are of order
 # rotation^2 (10 % at 0.3); past a right angle the edge of a Koiter plate curls over
 VON_KARMAN_ROTATION = 0.3
@@ -101,7 +104,7 @@ def _values(state: PlateState) -> dict[str, float]:
     return {"kappa_1": state.kappa_1, "kappa_2": state.kappa_2, "gaussian_curvature": state.gaussian_curvature}
 
 
-def _symmetric_state(problem: PlateModel) -> PlateState:
+def symmetric_state(problem: PlateModel) -> PlateState:
     """The symmetric state at the section's natural curvature, by continuation from the flat plate."""
     target = problem.section.natural_curvature
 
@@ -122,7 +125,7 @@ def _refined_state(problem: PlateModel, coarse: PlateModel, state: PlateState) -
     try:
         return solve_plate(problem, start=problem.transfer_from(coarse, state.dofs))
     except SolverError:
-        return _symmetric_state(problem)
+        return symmetric_state(problem)
 
 
 def _refined_branch(problem: PlateModel, coarse: PlateModel, state: PlateState) -> PlateState:
@@ -182,7 +185,7 @@ def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int =
         # the coarsest level follows the natural curvature up from the flat plate; each finer one
         # starts from the coarser states it refines, so the ladder stays on one branch
         if previous is None:
-            state = symmetric = _symmetric_state(problem)
+            state = symmetric = symmetric_state(problem)
         else:
             coarser, coarser_symmetric, coarser_state = previous
             symmetric = _refined_state(problem, coarser, coarser_symmetric)
@@ -191,8 +194,10 @@ def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int =
         iterations = symmetric.iterations + (0 if state is symmetric else state.iterations)
         if switch and state is symmetric:
             # every level switches, so that the ladder measures the branch reported
-            ss = plate_stability(problem, state, classes=("SS",))["SS"]
-            if ss.negative:
+            for _ in range(MAX_SWITCHES):
+                ss = plate_stability(problem, state, classes=("SS",))["SS"]
+                if not ss.negative:
+                    break
                 state = _switched(problem, state, ss.modes[:, 0], _SWITCH_AMPLITUDE * half)
                 iterations += state.iterations
         levels.append(PlateLevel(level, problem.size, iterations, _values(state)))

@@ -20,7 +20,7 @@ import skfem
 from numpy.typing import NDArray
 from scipy import sparse
 
-from .mesh import REFLECTION_CLASSES, argyris_parity_dofs, line_vertices
+from .mesh import REFLECTION_CLASSES, argyris_parity_dofs, evaluation_matrix, line_vertices
 from .section import PlateSection
 from ..errors import ParameterError
 from .vonkarman import DEFAULT_INTORDER, _assemble_matrix, _assemble_vector, _times
@@ -88,6 +88,7 @@ class KoiterPlate:
         """The same mesh and basis with another section."""
         other = object.__new__(KoiterPlate)
         other.__dict__.update(self.__dict__)
+        other.__dict__.pop("_last", None)
         other.section = section
         if section.thickness_profile is not self.section.thickness_profile:
             x = np.asarray(self.basis.global_coordinates())
@@ -120,7 +121,18 @@ class KoiterPlate:
         return float((density * self._dx).sum() / 2)
 
     def _variations(self, x):
-        """Everything the residual and the Hessian share, per local DOF ``L`` (leading axis)."""
+        """Everything the residual and the Hessian share, per local DOF ``L`` (leading axis).
+
+        Newton asks for the residual and then the Hessian at one state: the last is kept.
+        """
+        cached = self.__dict__.get("_last")
+        if cached is not None and cached[1] is self.section and np.array_equal(cached[0], x):
+            return cached[2]
+        out = self._compute_variations(x)
+        self._last = (x.copy(), self.section, out)
+        return out
+
+    def _compute_variations(self, x):
         g, second, m, jac, n = self._state(x)
         strain, bend, b = self._strains(g, second, n)
         sec = self.section
@@ -203,7 +215,7 @@ class KoiterPlate:
         """A state of ``other`` (another mesh of the same plate) L2-projected onto this model's basis."""
         points = np.asarray(self.basis.global_coordinates())
         flat = points.reshape(2, -1)
-        probes = other.basis.probes(flat)  # one evaluation matrix for the three components
+        probes = evaluation_matrix(other.basis, flat)  # one matrix for the three components
         coeff = x.reshape(3, other.n_scalar)
         return np.concatenate([self.basis.project((probes @ coeff[c]).reshape(points.shape[1:])) for c in range(3)])
 

@@ -11,12 +11,15 @@ The symmetric shapes (dome, cap, side roll) are ``SS``; the twist is ``AA``.
 import numpy as np
 import skfem
 from numpy.typing import NDArray
+from scipy import sparse
+from scipy.spatial import cKDTree
 
 from .._validate import check_real
 from ..errors import ParameterError
 from ..models import PLANFORMS
 
-__all__ = ["REFLECTION_CLASSES", "quarter_mesh", "class_constraints", "argyris_parity_dofs", "line_vertices"]
+__all__ = ["REFLECTION_CLASSES", "quarter_mesh", "class_constraints", "argyris_parity_dofs", "line_vertices",
+           "evaluation_matrix"]
 
 REFLECTION_CLASSES = ("SS", "AS", "SA", "AA")
 
@@ -35,8 +38,9 @@ def quarter_mesh(planform: str, length: float, width: float, refinements: int) -
     """The quarter ``[0, length/2] x [0, width/2]`` of a planform, triangulated.
 
     A disk or ellipse is the first quadrant of scikit-fem's circle mesh (edges on both axes,
-    symmetric about the diagonal) scaled to the semi-axes; a rectangle is the diagonal-
-    symmetric square mesh scaled to the half sides. Each refinement quarters every triangle.
+    symmetric about the diagonal) scaled to the semi-axes, 16 triangles at one refinement; a
+    rectangle is the diagonal-symmetric square mesh scaled to the half sides, 8 triangles at one.
+    Each further refinement quarters every triangle.
 
     Parameters
     ----------
@@ -47,7 +51,7 @@ def quarter_mesh(planform: str, length: float, width: float, refinements: int) -
     refinements : int
         1 to 7.
 
-    >>> quarter_mesh("disk", 2.0, 2.0, 3).t.shape
+    >>> quarter_mesh("disk", 2.0, 2.0, 2).t.shape
     (3, 64)
     """
     if planform not in PLANFORMS:
@@ -61,7 +65,7 @@ def quarter_mesh(planform: str, length: float, width: float, refinements: int) -
     if planform == "rectangle":
         mesh = skfem.MeshTri.init_sqsymmetric().refined(refinements - 1)
     else:
-        full = skfem.MeshTri.init_circle(refinements)
+        full = skfem.MeshTri.init_circle(refinements + 1)
         centroids = full.p[:, full.t].mean(axis=1)
         mesh = full.restrict(np.nonzero((centroids[0] > 0) & (centroids[1] > 0))[0])
     return skfem.MeshTri(mesh.p * np.array([[a], [b]]), mesh.t)
@@ -122,3 +126,28 @@ def class_constraints(mesh: skfem.MeshTri, ubasis: skfem.Basis, wbasis: skfem.Ba
         # u_1 = -y of the rotation, fixed at the far vertex of the line x = 0
         fixed.append([ubasis.nodal_dofs[0, line_vertices(mesh, 0)[-1]]])
     return np.unique(np.concatenate([np.asarray(f, dtype=np.int64) for f in fixed]))
+
+
+def evaluation_matrix(basis: skfem.Basis, points: NDArray[np.float64], neighbours: int = 8) -> sparse.coo_matrix:
+    """The matrix that takes a scalar field's DOFs to its values at ``points`` (shape (2, n), m).
+
+    Each point is evaluated in the element containing it; a point just outside the mesh (a finer
+    mesh of a disk puts its boundary nodes on the circle, outside the coarser mesh's chords) in the
+    nearest element's polynomial, extrapolated by a fraction of an element.
+    """
+    mesh = basis.mesh
+    centroids = mesh.p[:, mesh.t].mean(axis=1).T
+    _, near = cKDTree(centroids).query(points.T, k=min(neighbours, mesh.t.shape[1]))
+    cells = near[:, 0].copy()
+    found = np.zeros(points.shape[1], dtype=bool)
+    for column in range(near.shape[1]):
+        candidates = near[:, column]
+        ref = basis.mapping.invF(points[:, :, None], tind=candidates)[:, :, 0]
+        inside = (ref.min(axis=0) >= -1e-10) & (ref.sum(axis=0) <= 1 + 1e-10) & ~found
+        cells[inside] = candidates[inside]
+        found |= inside
+    ref = basis.mapping.invF(points[:, :, None], tind=cells)
+    values = np.array([basis.elem.gbasis(basis.mapping, ref, k, tind=cells)[0] for k in range(basis.Nbfun)])
+    rows = np.tile(np.arange(points.shape[1]), basis.Nbfun)
+    cols = basis.element_dofs[:, cells].ravel()
+    return sparse.coo_matrix((values.ravel(), (rows, cols)), shape=(points.shape[1], basis.N))

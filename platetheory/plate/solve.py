@@ -23,6 +23,10 @@ __all__ = ["PlateState", "ClassStability", "solve_plate", "plate_stability", "MA
 MAX_ITERATIONS = 40
 # Newton stops when the step is this small against the state (or the plate's size)
 STEP_TOLERANCE = 1e-10
+# eigenvalues above -NEUTRAL_TOLERANCE trace H / trace M count as neutral, not unstable (as in 3D)
+NEUTRAL_TOLERANCE = 1e-9
+# ... or this small (a millionth of the state) once the residual has stopped falling: roundoff
+ROUNDOFF_STEP = 1e-6
 
 
 @dataclass(frozen=True)
@@ -95,11 +99,16 @@ class ClassStability:
     reflection_class: str
     eigenvalues: NDArray[np.float64]
     modes: NDArray[np.float64]
+    tolerance: float = 0.0
 
     @property
     def negative(self) -> int:
-        """Negative eigenvalues among those computed: unstable directions of the class."""
-        return int(np.sum(self.eigenvalues < 0))
+        """Eigenvalues below ``-tolerance`` among those computed: unstable directions of the class.
+
+        A neutral mode (the roll of a disk turning its axis, a symmetry of the planform) sits at
+        roundoff around zero and is not counted.
+        """
+        return int(np.sum(self.eigenvalues < -self.tolerance))
 
     @property
     def lowest(self) -> float:
@@ -148,7 +157,7 @@ def solve_plate(problem: PlateModel, reflection_class: str = "SS", start: NDArra
     mask[free] = True
     x[~mask] = 0.0
     size = float(np.ptp(problem.mesh.p, axis=1).max())
-    history = []
+    history: list[float] = []
     for iteration in range(1, max_iterations + 1):
         r = problem.residual(x)[free]
         history.append(float(np.linalg.norm(r)))
@@ -163,14 +172,23 @@ def solve_plate(problem: PlateModel, reflection_class: str = "SS", start: NDArra
             raise SolverError(f"plate Newton: singular tangent at iteration {iteration}; "
                               "the state is at a critical point: move the parameter off it")
         x[free] += step
-        if np.abs(step).max() <= STEP_TOLERANCE * max(np.abs(x).max(), size):
-            r = problem.residual(x)[free]
-            centre, mean, rotation = problem.measure(x)
-            return PlateState(x, reflection_class, 4 * problem.energy(x), centre, mean, iteration,
-                              float(np.linalg.norm(r)), time.perf_counter() - t0, rotation)
+        reference = max(np.abs(x).max(), size)
+        # at roundoff the residual stops falling; near a critical point the tangent is nearly singular
+        # and the steps roundoff drives need not shrink below the step tolerance
+        stalled = (len(history) >= 3 and history[-1] > 0.5 * history[-3]
+                   and np.abs(step).max() <= ROUNDOFF_STEP * reference)
+        if np.abs(step).max() <= STEP_TOLERANCE * reference or stalled:
+            return _state(problem, x, reflection_class, iteration, float(np.linalg.norm(problem.residual(x)[free])),
+                          t0)
     raise SolverError(f"plate Newton did not converge in {len(history)} iterations (residual norms "
                       f"{', '.join(f'{v:.3g}' for v in history[-4:])}); try a smaller continuation step "
                       "in the loading parameter, or a start closer to the state")
+
+
+def _state(problem: PlateModel, x, reflection_class: str, iterations: int, residual: float, t0: float) -> PlateState:
+    centre, mean, rotation = problem.measure(x)
+    return PlateState(x, reflection_class, 4 * problem.energy(x), centre, mean, iterations, residual,
+                      time.perf_counter() - t0, rotation)
 
 
 def plate_stability(problem: PlateModel, state: PlateState,
@@ -200,7 +218,9 @@ def plate_stability(problem: PlateModel, state: PlateState,
         order = np.argsort(values)
         modes = np.zeros((problem.size, k))
         modes[free] = vectors[:, order]
-        out[c] = ClassStability(c, values[order], modes)
+        # the 3D model's threshold: a fraction of the mean eigenvalue trace H / trace M
+        tolerance = NEUTRAL_TOLERANCE * float(h.diagonal().sum() / m.diagonal().sum())
+        out[c] = ClassStability(c, values[order], modes, tolerance)
     return out
 
 

@@ -18,7 +18,7 @@ import skfem
 from numpy.typing import NDArray
 from scipy import sparse
 
-from .mesh import class_constraints
+from .mesh import class_constraints, evaluation_matrix
 from .section import PlateSection
 
 __all__ = ["VonKarmanPlate", "DEFAULT_INTORDER"]
@@ -190,8 +190,11 @@ class VonKarmanPlate:
         u, w = other.split(x)
         points = np.asarray(self.ubasis.global_coordinates())
         flat = points.reshape(2, -1)
-        uq = other.ubasis.interpolator(u)(flat).reshape(points.shape)
-        wq = other.wbasis.interpolator(w)(flat).reshape(points.shape[1:])
+        # the vector basis's DOFs interleave the components: evaluate each on its own DOFs
+        scalar = skfem.Basis(other.mesh, skfem.ElementTriP4(), quadrature=other.ubasis.quadrature)
+        lagrange = evaluation_matrix(scalar, flat)
+        uq = np.stack([lagrange @ u[comp::2] for comp in range(2)]).reshape(points.shape)
+        wq = (evaluation_matrix(other.wbasis, flat) @ w).reshape(points.shape[1:])
         return np.concatenate([self.ubasis.project(uq), self.wbasis.project(wq)])
 
     def constraints(self, reflection_class: str) -> NDArray[np.int64]:
