@@ -88,7 +88,7 @@ def test_a_state_carried_to_a_finer_mesh_keeps_its_shape(planform, kinematics):
     fine = plate_model(kinematics, quarter_mesh(planform, 2.0, 2.0, 3), section)
     x = coarse.cylinder(0.3)
     carried = fine.transfer_from(coarse, x)
-    # measured: centre curvature within 1e-10 (von Karman) to 6e-9 1/m (Koiter); the rim deflection
+    # measured: centre curvature within 1e-10 (von Karman) to 5e-8 1/m (Koiter, disk); the rim deflection
     # within 2e-8 of its 0.15 m on the disk (extrapolated just outside the coarser chords), 1e-9 elsewhere
     assert fine.measure(carried)[0] == pytest.approx(coarse.measure(x)[0], abs=1e-7)
     assert np.abs(fine.deflection(carried)).max() == pytest.approx(np.abs(coarse.deflection(x)).max(), rel=1e-6)
