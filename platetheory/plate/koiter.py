@@ -24,7 +24,8 @@ from scipy.sparse import linalg as splinalg
 from .mesh import REFLECTION_CLASSES, argyris_parity_dofs, evaluation_matrix, line_vertices
 from .section import PlateSection
 from ..errors import ParameterError
-from .vonkarman import DEFAULT_INTORDER, _assemble_matrix, _assemble_vector, _times
+from .assemble import assemble_matrix, assemble_vector, voigt_times
+from .vonkarman import DEFAULT_INTORDER
 
 __all__ = ["KoiterPlate"]
 
@@ -125,8 +126,8 @@ class KoiterPlate:
         g, second, _, _, n = self._state(x)
         strain, bend, _ = self._strains(g, second, n)
         sec = self.section
-        density = (self._s * _dot(_times(sec.stretching, strain), strain)
-                   + self._s ** 3 * _dot(_times(sec.bending, bend), bend))
+        density = (self._s * _dot(voigt_times(sec.stretching, strain), strain)
+                   + self._s ** 3 * _dot(voigt_times(sec.bending, bend), bend))
         return float((density * self._dx).sum() / 2)
 
     def _variations(self, x):
@@ -145,8 +146,8 @@ class KoiterPlate:
         g, second, m, jac, n = self._state(x)
         strain, bend, b = self._strains(g, second, n)
         sec = self.section
-        force = self._s * _times(sec.stretching, strain)
-        moment = self._s ** 3 * _times(sec.bending, bend)
+        force = self._s * voigt_times(sec.stretching, strain)
+        moment = self._s ** 3 * voigt_times(sec.bending, bend)
         c, f = self._component, self._function
         grad = self._grad[f]                                      # (L, 2, nel, nqp)
         unit = _E[c][:, :, None, None]                            # (L, 3, 1, 1)
@@ -169,7 +170,7 @@ class KoiterPlate:
         v = self._variations(x)
         r = np.einsum("aeq,Laeq,eq->eL", v["force"], v["de"], self._dx, optimize=True) \
             + np.einsum("aeq,Laeq,eq->eL", v["moment"], v["dk"], self._dx, optimize=True)
-        return _assemble_vector(self._dofs, r, self.size)
+        return assemble_vector(self._dofs, r, self.size)
 
     def hessian(self, x: NDArray[np.float64]) -> sparse.csr_matrix:
         """Hessian of :meth:`energy`, symmetric, shape (size, size)."""
@@ -202,12 +203,12 @@ class KoiterPlate:
         w2 = _cross(dg[:, 1], c_vec)
         twist = np.einsum("Lceq,Kceq,eq->eLK", dg[:, 0], w2, dx, optimize=True)
         k += twist + twist.transpose(0, 2, 1)
-        return _assemble_matrix(self._dofs, self._dofs, k, (self.size, self.size))
+        return assemble_matrix(self._dofs, self._dofs, k, (self.size, self.size))
 
     def mass(self) -> sparse.csr_matrix:
         """The L2 mass matrix of the three components (m^2)."""
         mw = np.einsum("ieq,jeq,eq->eij", self._val, self._val, self._dx, optimize=True)
-        one = _assemble_matrix(self.basis.element_dofs, self.basis.element_dofs, mw, (self.n_scalar,) * 2)
+        one = assemble_matrix(self.basis.element_dofs, self.basis.element_dofs, mw, (self.n_scalar,) * 2)
         return sparse.block_diag([one, one, one], format="csr")
 
     def cylinder(self, curvature: float) -> NDArray[np.float64]:

@@ -18,6 +18,7 @@ import skfem
 from numpy.typing import NDArray
 from scipy import sparse
 
+from .assemble import assemble_matrix, assemble_vector, voigt_times
 from .mesh import class_constraints, evaluation_matrix
 from .section import PlateSection
 
@@ -47,24 +48,8 @@ def _voigt_of_hessian(h):
     return np.stack([h[..., 0, 0, :, :], h[..., 1, 1, :, :], 2 * h[..., 0, 1, :, :]], axis=-3)
 
 
-def _times(matrix, field):
-    """``matrix @ field`` of a Voigt matrix (3, 3) with a Voigt field (3, nel, nqp)."""
-    return np.einsum("ij,j...->i...", matrix, field)
-
-
 def _dot(a, b):
     return np.einsum("i...,i...->...", a, b)
-
-
-def _assemble_matrix(rows, cols, blocks, shape):
-    """Global sparse matrix of element blocks (nel, n_rows_local, n_cols_local)."""
-    r = np.broadcast_to(rows.T[:, :, None], blocks.shape)
-    c = np.broadcast_to(cols.T[:, None, :], blocks.shape)
-    return sparse.coo_matrix((blocks.ravel(), (r.ravel(), c.ravel())), shape=shape).tocsr()
-
-
-def _assemble_vector(rows, blocks, size):
-    return np.bincount(rows.T.ravel(), weights=blocks.ravel(), minlength=size)
 
 
 class VonKarmanPlate:
@@ -130,8 +115,8 @@ class VonKarmanPlate:
         hess = np.einsum("ie,iabeq->abeq", we, self._whess)
         strain = _voigt_of_gradient(ugrad) + _voigt_of_slopes(slope, slope) / 2 - sec.natural_strain[:, None, None]
         bend = _voigt_of_hessian(hess) - sec.natural_curvature[:, None, None]
-        force = self._s * _times(sec.stretching, strain)
-        moment = self._s ** 3 * _times(sec.bending, bend)
+        force = self._s * voigt_times(sec.stretching, strain)
+        moment = self._s ** 3 * voigt_times(sec.bending, bend)
         return slope, strain, bend, force, moment
 
     def energy(self, x: NDArray[np.float64]) -> float:
@@ -146,8 +131,8 @@ class VonKarmanPlate:
         bw = _voigt_of_slopes(slope, self._wgrad)
         rw = (np.einsum("aeq,iaeq,eq->ei", force, bw, self._dx, optimize=True)
               + np.einsum("aeq,iaeq,eq->ei", moment, self._bk, self._dx, optimize=True))
-        return np.concatenate([_assemble_vector(self.ubasis.element_dofs, ru, self.n_u),
-                               _assemble_vector(self.wbasis.element_dofs, rw, self.wbasis.N)])
+        return np.concatenate([assemble_vector(self.ubasis.element_dofs, ru, self.n_u),
+                               assemble_vector(self.wbasis.element_dofs, rw, self.wbasis.N)])
 
     def hessian(self, x: NDArray[np.float64]) -> sparse.csr_matrix:
         """Hessian of :meth:`energy`, symmetric, shape (size, size)."""
@@ -164,8 +149,8 @@ class VonKarmanPlate:
                           optimize=True))
         ue, we = self.ubasis.element_dofs, self.wbasis.element_dofs
         shape_uw = (self.n_u, self.wbasis.N)
-        uw = _assemble_matrix(ue, we, wu, shape_uw)
-        return sparse.bmat([[self._uu(), uw], [uw.T, _assemble_matrix(we, we, ww, (self.wbasis.N,) * 2)]],
+        uw = assemble_matrix(ue, we, wu, shape_uw)
+        return sparse.bmat([[self._uu(), uw], [uw.T, assemble_matrix(we, we, ww, (self.wbasis.N,) * 2)]],
                            format="csr")
 
     def _uu(self) -> sparse.csr_matrix:
@@ -174,7 +159,7 @@ class VonKarmanPlate:
             k = np.einsum("iaeq,ab,jbeq,eq->eij", self._bu, self.section.stretching, self._bu, self._s * self._dx,
                           optimize=True)
             self._uu_cache = (self.section.stretching,
-                              _assemble_matrix(self.ubasis.element_dofs, self.ubasis.element_dofs, k, (self.n_u,) * 2))
+                              assemble_matrix(self.ubasis.element_dofs, self.ubasis.element_dofs, k, (self.n_u,) * 2))
         return self._uu_cache[1]
 
     def cylinder(self, curvature: float) -> NDArray[np.float64]:
@@ -221,5 +206,5 @@ class VonKarmanPlate:
         mu = np.einsum("iaeq,jaeq,eq->eij", self._uval, self._uval, self._dx, optimize=True)
         mw = np.einsum("ieq,jeq,eq->eij", self._wval, self._wval, self._dx, optimize=True)
         ue, we = self.ubasis.element_dofs, self.wbasis.element_dofs
-        return sparse.block_diag([_assemble_matrix(ue, ue, mu, (self.n_u,) * 2),
-                                  _assemble_matrix(we, we, mw, (self.wbasis.N,) * 2)], format="csr")
+        return sparse.block_diag([assemble_matrix(ue, ue, mu, (self.n_u,) * 2),
+                                  assemble_matrix(we, we, mw, (self.wbasis.N,) * 2)], format="csr")
