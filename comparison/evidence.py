@@ -17,7 +17,7 @@ from platetheory.models import LayeredPlate
 from platetheory.threshold import READINGS
 
 __all__ = ["AtlasCriticalPoint", "ATLAS_CRITICAL_POINTS", "ATLAS_SOURCE", "ReadingEvidence", "reading_evidence",
-           "PREDICTIONS", "READING_LABELS"]
+           "measured_point", "PREDICTIONS", "READING_LABELS"]
 
 #: Label of each reading of (3.14)/(3.15) in the critical tables.
 READING_LABELS = {"dry": "(3.14) dry h, S", "dry-revised": "(3.15) dry h, S", "swollen": "(3.14) swollen",
@@ -169,3 +169,26 @@ def reading_evidence(plate: LayeredPlate, model: str = DEFAULT_MODEL) -> Reading
     ranked = [(_worst(e), name) for name, e in errors.items() if _worst(e) is not None]
     supported = min(ranked)[1] if ranked else None
     return ReadingEvidence(f"{family}, G_b {modulus:g} Pa", points, errors, supported, tuple(caveats))
+
+
+def measured_point(plate: LayeredPlate) -> AtlasCriticalPoint | None:
+    """The measured 3D critical point of exactly this plate's family and slenderness, or None.
+
+    The atlas's plates: the paper's bilayer (beta 0.6, chi 0.4 in both layers, no fibres) of
+    side or diameter 1 cm; ``alpha`` is what it measured, so the plate's own is not compared.
+
+    >>> from comparison.paper import appendix_b_plate
+    >>> measured_point(appendix_b_plate()).alpha
+    0.6155
+    """
+    family = _family(plate)
+    layers = plate.layers
+    if (family is None or len(layers) != 2 or any(layer.has_fibres or layer.chi != 0.4 for layer in layers)
+            or not math.isclose(layers[1].thickness_fraction, 0.6) or not math.isclose(plate.length, 1e-2)):
+        return None
+    s = plate.thickness / min(plate.length, plate.width)
+    for p in ATLAS_CRITICAL_POINTS:
+        if (p.planform == family and math.isclose(p.bottom_modulus, layers[0].shear_modulus)
+                and math.isclose(p.slenderness, s, rel_tol=1e-6)):
+            return p
+    return None

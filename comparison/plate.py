@@ -14,12 +14,13 @@ from typing import Any
 from fem3d.options import check_tolerance
 from fem3d.parameters import with_parameter
 from platetheory.convergence import three_level_error
-from platetheory.errors import ParameterError
+from platetheory.errors import ParameterError, SolverError
 from platetheory.plate import (KINEMATICS, GelPlateSolution, PlateSection, critical_points, gel_section, plate_model,
                                plate_stability, quarter_mesh, solve_gel_plate)
 from platetheory.plate.gelplate import DEFAULT_REFINEMENTS, PLATE_QUANTITIES, symmetric_state
 
 from .classify import classify_state
+from .evidence import ATLAS_SOURCE, AtlasCriticalPoint, measured_point
 from .scene import Scene, scene_to_dict
 from .solve import DEFAULT_TOLERANCE, SceneSolution, solve_scene
 
@@ -206,7 +207,11 @@ class PlateCrossing:
 
 @dataclass(frozen=True)
 class PlateBifurcation:
-    """Where the plate model's symmetric state loses stability in one parameter."""
+    """Where the plate model's symmetric state loses stability in one parameter.
+
+    ``three_d``: the 3D critical point the atlas measured for this very plate
+    (:func:`comparison.evidence.measured_point`), when the parameter is ``alpha``; else None.
+    """
 
     scene: Scene
     parameter: str
@@ -215,6 +220,7 @@ class PlateBifurcation:
     critical: tuple[PlateCrossing, ...]
     kinematics: str
     wall_time_s: float
+    three_d: AtlasCriticalPoint | None = None
 
     @property
     def first(self) -> PlateCrossing:
@@ -223,10 +229,18 @@ class PlateBifurcation:
         return min(self.critical, key=key)
 
     def to_dict(self) -> dict[str, Any]:
+        three_d = None
+        if self.three_d is not None:
+            p, first = self.three_d, self.first
+            mine = next((c for c in self.critical if c.mode_class == p.mode_class), first)
+            gap = abs(mine.value - p.alpha)
+            three_d = {"mode_class": p.mode_class, "value": p.alpha, "error": p.error, "source": ATLAS_SOURCE,
+                       "difference": mine.value / p.alpha - 1,
+                       "verdict": "differ" if gap > mine.error + p.error else "agree within bars"}
         return {"model": "plate", "parameter": self.parameter, "range": list(self.bounds),
                 "stable_end": self.stable_end, "kinematics": self.kinematics,
                 "critical": [c.to_dict() for c in self.critical], "first": self.first.mode_class,
-                "solves": sum(c.solves for c in self.critical), "wall_time_s": self.wall_time_s}
+                "three_d": three_d, "solves": sum(c.solves for c in self.critical), "wall_time_s": self.wall_time_s}
 
 
 def _scaled_family(scene: Scene, parameter: str):
@@ -245,6 +259,23 @@ def _scaled_family(scene: Scene, parameter: str):
                                         sec.natural_curvature * s)
         return known[value]
     return family
+
+
+def _stable_end(base, family, lo: float, hi: float, bounds) -> str:
+    """The end of the range where the symmetric state is stable in SS (the other must not be)."""
+    ends: dict[str, float | None] = {}
+    for name, value in (("hi", hi), ("lo", lo)):
+        problem = base.with_section(family(value))
+        try:
+            ends[name] = plate_stability(problem, symmetric_state(problem), classes=("SS",))["SS"].lowest
+        except SolverError:
+            ends[name] = None  # far past the threshold Newton may not reach the symmetric state at all
+    stable = [name for name, v in ends.items() if v is not None and v > 0]
+    if len(stable) != 1:
+        shown = {k: "not reached" if v is None else f"{v:.3g}" for k, v in ends.items()}
+        raise ParameterError("bounds", bounds, "a range whose one end is stable and the other not (lowest SS "
+                             f"eigenvalues {shown['lo']} at {lo:g}, {shown['hi']} at {hi:g})")
+    return stable[0]
 
 
 def plate_bifurcation(scene: Scene, parameter: str, bounds: tuple[float, float], *, tolerance: float = 1e-4,
@@ -281,16 +312,7 @@ def plate_bifurcation(scene: Scene, parameter: str, bounds: tuple[float, float],
         mesh = quarter_mesh(plate.planform, plate.length, plate.width, level)
         base = plate_model(kinematics, mesh, family(lo))
         if stable_end is None:
-            ends = {}
-            for name, value in (("lo", lo), ("hi", hi)):
-                problem = base.with_section(family(value))
-                state = symmetric_state(problem)
-                ends[name] = plate_stability(problem, state, classes=("SS",))["SS"].lowest
-            stable = [name for name, v in ends.items() if v > 0]
-            if len(stable) != 1:
-                raise ParameterError("bounds", bounds, "a range whose one end is stable and the other not (lowest "
-                                     f"SS eigenvalues {ends['lo']:.3g} at {lo:g}, {ends['hi']:.3g} at {hi:g})")
-            stable_end = stable[0]
+            stable_end = _stable_end(base, family, lo, hi, bounds)
         start_value = lo if stable_end == "lo" else hi
         start_problem = base.with_section(family(start_value))
         initial = symmetric_state(start_problem)
@@ -307,5 +329,6 @@ def plate_bifurcation(scene: Scene, parameter: str, bounds: tuple[float, float],
         crossings.append(PlateCrossing(c, values[-1], conv.error + rows[-1][2], conv.order, conv.regime,
                                        tuple((r, v) for r, v, _, _ in rows), sum(n for *_, n in rows)))
     assert stable_end is not None
+    measured = measured_point(scene.plate) if parameter == "alpha" else None
     return PlateBifurcation(scene, parameter, (lo, hi), stable_end, tuple(crossings), kinematics,
-                            time.perf_counter() - t0)
+                            time.perf_counter() - t0, measured)

@@ -76,6 +76,18 @@ def test_the_plate_critical_alpha_of_the_paper_square_is_within_half_a_percent_o
     assert ss["error"] < 1e-4 and ss["regime"] == "monotone"
     aa = next(c for c in r["critical"] if c["mode_class"] == "AA")
     assert aa["value"] < ss["value"]  # from the stable end the side roll comes first
+    # the atlas measured this very plate: 0.6155 +- 0.006 (12 per side); the plate is 0.8 % below, inside that bar
+    t = r["three_d"]
+    assert t["value"] == 0.6155 and t["verdict"] == "agree within bars"
+    assert t["difference"] == pytest.approx(ss["value"] / 0.6155 - 1)
+
+
+def test_only_the_atlas_plates_have_a_measured_critical_point():
+    from comparison.evidence import measured_point
+    assert measured_point(bilayer(1e5, 0.5, 0.6, 5e-4)).alpha == 0.8273
+    assert measured_point(bilayer(1e5, 0.5, 0.6, 4e-4)) is None        # h/L not measured
+    assert measured_point(bilayer(1e5, 0.5, 0.5, 5e-4)) is None        # another beta
+    assert measured_point(bilayer(1e7, 0.5, 0.6, 4e-4, planform="disk")).alpha == 0.8286
 
 
 @pytest.mark.parametrize("args, option", [(("--parameter", "aspect_ratio"), "--parameter"),

@@ -125,6 +125,10 @@ def plate_bifurcation_text(r):
         order = "no order" if c["order"] is None else f"order {c['order']:.2g}"
         lines.append(f"critical    {r['parameter']} = {c['value']:.6g} +- {c['error']:.2g}  class {c['mode_class']}"
                      f"{'  (first)' if c['mode_class'] == r['first'] else ''}; meshes {ladder}; {c['regime']}, {order}")
+    if r["three_d"] is not None:
+        t = r["three_d"]
+        lines.append(f"3D          {r['parameter']} = {t['value']:.4g} +- {t['error']:.2g} class {t['mode_class']} "
+                     f"(measured by the {t['source']}): plate {100 * t['difference']:+.2g} %, {t['verdict']}")
     lines.append(f"cost        {r['solves']} solves, {r['wall_time_s']:.3g} s in all")
     return "\n".join(lines)
 

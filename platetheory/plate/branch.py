@@ -109,9 +109,9 @@ def critical_points(problem: PlateModel, section_at: SectionFamily, lo: float, h
     t0 = time.perf_counter()
     records: dict[str, list[tuple[float, float]]] = {c: [] for c in classes}
 
-    def lowest(p: float, start: PlateState | None, which: tuple[str, ...]):
+    def lowest(p: float, start: PlateState | None, which: tuple[str, ...], start_at: float | None = None):
         at = problem.with_section(section_at(p))
-        state = solve_plate(at, branch_class, None if start is None else start.dofs)
+        state = _reach(problem, section_at, p, start, start_at, branch_class)
         stability = plate_stability(at, state, classes=which, count=2)
         for c in which:
             records[c].append((p, stability[c].lowest))
@@ -131,7 +131,7 @@ def critical_points(problem: PlateModel, section_at: SectionFamily, lo: float, h
         pending = tuple(c for c in classes if c not in brackets)
         if not pending:
             break
-        values_b, state_b, modes_b = lowest(float(b), previous[2], pending)
+        values_b, state_b, modes_b = lowest(float(b), previous[2], pending, previous[0])
         for c in pending:
             if values_b[c] <= 0:
                 brackets[c] = (previous[0], previous[1][c], previous[2], float(b), values_b[c], state_b, modes_b[c])
@@ -148,7 +148,8 @@ def critical_points(problem: PlateModel, section_at: SectionFamily, lo: float, h
         sc = sb
         for _ in range(MAX_SECANT_STEPS):
             x = (a * fb - b * fa) / (fb - fa)
-            vals, sc, modes = lowest(x, sa if abs(x - a) < abs(x - b) else sb, (c,))
+            near_a = abs(x - a) < abs(x - b)
+            vals, sc, modes = lowest(x, sa if near_a else sb, (c,), a if near_a else b)
             fc, mode = vals[c], modes[c]
             if fc > 0:
                 a, fa, sa = x, fc, sc
@@ -166,6 +167,30 @@ def critical_points(problem: PlateModel, section_at: SectionFamily, lo: float, h
         out[c] = PlateCriticalPoint((a * fb - b * fa) / (fb - fa), c, sc, mode, tuple(records[c]),
                                     len(records[c]), time.perf_counter() - t0)
     return out
+
+
+# substeps tried, in turn, where Newton cannot go from one station to the next in one step
+_SUBSTEPS = (2, 4, 8)
+
+
+def _reach(problem: PlateModel, section_at: SectionFamily, value: float, start: PlateState | None,
+           start_at: float | None, branch_class: str) -> PlateState:
+    """The branch's state at ``value`` from ``start`` (at ``start_at``), in substeps if Newton needs them."""
+    try:
+        return solve_plate(problem.with_section(section_at(value)), branch_class,
+                           None if start is None else start.dofs)
+    except SolverError:
+        if start is None or start_at is None:
+            raise
+        failure = None
+        for n in _SUBSTEPS:
+            try:
+                return follow_branch(problem, section_at, np.linspace(start_at, value, n + 1)[1:], start,
+                                     branch_class)[-1]
+            except SolverError as exc:
+                failure = exc
+        raise SolverError(f"the branch could not be followed from {start_at:.6g} to {value:.6g} even in "
+                          f"{_SUBSTEPS[-1]} substeps ({failure})") from failure
 
 
 def switch_branch(problem: PlateModel, state: PlateState, mode: NDArray[np.float64], amplitude: float,
