@@ -86,8 +86,11 @@ class PlateSceneSolution:
         fem = self.three_d.state
         values = {"kappa_1": self.solution.state.kappa_1, "kappa_2": self.solution.state.kappa_2,
                   "gaussian_curvature": self.solution.state.gaussian_curvature}
-        return tuple(PlateComparison(q, values[q], self.solution.errors[q], getattr(fem.state, q), fem.estimate.errors[q])
-                     for q in PLATE_QUANTITIES)
+        # the plate's kappa_1 is the larger in magnitude; the 3D model's are not ordered so
+        major, minor = sorted(("kappa_1", "kappa_2"), key=lambda q: abs(getattr(fem.state, q)), reverse=True)
+        partner = {"kappa_1": major, "kappa_2": minor, "gaussian_curvature": "gaussian_curvature"}
+        return tuple(PlateComparison(q, values[q], self.solution.errors[q], getattr(fem.state, partner[q]),
+                                     fem.estimate.errors[partner[q]]) for q in PLATE_QUANTITIES)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: the keys of ``gelsheets solve --json`` the two models share, and ``plate``."""
