@@ -41,8 +41,8 @@ def main(argv=None):
         row = dict(h_over_l=ratio, plate_major=s.state.kappa_1, plate_major_error=s.errors["kappa_1"],
                    plate_minor=s.state.kappa_2, plate_minor_error=s.errors["kappa_2"], plate_stable=s.stable,
                    rotation=s.state.max_rotation, plate_s=t_plate, plate_dofs=s.levels[-1].dofs)
-        cells = [f"{s.state.kappa_1:.5g} +- {s.errors['kappa_1']:.2g}", f"{s.state.kappa_2:.4g} +- {s.errors['kappa_2']:.2g}",
-                 s.stable, f"{s.state.max_rotation:.2f}", f"{t_plate:.1f}"]
+        cells = [f"{s.state.kappa_1:.5g} +- {s.errors['kappa_1']:.2g}",
+                 f"{s.state.kappa_2:.4g} +- {s.errors['kappa_2']:.2g}", s.stable, f"{s.state.max_rotation:.2f}", f"{t_plate:.1f}"]
         if args.no_3d:
             cells += ["", "", "", "", "", ""]
         else:

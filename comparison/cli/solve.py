@@ -403,7 +403,8 @@ def plate_text(r):
         lines.append(f"3D            {t['elements_per_side']}x{t['elements_per_layer']}, {t['dofs']:,} DOFs, "
                      f"{t['wall_time_s']:.3g} s; plate against 3D:")
         lines += [f"  {c['quantity']:<19} plate {c['plate']:.6g} +- {c['plate_error']:.2g}   3D {c['three_d']:.6g} +- "
-                  f"{c['three_d_error']:.2g}   {100 * c['difference']:+.3g} %  {c['verdict']}" for c in t["comparisons"]]
+                  f"{c['three_d_error']:.2g}   {100 * c['difference']:+.3g} %  {c['verdict']}"
+                  for c in t["comparisons"]]
     return "\n".join(lines)
 
 

@@ -21,7 +21,8 @@ from .mesh import MAX_REFINEMENTS, quarter_mesh
 from .model import PlateModel, plate_model
 from .solve import ClassStability, PlateState, plate_stability, solve_plate
 
-__all__ = ["GelPlateSolution", "PlateLevel", "solve_gel_plate", "symmetric_state", "DEFAULT_REFINEMENTS", "PLATE_QUANTITIES"]
+__all__ = ["GelPlateSolution", "PlateLevel", "solve_gel_plate", "symmetric_state", "DEFAULT_REFINEMENTS",
+           "PLATE_QUANTITIES"]
 
 DEFAULT_REFINEMENTS = 3
 """Refinements of the reported mesh: appendix B's centre curvature within 2e-5 of the next level."""
@@ -188,9 +189,12 @@ def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int =
             state = symmetric = symmetric_state(problem)
         else:
             coarser, coarser_symmetric, coarser_state = previous
-            symmetric = _refined_state(problem, coarser, coarser_symmetric)
-            state = (symmetric if coarser_state is coarser_symmetric
-                     else _refined_branch(problem, coarser, coarser_state))
+            state = symmetric = _refined_state(problem, coarser, coarser_symmetric)
+            if coarser_state is not coarser_symmetric:
+                try:
+                    state = _refined_branch(problem, coarser, coarser_state)
+                except SolverError:
+                    pass  # Newton lost the carried branch: this level switches again below
         iterations = symmetric.iterations + (0 if state is symmetric else state.iterations)
         if switch and state is symmetric:
             # every level switches, so that the ladder measures the branch reported
@@ -209,8 +213,8 @@ def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int =
     stability = plate_stability(problem, state)
     switched_from = None if state is symmetric else symmetric
     errors = {q: c.error for q, c in convergence.items()}
-    return GelPlateSolution(gel, plate.planform, kinematics, state, stability, errors, convergence, tuple(levels), switched_from, _warnings(kinematics, state, convergence),
-                            time.perf_counter() - t0)
+    return GelPlateSolution(gel, plate.planform, kinematics, state, stability, errors, convergence, tuple(levels),
+                            switched_from, _warnings(kinematics, state, convergence), time.perf_counter() - t0)
 
 
 def _warnings(kinematics: str, state: PlateState, convergence: dict[str, Convergence]) -> tuple[str, ...]:
