@@ -214,6 +214,8 @@ class PlateBifurcation:
 
     ``three_d``: the 3D critical point the atlas measured for this very plate
     (:func:`comparison.evidence.measured_point`), when the parameter is ``alpha``; else None.
+    ``three_d_solve``: the 3D bifurcation of the scene over the same range
+    (:class:`fem3d.bifurcation.BifurcationResult`), when asked for (``with_3d``).
     """
 
     scene: Scene
@@ -224,6 +226,7 @@ class PlateBifurcation:
     kinematics: str
     wall_time_s: float
     three_d: AtlasCriticalPoint | None = None
+    three_d_solve: Any = None
 
     @property
     def first(self) -> PlateCrossing:
@@ -243,7 +246,24 @@ class PlateBifurcation:
         return {"model": "plate", "parameter": self.parameter, "range": list(self.bounds),
                 "stable_end": self.stable_end, "kinematics": self.kinematics,
                 "critical": [c.to_dict() for c in self.critical], "first": self.first.mode_class,
-                "three_d": three_d, "solves": sum(c.solves for c in self.critical), "wall_time_s": self.wall_time_s}
+                "three_d": three_d, "three_d_solve": self._solved_3d(),
+                "solves": sum(c.solves for c in self.critical), "wall_time_s": self.wall_time_s}
+
+    def _solved_3d(self) -> dict[str, Any] | None:
+        """Each class's plate crossing against the 3D solve's, with the bars of both."""
+        if self.three_d_solve is None:
+            return None
+        rows = []
+        for c in self.critical:
+            fem = next((p for p in self.three_d_solve.critical if p.mode_class == c.mode_class), None)
+            if fem is None:
+                rows.append({"mode_class": c.mode_class, "plate": c.value, "three_d": None})
+                continue
+            gap = abs(c.value - fem.value)
+            rows.append({"mode_class": c.mode_class, "plate": c.value, "plate_error": c.error, "three_d": fem.value,
+                         "three_d_error": fem.error, "difference": c.value / fem.value - 1,
+                         "verdict": "differ" if gap > c.error + fem.error else "agree within bars"})
+        return {"wall_time_s": self.three_d_solve.wall_time_s, "comparisons": rows}
 
 
 def _scaled_family(scene: Scene, parameter: str):
@@ -283,12 +303,13 @@ def _stable_end(base, family, lo: float, hi: float, bounds) -> str:
 
 def plate_bifurcation(scene: Scene, parameter: str, bounds: tuple[float, float], *, tolerance: float = 1e-4,
                       intervals: int = 6, kinematics: str = "koiter",
-                      refinements: int = DEFAULT_REFINEMENTS) -> PlateBifurcation:
+                      refinements: int = DEFAULT_REFINEMENTS, with_3d: bool = False) -> PlateBifurcation:
     """The critical values of ``parameter`` in ``bounds`` where the plate model's symmetric state
     loses stability in the side-roll (SS) and twist (AA) classes, each with a three-level error bar.
 
     The branch is followed from the end of the range where it is stable (found by solving both
-    ends) on the quarter meshes of refinements ``r - 2``, ``r - 1`` and ``r``.
+    ends) on the quarter meshes of refinements ``r - 2``, ``r - 1`` and ``r``. ``with_3d``: also the
+    3D bifurcation of the scene over the same range (:func:`comparison.bifurcation.scene_bifurcations`).
 
     Raises
     ------
@@ -333,5 +354,11 @@ def plate_bifurcation(scene: Scene, parameter: str, bounds: tuple[float, float],
                                        tuple((r, v) for r, v, _, _ in rows), sum(n for *_, n in rows)))
     assert stable_end is not None
     measured = measured_point(scene.plate) if parameter == "alpha" else None
-    return PlateBifurcation(scene, parameter, (lo, hi), stable_end, tuple(crossings), kinematics,
-                            time.perf_counter() - t0, measured)
+    wall = time.perf_counter() - t0
+    solved = None
+    if with_3d:
+        from .bifurcation import scene_bifurcations
+        solved = scene_bifurcations(scene, parameter, (lo, hi), tolerance=max(tolerance, 1e-6),
+                                    intervals=intervals)
+    return PlateBifurcation(scene, parameter, (lo, hi), stable_end, tuple(crossings), kinematics, wall, measured,
+                            solved)

@@ -96,3 +96,18 @@ def test_only_the_atlas_plates_have_a_measured_critical_point():
 def test_bifurcation_options_the_plate_model_does_not_take_are_refused(args, option):
     run = run_cli("bifurcation", "appendix_b", "--range", "0.5", "0.9", "--model", "plate", *args)
     assert run.returncode == 2 and option in run.stderr
+
+
+def test_bifurcation_with_3d_needs_the_plate_model():
+    run = run_cli("bifurcation", "appendix_b", "--parameter", "alpha", "--range", "0.58", "0.64", "--with-3d")
+    assert run.returncode == 2 and "--with-3d" in run.stderr
+
+
+@pytest.mark.slow
+def test_the_plate_crossings_beside_the_3d_solve():
+    r = run_cli_json("bifurcation", "appendix_b", "--parameter", "alpha", "--range", "0.58", "0.64", "--model",
+                     "plate", "--intervals", "2", "--tol", "1e-3", "--with-3d")
+    rows = {c["mode_class"]: c for c in r["three_d_solve"]["comparisons"]}
+    # measured: SS plate 0.610585 against 3D 0.612999 +- 0.0021 (12 per side), AA 0.587484 against 0.605346
+    assert rows["SS"]["difference"] == pytest.approx(-0.0039, abs=1e-3)
+    assert rows["AA"]["difference"] == pytest.approx(-0.0295, abs=3e-3)

@@ -56,6 +56,8 @@ def add_bifurcation(subparsers):
                    help="3d (default): the finite-element model; plate: the plate model (Koiter plate of the drained "
                         "laminate; parameters that keep the dry planform: alpha, beta, thickness, bottom_modulus, "
                         "chemical_potential)")
+    p.add_argument("--with-3d", action="store_true",
+                   help="with --model plate: also locate the crossings in 3D and print the differences")
     p.add_argument("--json", action="store_true", help="print the full result as JSON")
     p.set_defaults(run=run_bifurcation, text=bifurcation_text)
     return p
@@ -82,6 +84,9 @@ def run_bifurcation(args):
     tol = DEFAULT_TOLERANCE if args.tol is None else parse_real("--tol", args.tol, "a real in [1e-06, 0.1]")
     if getattr(args, "model", "3d") == "plate":
         return _run_plate(args, bounds, tol)
+    if getattr(args, "with_3d", False):
+        from platetheory.errors import ParameterError
+        raise ParameterError("--with-3d", True, "only with --model plate")
     figure = getattr(args, "figure", None)
     with as_options(_FLAGS, {"bounds": " ".join(args.range), "tolerance": args.tol, "intervals": args.intervals}):
         scene = load_scene(args.scene)
@@ -110,7 +115,8 @@ def _run_plate(args, bounds, tol):
         raise ParameterError("--intervals", args.intervals, "an integer in [1, 100]")
     with as_options({**_FLAGS, "parameter": "--parameter"}, {"bounds": " ".join(args.range), "tolerance": args.tol}):
         scene = load_scene(args.scene)
-        result = plate_bifurcation(scene, args.parameter, bounds, tolerance=tol, intervals=int(intervals))
+        result = plate_bifurcation(scene, args.parameter, bounds, tolerance=tol, intervals=int(intervals),
+                                   with_3d=args.with_3d)
     return {"scene": args.scene, "scene_sha256": scene_hash(scene), **result.to_dict()}
 
 
@@ -129,6 +135,16 @@ def plate_bifurcation_text(r):
         t = r["three_d"]
         lines.append(f"3D          {r['parameter']} = {t['value']:.4g} +- {t['error']:.2g} class {t['mode_class']} "
                      f"(measured by the {t['source']}): plate {100 * t['difference']:+.2g} %, {t['verdict']}")
+    if r["three_d_solve"] is not None:
+        t = r["three_d_solve"]
+        lines.append(f"3D solve    {t['wall_time_s']:.3g} s; plate against 3D:")
+        for c in t["comparisons"]:
+            if c["three_d"] is None:
+                lines.append(f"  {c['mode_class']}  plate {c['plate']:.6g}   3D: no crossing in the range")
+                continue
+            lines.append(f"  {c['mode_class']}  plate {c['plate']:.6g} +- {c['plate_error']:.2g}   "
+                         f"3D {c['three_d']:.6g} +- {c['three_d_error']:.2g}   {100 * c['difference']:+.3g} %  "
+                         f"{c['verdict']}")
     lines.append(f"cost        {r['solves']} solves, {r['wall_time_s']:.3g} s in all")
     return "\n".join(lines)
 
