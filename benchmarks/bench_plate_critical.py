@@ -6,7 +6,7 @@ the 3D value +- 0.15 (clipped to [0.03, 0.99]): the plate model's first crossing
 against the atlas's, with the relative difference, as the reduced readings' errors are listed in
 ``docs/atlas.md``. The last line is JSON.
 
-Usage: ``python benchmarks/bench_plate_critical.py [--tol 1e-3] [--intervals 3]`` (about 5 minutes on
+Usage: ``python benchmarks/bench_plate_critical.py [--tol 1e-3] [--intervals 3]`` (about 9 minutes on
 two cores).
 """
 
