@@ -33,7 +33,7 @@ MAX_PLATE_REFINEMENTS = 5
 
 @dataclass(frozen=True)
 class PlateComparison:
-    """One curvature of the plate model against the 3D model's."""
+    """One value of the plate model (a curvature, a critical value) against the 3D model's."""
 
     quantity: str
     plate: float
@@ -239,10 +239,9 @@ class PlateBifurcation:
         if self.three_d is not None:
             p, first = self.three_d, self.first
             mine = next((c for c in self.critical if c.mode_class == p.mode_class), first)
-            gap = abs(mine.value - p.alpha)
+            row = PlateComparison(p.mode_class, mine.value, mine.error, p.alpha, p.error)
             three_d = {"mode_class": p.mode_class, "value": p.alpha, "error": p.error, "source": ATLAS_SOURCE,
-                       "difference": mine.value / p.alpha - 1,
-                       "verdict": "differ" if gap > mine.error + p.error else "agree within bars"}
+                       "difference": row.difference, "verdict": row.verdict}
         return {"model": "plate", "parameter": self.parameter, "range": list(self.bounds),
                 "stable_end": self.stable_end, "kinematics": self.kinematics,
                 "critical": [c.to_dict() for c in self.critical], "first": self.first.mode_class,
@@ -259,10 +258,9 @@ class PlateBifurcation:
             if fem is None:
                 rows.append({"mode_class": c.mode_class, "plate": c.value, "three_d": None})
                 continue
-            gap = abs(c.value - fem.value)
+            row = PlateComparison(c.mode_class, c.value, c.error, fem.value, fem.error)
             rows.append({"mode_class": c.mode_class, "plate": c.value, "plate_error": c.error, "three_d": fem.value,
-                         "three_d_error": fem.error, "difference": c.value / fem.value - 1,
-                         "verdict": "differ" if gap > c.error + fem.error else "agree within bars"})
+                         "three_d_error": fem.error, "difference": row.difference, "verdict": row.verdict})
         return {"wall_time_s": self.three_d_solve.wall_time_s, "comparisons": rows}
 
 

@@ -39,7 +39,7 @@ from platetheory.files import writable_directory
 
 from ..scene import BUILTIN_SCENES, load_scene, scene_hash
 from ..solve import DEFAULT_TOLERANCE, MODELS, REMEDY_IMPERFECTION, SYMMETRIES, ReducedPredictions, solve_scene
-from .common import parse_real
+from .common import as_options, parse_real
 
 __all__ = ["add_solve", "run_solve", "solve_text", "PROGRESS_DELAY_S", "SolveProgress"]
 
@@ -365,12 +365,8 @@ def _run_plate(args, scene, tol):
     for option, name, default in _NOT_FOR_PLATE:
         if getattr(args, name) != default:
             raise ParameterError(option, getattr(args, name), "not with --model plate (3D only)")
-    try:
+    with as_options({"tolerance": "--tol"}, {"tolerance": args.tol}):
         solution = solve_scene_plate(scene, tolerance=tol, with_3d=args.with_3d)
-    except ParameterError as err:
-        if err.name != "tolerance":
-            raise
-        raise ParameterError("--tol", err.value, err.valid) from None
     if not args.json:
         for message in solution.solution.warnings:
             print(f"gelsheets: warning: {message}", file=sys.stderr)

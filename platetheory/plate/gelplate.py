@@ -121,17 +121,17 @@ def symmetric_state(problem: PlateModel) -> PlateState:
                       f"natural curvature ({failure})") from failure
 
 
+def _carried(problem: PlateModel, coarse: PlateModel, state: PlateState) -> PlateState:
+    """A coarser mesh's state solved again on a finer one, from its projection."""
+    return solve_plate(problem, start=problem.transfer_from(coarse, state.dofs))
+
+
 def _refined_state(problem: PlateModel, coarse: PlateModel, state: PlateState) -> PlateState:
     """The symmetric state on a finer mesh, from the coarser one's (by continuation if Newton fails)."""
     try:
-        return solve_plate(problem, start=problem.transfer_from(coarse, state.dofs))
+        return _carried(problem, coarse, state)
     except SolverError:
         return symmetric_state(problem)
-
-
-def _refined_branch(problem: PlateModel, coarse: PlateModel, state: PlateState) -> PlateState:
-    """A switched branch's state on a finer mesh, from the coarser one's."""
-    return solve_plate(problem, start=problem.transfer_from(coarse, state.dofs))
 
 
 def _switched(problem: PlateModel, state: PlateState, mode, amplitude: float) -> PlateState:
@@ -192,7 +192,7 @@ def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int =
             state = symmetric = _refined_state(problem, coarser, coarser_symmetric)
             if coarser_state is not coarser_symmetric:
                 try:
-                    state = _refined_branch(problem, coarser, coarser_state)
+                    state = _carried(problem, coarser, coarser_state)
                 except SolverError:
                     pass  # Newton lost the carried branch: this level switches again below
         iterations = symmetric.iterations + (0 if state is symmetric else state.iterations)

@@ -19,9 +19,8 @@ import numpy as np
 import skfem
 from numpy.typing import NDArray
 from scipy import sparse
-from scipy.sparse import linalg as splinalg
 
-from .mesh import REFLECTION_CLASSES, argyris_parity_dofs, evaluation_matrix, line_vertices
+from .mesh import REFLECTION_CLASSES, L2Projection, argyris_parity_dofs, line_vertices
 from .section import PlateSection
 from ..errors import ParameterError
 from .assemble import assemble_matrix, assemble_vector, voigt_times
@@ -39,14 +38,6 @@ for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
 # u_2 and w even; an antisymmetric class flips all three
 _PARITY_S = (("A", "S", "S"), ("S", "A", "S"))
 _FLIP = {"S": "A", "A": "S"}
-
-
-def _values_matrix(basis: skfem.Basis, values: NDArray[np.float64]) -> sparse.csr_matrix:
-    """Basis values at every quadrature point: rows (element, point), columns DOFs."""
-    nb, nel, nq = values.shape
-    rows = np.broadcast_to(np.arange(nel * nq).reshape(nel, nq)[None], values.shape)
-    cols = np.broadcast_to(basis.element_dofs[:, :, None], values.shape)
-    return sparse.coo_matrix((values.ravel(), (rows.ravel(), cols.ravel())), shape=(nel * nq, basis.N)).tocsr()
 
 
 def _dot(a, b):
@@ -223,19 +214,11 @@ class KoiterPlate:
 
     def transfer_from(self, other: "KoiterPlate", x: NDArray[np.float64]) -> NDArray[np.float64]:
         """A state of ``other`` (another mesh of the same plate) L2-projected onto this model's basis."""
-        cached = self.__dict__.get("_transfer")
-        if cached is None or cached[0] is not other.basis:
-            # the L2 projection from the other mesh, one operator for the three components (the
-            # ladder carries two states per level)
-            points = np.asarray(self.basis.global_coordinates()).reshape(2, -1)
-            probes = evaluation_matrix(other.basis, points).tocsr()
-            weights = sparse.diags(self._dx.ravel())
-            values = _values_matrix(self.basis, self._val)
-            mass = splinalg.splu((values.T @ weights @ values).tocsc())
-            self._transfer = cached = (other.basis, (values.T @ weights @ probes).tocsr(), mass)
-        _, load, mass = cached
+        projection = self.__dict__.get("_projection")
+        if projection is None or projection.source is not other.basis:
+            self._projection = projection = L2Projection(self.basis, other.basis)
         coeff = x.reshape(3, other.n_scalar)
-        return np.concatenate([mass.solve(load @ coeff[c]) for c in range(3)])
+        return np.concatenate([projection(coeff[c]) for c in range(3)])
 
     def constraints(self, reflection_class: str) -> NDArray[np.int64]:
         """Indices of ``x`` fixed at zero in a reflection class, rigid motions included.

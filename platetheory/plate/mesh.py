@@ -12,6 +12,7 @@ import numpy as np
 import skfem
 from numpy.typing import NDArray
 from scipy import sparse
+from scipy.sparse import linalg as splinalg
 from scipy.spatial import cKDTree
 
 from .._validate import check_real
@@ -19,7 +20,7 @@ from ..errors import ParameterError
 from ..models import PLANFORMS
 
 __all__ = ["REFLECTION_CLASSES", "quarter_mesh", "class_constraints", "argyris_parity_dofs", "line_vertices",
-           "evaluation_matrix"]
+           "evaluation_matrix", "L2Projection"]
 
 REFLECTION_CLASSES = ("SS", "AS", "SA", "AA")
 
@@ -151,3 +152,28 @@ def evaluation_matrix(basis: skfem.Basis, points: NDArray[np.float64], neighbour
     rows = np.tile(np.arange(points.shape[1]), basis.Nbfun)
     cols = basis.element_dofs[:, cells].ravel()
     return sparse.coo_matrix((values.ravel(), (rows, cols)), shape=(points.shape[1], basis.N))
+
+
+class L2Projection:
+    """The L2 projection of a scalar field of ``source`` onto ``target`` (another mesh of the plate).
+
+    The operator is formed once (the ladder carries two states per level, Koiter three
+    components each): ``M^-1 Phi^T W E`` with ``Phi`` the target's basis values and ``W`` the weights
+    at its quadrature points, ``E`` the source's :func:`evaluation_matrix` there.
+    """
+
+    def __init__(self, target: skfem.Basis, source: skfem.Basis):
+        self.source = source
+        values = np.stack([np.asarray(phi[0]) for phi in target.basis])        # (local, nel, nqp)
+        rows = np.broadcast_to(np.arange(values[0].size).reshape(values.shape[1:])[None], values.shape)
+        cols = np.broadcast_to(target.element_dofs[:, :, None], values.shape)
+        phi = sparse.coo_matrix((values.ravel(), (rows.ravel(), cols.ravel())),
+                                shape=(values[0].size, target.N)).tocsr()
+        weighted = phi.T @ sparse.diags(target.dx.ravel())
+        points = np.asarray(target.global_coordinates()).reshape(2, -1)
+        self._load = (weighted @ evaluation_matrix(source, points)).tocsr()
+        self._mass = splinalg.splu((weighted @ phi).tocsc())
+
+    def __call__(self, y: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The target's DOFs of the projection of the source field with DOFs ``y``."""
+        return self._mass.solve(self._load @ y)

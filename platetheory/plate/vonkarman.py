@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from scipy import sparse
 
 from .assemble import assemble_matrix, assemble_vector, voigt_times
-from .mesh import class_constraints, evaluation_matrix
+from .mesh import L2Projection, class_constraints
 from .section import PlateSection
 
 __all__ = ["VonKarmanPlate", "DEFAULT_INTORDER"]
@@ -172,15 +172,17 @@ class VonKarmanPlate:
 
     def transfer_from(self, other: "VonKarmanPlate", x: NDArray[np.float64]) -> NDArray[np.float64]:
         """A state of ``other`` (another mesh of the same plate) L2-projected onto this model's bases."""
+        cached = self.__dict__.get("_projections")
+        if cached is None or cached[0] is not other.wbasis:
+            # the vector basis interleaves its two components' DOFs: each is a scalar quartic field
+            scalars = [skfem.Basis(m.mesh, skfem.ElementTriP4(), quadrature=m.ubasis.quadrature) for m in (self, other)]
+            self._projections = cached = (other.wbasis, L2Projection(*scalars), L2Projection(self.wbasis, other.wbasis))
+        _, in_plane, deflection = cached
         u, w = other.split(x)
-        points = np.asarray(self.ubasis.global_coordinates())
-        flat = points.reshape(2, -1)
-        # the vector basis's DOFs interleave the components: evaluate each on its own DOFs
-        scalar = skfem.Basis(other.mesh, skfem.ElementTriP4(), quadrature=other.ubasis.quadrature)
-        lagrange = evaluation_matrix(scalar, flat)
-        uq = np.stack([lagrange @ u[comp::2] for comp in range(2)]).reshape(points.shape)
-        wq = (evaluation_matrix(other.wbasis, flat) @ w).reshape(points.shape[1:])
-        return np.concatenate([self.ubasis.project(uq), self.wbasis.project(wq)])
+        projected = np.empty(self.n_u)
+        for comp in range(2):
+            projected[comp::2] = in_plane(u[comp::2])
+        return np.concatenate([projected, deflection(w)])
 
     def constraints(self, reflection_class: str) -> NDArray[np.int64]:
         """Indices of ``x`` fixed at zero in a reflection class (:func:`~platetheory.plate.mesh.class_constraints`)."""
