@@ -94,6 +94,32 @@ def test_a_state_carried_to_a_finer_mesh_keeps_its_shape(planform, kinematics):
     assert np.abs(fine.deflection(carried)).max() == pytest.approx(np.abs(coarse.deflection(x)).max(), rel=1e-6)
 
 
+@pytest.mark.parametrize("planform", ["disk", "rectangle"])
+def test_the_vectorised_argyris_basis_is_scikit_fems(planform):
+    import skfem
+    from platetheory.plate.argyris import ElementTriArgyrisVectorised
+    mesh = quarter_mesh(planform, 0.02, 0.01 if planform == "rectangle" else 0.02, 2)
+    ours = skfem.Basis(mesh, ElementTriArgyrisVectorised(), intorder=8)
+    theirs = skfem.Basis(mesh, skfem.ElementTriArgyris(), intorder=8)
+    for mine, reference in zip(ours.basis, theirs.basis):
+        for a, b in ((mine[0], reference[0]), (mine[0].grad, reference[0].grad), (mine[0].hess, reference[0].hess)):
+            a, b = np.asarray(a), np.asarray(b)
+            # the same sums of the same monomials, in another order: roundoff of the largest term
+            assert np.abs(a - b).max() <= 1e-12 * np.abs(b).max()
+
+
+def test_a_matrix_pattern_assembles_what_the_coordinate_route_does():
+    from platetheory.plate.assemble import MatrixPattern, assemble_matrix
+    problem = KoiterPlate(quarter_mesh("rectangle", 1.0, 1.0, 2), isotropic_section(1.0, 0.3, 0.01))
+    blocks = np.random.default_rng(1).normal(size=(problem.mesh.t.shape[1],) + (problem._dofs.shape[0],) * 2)
+    pattern = MatrixPattern(problem._dofs, problem._dofs, (problem.size, problem.size))
+    expected = assemble_matrix(problem._dofs, problem._dofs, blocks, (problem.size, problem.size))
+    # the same sums in another order: roundoff of a few terms of size 1
+    assert abs(pattern.assemble(blocks) - expected).max() <= 1e-12
+    with pytest.raises(ValueError, match="pattern"):
+        pattern.assemble(blocks[1:])
+
+
 def test_every_class_of_the_flat_unstressed_plate_is_stable_once_its_rigid_motions_are_fixed():
     problem = VonKarmanPlate(quarter_mesh("rectangle", 1.0, 1.0, 2), isotropic_section(1e6, 0.3, 1e-2))
     state = solve_plate(problem)

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 from .._validate import check_real
 from ..errors import ParameterError, SolverError
 from .section import PlateSection
-from .solve import PlateState, plate_stability, solve_plate
+from .solve import MAX_ITERATIONS, PlateState, plate_stability, solve_plate
 from .model import PlateModel
 
 __all__ = ["PlateCriticalPoint", "follow_branch", "critical_point", "critical_points", "switch_branch"]
@@ -194,7 +194,7 @@ def _reach(problem: PlateModel, section_at: SectionFamily, value: float, start: 
 
 
 def switch_branch(problem: PlateModel, state: PlateState, mode: NDArray[np.float64], amplitude: float,
-                  reflection_class: str = "SS") -> PlateState:
+                  reflection_class: str = "SS", max_iterations: int = MAX_ITERATIONS) -> PlateState:
     """An equilibrium reached from ``state`` pushed along ``mode``.
 
     The mode is scaled so that its largest deflection is ``amplitude`` (m); the result is
@@ -210,7 +210,7 @@ def switch_branch(problem: PlateModel, state: PlateState, mode: NDArray[np.float
     scale = np.abs(problem.deflection(mode)).max()
     if scale == 0:
         raise ParameterError("mode", "a mode without deflection", "a mode that moves the plate out of plane")
-    found = solve_plate(problem, reflection_class, state.dofs + amplitude / scale * mode)
+    found = solve_plate(problem, reflection_class, state.dofs + amplitude / scale * mode, max_iterations)
     split = np.abs(found.centre_curvature - state.centre_curvature).max()
     if split <= 1e-6 * np.abs(state.centre_curvature).max():
         raise SolverError(f"branch switch of amplitude {amplitude:g} m fell back on the branch it left "

@@ -35,6 +35,9 @@ PLATE_QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature")
 _CONTINUATION = (4, 16)
 # amplitude of a branch switch, in units of the plate's half-width
 _SWITCH_AMPLITUDE = 0.05
+# Newton iterations along the mode before the roll's cylinder is tried instead (a push that has not
+# converged by then wanders: h/L 0.01 took 40 and failed; converging pushes took at most 16)
+_SWITCH_ITERATIONS = 20
 # switches in a row along the symmetric class's lowest mode (a state a switch reaches may itself be
 # unstable in that class, as the disk's first one at h/L 0.05)
 MAX_SWITCHES = 2
@@ -74,7 +77,8 @@ class GelPlateSolution:
     levels : tuple of PlateLevel
         The ladder, coarsest first.
     switched_from : PlateState or None
-        The unstable symmetric state a branch switch started from.
+        The unstable symmetric state a branch switch started from (on the finest mesh the switch
+        was made on: a finer one carries the switched state).
     warnings : tuple of str
         Where the answer is outside the model's range (rotations) or its bars are not asymptotic.
     wall_time_s : float
@@ -134,18 +138,24 @@ def _refined_state(problem: PlateModel, coarse: PlateModel, state: PlateState) -
         return symmetric_state(problem)
 
 
+def _roll_curvature(section) -> float:
+    """The curvature of the free roll of a section, ``(1 + nu) k0`` (the moment across the roll's axis
+    relaxes the Poisson part of the misfit; Mansfield's ``k1 + k2 = (1 + nu) k0`` with ``k2 = 0``)."""
+    poisson = section.bending[0, 1] / section.bending[0, 0]
+    return float(section.natural_curvature[0] * (1 + poisson))
+
+
 def _switched(problem: PlateModel, state: PlateState, mode, amplitude: float) -> PlateState:
     """The state the symmetric class's lowest mode leads to; where Newton cannot follow the mode (a
-    thin sheet's roll is far from its nearly flat saddle), the state reached from the cylinder of
-    the natural curvature."""
+    thin sheet's roll is far from its nearly flat saddle), the state reached from the roll's cylinder."""
     try:
-        return switch_branch(problem, state, mode, amplitude)
+        return switch_branch(problem, state, mode, amplitude, max_iterations=_SWITCH_ITERATIONS)
     except SolverError as first:
         try:
-            return solve_plate(problem, start=problem.cylinder(float(problem.section.natural_curvature[0])))
+            return solve_plate(problem, start=problem.cylinder(_roll_curvature(problem.section)))
         except SolverError as second:
             raise SolverError(f"plate model: the branch switch failed ({first}) and so did the start from the "
-                              f"natural cylinder ({second})") from second
+                              f"roll's cylinder ({second})") from second
 
 
 def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int = DEFAULT_REFINEMENTS,
@@ -180,38 +190,46 @@ def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int =
     gel = gel_section(plate, bath, curvature_model)
     levels = []
     half = min(gel.length, gel.width) / 2
-    previous: tuple[PlateModel, PlateState, PlateState] | None = None
+    # the symmetric state on the finest mesh it was needed on, and the reported state of the last level
+    symmetric_on: tuple[PlateModel, PlateState] | None = None
+    previous: tuple[PlateModel, PlateState] | None = None
+    switched_from = None
     for level in range(refinements - 2, refinements + 1):
         problem = plate_model(kinematics, quarter_mesh(plate.planform, gel.length, gel.width, level), gel.section)
         # the coarsest level follows the natural curvature up from the flat plate; each finer one
-        # starts from the coarser states it refines, so the ladder stays on one branch
-        if previous is None:
-            state = symmetric = symmetric_state(problem)
+        # starts from the coarser state it refines, so the ladder stays on one branch; a switched
+        # branch is carried alone, the symmetric state solved again only where the carry fails
+        carried = None
+        if previous is not None and symmetric_on is not None and previous[1] is not symmetric_on[1]:
+            try:
+                carried = _carried(problem, *previous)
+            except SolverError:
+                pass  # Newton lost the carried branch: this level switches again below
+        if carried is not None:
+            state, iterations = carried, carried.iterations
         else:
-            coarser, coarser_symmetric, coarser_state = previous
-            state = symmetric = _refined_state(problem, coarser, coarser_symmetric)
-            if coarser_state is not coarser_symmetric:
-                try:
-                    state = _carried(problem, coarser, coarser_state)
-                except SolverError:
-                    pass  # Newton lost the carried branch: this level switches again below
-        iterations = symmetric.iterations + (0 if state is symmetric else state.iterations)
-        if switch and state is symmetric:
-            # every level switches, so that the ladder measures the branch reported
-            for _ in range(MAX_SWITCHES):
-                ss = plate_stability(problem, state, classes=("SS",))["SS"]
-                if not ss.negative:
-                    break
-                state = _switched(problem, state, ss.modes[:, 0], _SWITCH_AMPLITUDE * half)
-                iterations += state.iterations
+            if symmetric_on is None:
+                symmetric = symmetric_state(problem)
+            else:
+                symmetric = _refined_state(problem, *symmetric_on)
+            symmetric_on = (problem, symmetric)
+            state, iterations = symmetric, symmetric.iterations
+            if switch:
+                # a level that solves the symmetric state switches: the ladder measures the branch reported
+                for _ in range(MAX_SWITCHES):
+                    ss = plate_stability(problem, state, classes=("SS",))["SS"]
+                    if not ss.negative:
+                        break
+                    state = _switched(problem, state, ss.modes[:, 0], _SWITCH_AMPLITUDE * half)
+                    iterations += state.iterations
+            switched_from = None if state is symmetric else symmetric
         levels.append(PlateLevel(level, problem.size, iterations, _values(state)))
-        previous = (problem, symmetric, state)
+        previous = (problem, state)
     coarse, middle, fine = levels
     counts = (2.0 ** coarse.refinements, 2.0 ** middle.refinements, 2.0 ** fine.refinements)
     convergence = {q: three_level_error((coarse.values[q], middle.values[q], fine.values[q]), counts)
                    for q in PLATE_QUANTITIES}
     stability = plate_stability(problem, state)
-    switched_from = None if state is symmetric else symmetric
     errors = {q: c.error for q, c in convergence.items()}
     return GelPlateSolution(gel, plate.planform, kinematics, state, stability, errors, convergence, tuple(levels),
                             switched_from, _warnings(kinematics, state, convergence), time.perf_counter() - t0)

@@ -20,10 +20,11 @@ import skfem
 from numpy.typing import NDArray
 from scipy import sparse
 
+from .argyris import ElementTriArgyrisVectorised
 from .mesh import REFLECTION_CLASSES, L2Projection, argyris_parity_dofs, line_vertices
 from .section import PlateSection
 from ..errors import ParameterError
-from .assemble import assemble_matrix, assemble_vector, voigt_times
+from .assemble import MatrixPattern, assemble_matrix, assemble_vector, voigt_times
 from .vonkarman import DEFAULT_INTORDER
 
 __all__ = ["KoiterPlate"]
@@ -38,6 +39,8 @@ for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
 # u_2 and w even; an antisymmetric class flips all three
 _PARITY_S = (("A", "S", "S"), ("S", "A", "S"))
 _FLIP = {"S": "A", "A": "S"}
+# elements per product of the Hessian: bounds its work arrays (16 terms of every local DOF) to tens of MB
+_CHUNK = 512
 
 
 def _dot(a, b):
@@ -47,7 +50,9 @@ def _dot(a, b):
 
 def _cross(a, b):
     """Cross product along the component axis -3 (fields end in (nel, nqp))."""
-    return np.moveaxis(np.cross(np.moveaxis(a, -3, -1), np.moveaxis(b, -3, -1)), -1, -3)
+    a0, a1, a2 = (a[..., k, :, :] for k in range(3))
+    b0, b1, b2 = (b[..., k, :, :] for k in range(3))
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-3)
 
 
 class KoiterPlate:
@@ -69,7 +74,7 @@ class KoiterPlate:
 
     def __init__(self, mesh: skfem.MeshTri, section: PlateSection, intorder: int = DEFAULT_INTORDER):
         self.mesh = mesh
-        self.basis = skfem.Basis(mesh, skfem.ElementTriArgyris(), intorder=intorder)
+        self.basis = skfem.Basis(mesh, ElementTriArgyrisVectorised(), intorder=intorder)
         self.n_scalar = int(self.basis.N)
         self.size = 3 * self.n_scalar
         self.section = section
@@ -168,33 +173,36 @@ class KoiterPlate:
         v = self._variations(x)
         sec, dx = self.section, self._dx
         force, moment, jac, n = v["force"], v["moment"], v["jac"], v["n"]
-        ade = self._s * np.einsum("ab,Lbeq->Laeq", sec.stretching, v["de"])
-        ddk = self._s ** 3 * np.einsum("ab,Lbeq->Laeq", sec.bending, v["dk"])
-        k = np.einsum("Laeq,Kaeq,eq->eLK", ade, v["de"], dx, optimize=True)
-        k += np.einsum("Laeq,Kaeq,eq->eLK", ddk, v["dk"], dx, optimize=True)
-        # membrane: N . d2e is (grad psi_i . N grad psi_j) on equal components
-        n_tensor = np.array([[force[0], force[2]], [force[2], force[1]]])
-        same = (self._component[:, None] == self._component[None, :])[None]
-        k += same * np.einsum("Laeq,abeq,Kbeq,eq->eLK", v["grad"], n_tensor, v["grad"], dx, optimize=True)
         # bending: M : d2b, with M_hat the tensor of the Voigt moment (2 M_12 pairs with 2 b_12)
         m_hat = np.array([[moment[0], moment[2]], [moment[2], moment[1]]])
         mu = np.einsum("abeq,Labeq->Leq", m_hat, v["hess"])[:, None] * v["unit"]   # (L, 3, nel, nqp)
         phi_hat = np.einsum("abeq,abceq->ceq", m_hat, v["second"])
         beta = _dot(phi_hat, n)
         c_vec = (phi_hat - n * beta) / jac
-        c_dm = _dot(c_vec, v["dm"])
-        p_dm, dm, n_dm = v["p_dm"], v["dm"], v["n_dm"]
-        mu_pdm = np.einsum("Lceq,Kceq,eq->eLK", mu, p_dm, dx, optimize=True)
-        k += mu_pdm + mu_pdm.transpose(0, 2, 1)
-        cross_term = np.einsum("Keq,Leq,eq->eLK", n_dm, c_dm, dx / jac, optimize=True)
-        k -= cross_term + cross_term.transpose(0, 2, 1)
-        k -= np.einsum("Lceq,Kceq,eq->eLK", dm, p_dm, dx * beta / jac, optimize=True)
         # C . d2m with d2m = dg1_L x dg2_K + dg1_K x dg2_L
-        dg = v["dg"]
-        w2 = _cross(dg[:, 1], c_vec)
-        twist = np.einsum("Lceq,Kceq,eq->eLK", dg[:, 0], w2, dx, optimize=True)
-        k += twist + twist.transpose(0, 2, 1)
-        return assemble_matrix(self._dofs, self._dofs, k, (self.size, self.size))
+        w2 = _cross(v["dg"][:, 1], c_vec)
+        # the Hessian is Q + Q^T, Q = sum over the terms of left_L . right_K: the symmetric products
+        # (stretching, bending, the normal's curvature term) at half weight, the others whole; one
+        # product over all of them is twice as fast as one per term
+        left = np.concatenate([self._s * np.einsum("ab,Lbeq->Laeq", sec.stretching / 2, v["de"]),
+                               self._s ** 3 * np.einsum("ab,Lbeq->Laeq", sec.bending / 2, v["dk"]),
+                               -v["dm"] * (beta / (2 * jac)), mu, v["dg"][:, 0],
+                               -(_dot(c_vec, v["dm"]) / jac)[:, None]], axis=1)
+        right = np.concatenate([v["de"], v["dk"], v["p_dm"], v["p_dm"], w2, v["n_dm"][:, None]], axis=1)
+        k = np.empty((dx.shape[0], left.shape[0], left.shape[0]))
+        for chunk in np.array_split(np.arange(dx.shape[0]), max(1, dx.shape[0] // _CHUNK)):
+            q = np.einsum("Lxeq,Kxeq,eq->eLK", left[:, :, chunk], right[:, :, chunk], dx[chunk], optimize=True)
+            k[chunk] = q + q.transpose(0, 2, 1)
+        # membrane: N . d2e is (grad psi_i . N grad psi_j) on equal components, one scalar block
+        n_tensor = np.array([[force[0], force[2]], [force[2], force[1]]])
+        scalar = np.einsum("iaeq,abeq,jbeq,eq->eij", self._grad, n_tensor, self._grad, dx, optimize=True)
+        nb = scalar.shape[1]
+        for c in range(3):
+            k[:, c * nb:(c + 1) * nb, c * nb:(c + 1) * nb] += scalar
+        pattern = self.__dict__.get("_pattern")
+        if pattern is None:
+            self._pattern = pattern = MatrixPattern(self._dofs, self._dofs, (self.size, self.size))
+        return pattern.assemble(k)
 
     def mass(self) -> sparse.csr_matrix:
         """The L2 mass matrix of the three components (m^2)."""

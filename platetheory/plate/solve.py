@@ -27,6 +27,8 @@ STEP_TOLERANCE = 1e-10
 NEUTRAL_TOLERANCE = 1e-9
 # ... or this small (a millionth of the state) once the residual has stopped falling: roundoff
 ROUNDOFF_STEP = 1e-6
+# SuperLU on the scaled tangent: minimum degree on H + H^T, diagonal pivots unless one is 1000x smaller
+SUPERLU_OPTIONS = dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=1e-3, options=dict(SymmetricMode=True))
 
 
 @dataclass(frozen=True)
@@ -164,7 +166,7 @@ def solve_plate(problem: PlateModel, reflection_class: str = "SS", start: NDArra
         if not np.isfinite(history[-1]):
             break
         try:
-            step = _factorise(_restricted(problem.hessian(x), free)).solve(-r)
+            step = _ScaledFactor(_restricted(problem.hessian(x), free)).solve(-r)
         except RuntimeError as exc:  # SuperLU: exactly singular
             raise SolverError(f"plate Newton: singular tangent at iteration {iteration} ({exc}); "
                               "the state is at a critical point: move the parameter off it") from exc
@@ -212,7 +214,7 @@ def plate_stability(problem: PlateModel, state: PlateState,
         free = _free(problem, c)
         k = min(count, len(free) - 2)
         h, m = _restricted(h_full, free), _restricted(m_full, free)
-        lu = _factorise((h - shift * m).tocsc())
+        lu = _ScaledFactor(h - shift * m)
         inverse = splinalg.LinearOperator(h.shape, matvec=lu.solve, dtype=float)
         values, vectors = splinalg.eigsh(h, k=k, M=m, sigma=shift, which="LM", OPinv=inverse)
         order = np.argsort(values)
@@ -228,7 +230,20 @@ def _restricted(matrix: sparse.spmatrix, free: NDArray[np.int64]) -> sparse.csc_
     return matrix[free][:, free].tocsc()
 
 
-def _factorise(matrix: sparse.csc_matrix) -> splinalg.SuperLU:
-    # COLAMD: on these tangents 10x less time and half the fill of a minimum-degree ordering of
-    # the symmetric pattern (measured at 5,386 DOFs: 0.17 s against 1.8 s)
-    return splinalg.splu(matrix, permc_spec="COLAMD")
+class _ScaledFactor:
+    """SuperLU of ``S H S`` with ``S = |diag H|^-1/2``, solving ``H x = b`` as ``S (S H S)^-1 S b``.
+
+    The Argyris DOFs are values, slopes and second derivatives: the diagonal spans 1e-15 to 1e3.
+    Scaled, the symmetric minimum-degree ordering keeps its pivots on the diagonal and fills less
+    than COLAMD on the unscaled matrix (measured at 1,908 DOFs: 0.55M entries and 39 ms against
+    0.79M and 63 ms; unscaled, the symmetric ordering filled 2.6M in 450 ms).
+    """
+
+    def __init__(self, matrix: sparse.spmatrix):
+        diagonal = np.abs(matrix.diagonal())
+        self.scale = 1 / np.sqrt(np.where(diagonal > 0, diagonal, 1.0))
+        s = sparse.diags(self.scale)
+        self._lu = splinalg.splu((s @ matrix @ s).tocsc(), **SUPERLU_OPTIONS)
+
+    def solve(self, b: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self.scale * self._lu.solve(self.scale * b)

@@ -18,6 +18,7 @@ import skfem
 from numpy.typing import NDArray
 from scipy import sparse
 
+from .argyris import ElementTriArgyrisVectorised
 from .assemble import assemble_matrix, assemble_vector, voigt_times
 from .mesh import L2Projection, class_constraints
 from .section import PlateSection
@@ -73,7 +74,7 @@ class VonKarmanPlate:
     def __init__(self, mesh: skfem.MeshTri, section: PlateSection, intorder: int = DEFAULT_INTORDER):
         self.mesh = mesh
         self.ubasis = skfem.Basis(mesh, skfem.ElementVector(skfem.ElementTriP4()), intorder=intorder)
-        self.wbasis = skfem.Basis(mesh, skfem.ElementTriArgyris(), quadrature=self.ubasis.quadrature)
+        self.wbasis = skfem.Basis(mesh, ElementTriArgyrisVectorised(), quadrature=self.ubasis.quadrature)
         self.n_u = int(self.ubasis.N)
         self.size = self.n_u + int(self.wbasis.N)
         self.section = section
