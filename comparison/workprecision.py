@@ -63,13 +63,21 @@ from .tables import RITZ_CURVATURE_MODEL, RITZ_LENGTHS, relative_difference, rit
 
 __all__ = ["ORDER_RANGE", "ASSUMED_ORDER", "mesh_of", "family_of", "richardson", "LevelEstimate",
            "fem_error_estimates", "ReducedModelPoint", "reduced_model_points", "WorkPrecisionRow",
-           "work_precision_table", "WORK_PRECISION_COLUMNS"]
+           "work_precision_table", "WORK_PRECISION_COLUMNS", "plate_model_rows", "PLATE_FAMILY",
+           "PLATE_REFINEMENTS"]
 
 ORDER_RANGE = (0.25, 12.0)
 """Observed orders accepted by the Richardson estimate."""
 
 ASSUMED_ORDER = 1.0
 """Smallest convergence order the finest level's bound holds for when Richardson does not apply."""
+
+PLATE_FAMILY = "plate model (Koiter)"
+"""The plate rung's curve in the work-precision diagram."""
+
+PLATE_REFINEMENTS = (3, 4)
+"""Quarter meshes of the plate rung's curve (its default solve, and the next mesh: 2,082 and 7,602 DOFs on
+the square)."""
 
 
 
@@ -144,9 +152,9 @@ class WorkPrecisionRow:
     Attributes
     ----------
     kind : str
-        ``"fem"`` or ``"reduced"``.
+        ``"fem"``, ``"plate"`` (the plate rung, :func:`plate_model_rows`) or ``"reduced"``.
     family : str
-        The FEM curve (``"hex2, 1 el/layer"``) or the reduced model.
+        The FEM curve (``"hex2, 1 el/layer"``), :data:`PLATE_FAMILY` or the reduced model.
     element : str or None
     elements_per_side, elements_per_layer, dofs : int or None
         The FEM level's mesh (None for a reduced model).
@@ -156,7 +164,8 @@ class WorkPrecisionRow:
     rel_error : float or None
         Against the common reference (None for the level that is the reference itself).
     rel_error_estimate : float or None
-        The FEM family's own estimate (:class:`LevelEstimate`); None for reduced models.
+        The FEM family's own estimate (:class:`LevelEstimate`), the plate's own mesh bar; None for reduced
+        models.
     method : str
         The family's estimate method (with its observed order), or ``"reduced model"``.
     note : str
@@ -350,7 +359,41 @@ def reduced_model_points(scene, converged_fem_K, repeats=3):
     return points
 
 
-def work_precision_table(results, reference_K=None, reduced=True, repeats=3):
+def plate_model_rows(scene, reference_K, refinements=PLATE_REFINEMENTS):
+    """The plate rung of the work-precision diagram: one row per quarter mesh of the plate model.
+
+    Each is :func:`comparison.plate.solve_scene_plate`'s solve on that mesh (its three-level ladder,
+    error bars and four-class stability included), timed whole; ``K`` is its Gaussian curvature at the
+    centre, ``rel_error`` against ``reference_K`` (the 3D reference: the plate model's own error, what it
+    leaves out of the 3D gel), ``rel_error_estimate`` its mesh bar over ``|K|``. A scene the plate model
+    does not take (fibres) gives one row with the reason in ``note``.
+    """
+    from platetheory.plate import solve_gel_plate
+
+    if not isinstance(scene, Scene):
+        scene = scene_from_dict(scene)
+    reference = abs(float(reference_K))
+    rows = []
+    for refinements in refinements:
+        try:
+            start = time.perf_counter()
+            solution = solve_gel_plate(scene.plate, scene.bath, refinements)
+            seconds = time.perf_counter() - start
+        except GelsheetsError as exc:
+            return [WorkPrecisionRow("plate", PLATE_FAMILY, None, None, None, None, None, None, reference, None, None,
+                                     "plate model", str(exc))]
+        k = solution.state.gaussian_curvature
+        error = relative_difference(abs(k), reference)
+        bar = solution.errors["gaussian_curvature"] / abs(k) if k else None
+        rows.append(WorkPrecisionRow("plate", PLATE_FAMILY, "argyris", None, None, solution.levels[-1].dofs, seconds,
+                                     k, reference, None if error is None else abs(error), bar,
+                                     f"plate model, three-level bar (refinements {refinements - 2}-{refinements})",
+                                     f"{solution.kinematics}, {solution.levels[-1].iterations} Newton iterations on "
+                                     "the reported mesh; its error is against the 3D reference"))
+    return rows
+
+
+def work_precision_table(results, reference_K=None, reduced=True, repeats=3, plate=True):
     """Rows of the work-precision diagram of one scene: FEM families and reduced-model points.
 
     Parameters
@@ -366,6 +409,8 @@ def work_precision_table(results, reference_K=None, reduced=True, repeats=3):
         Append one row per reduced model (:func:`reduced_model_points`).
     repeats : int
         Timed runs per reduced model.
+    plate : bool
+        Append the plate rung (:func:`plate_model_rows`, a few seconds).
 
     Returns
     -------
@@ -374,8 +419,8 @@ def work_precision_table(results, reference_K=None, reduced=True, repeats=3):
         common reference (the diagram's ordinate; None for the level that is
         the reference itself), ``rel_error_estimate`` the family's own
         estimate of :func:`fem_error_estimates`; FEM rows have
-        ``kind = "fem"`` and ``family`` the curve, reduced rows ``kind =
-        "reduced"`` and ``family`` the model.
+        ``kind = "fem"`` and ``family`` the curve, the plate rung ``kind =
+        "plate"``, reduced rows ``kind = "reduced"`` and ``family`` the model.
 
     Raises
     ------
@@ -409,6 +454,8 @@ def work_precision_table(results, reference_K=None, reduced=True, repeats=3):
                                           row.dofs, row.wall_time_s, row.K, reference_K,
                                           None if error is None else abs(error), row.rel_error, row.method + order,
                                           f"reference K: {source}; estimate: {row.estimate}"))
+    if plate:
+        table += plate_model_rows(solved[0].scene, reference_K)
     if reduced:
         for point in reduced_model_points(solved[0].scene, reference_K, repeats):
             table.append(WorkPrecisionRow("reduced", point.model, None, None, None, None, point.wall_time_s, point.K,

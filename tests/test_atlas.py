@@ -11,7 +11,7 @@ from comparison import atlas
 from comparison.atlas import build as atlas_build, page as atlaspage
 from comparison.atlas import (AdaptiveGrid, ScalingFit, build_atlas, fit_through_origin, reduced_critical_values,
                               scaling_fits, shape_class)
-from comparison.evidence import READING_LABELS
+from comparison.evidence import PLATE_PREDICTION, READING_LABELS
 from comparison.paper import paper_plate
 from platetheory.errors import ParameterError
 from platetheory.threshold import BIFURCATION_CONSTANT, READINGS, critical_alpha
@@ -201,12 +201,20 @@ def fake_boundary(point_dict):
     return {**{k: point_dict[k] for k in ("study", "params", "scene", "options")}, "error": None, "fem": result}
 
 
+def fake_plate(point_dict):
+    lo, hi = point_dict["params"]["bounds"]
+    result = {"critical": [{"mode_class": "SS", "value": 0.69, "error": 1e-4}, {"mode_class": "AA", "value": 0.66,
+                                                                                 "error": 1e-4}],
+              "first": "SS", "range": [lo, hi], "solves": 12, "wall_time_s": 1.5}
+    return {**{k: point_dict[k] for k in ("study", "params", "scene", "options")}, "error": None, "fem": result}
+
+
 def test_build_atlas_with_fake_solvers_is_cached_and_resumable(tmp_path):
     out = tmp_path / "atlas"
     r = build_atlas(str(out), quick=True, jobs=1, maps=["ar-1e7"], models=FAST, figures=False, cell_solver=fake_cell,
-                    boundary_solver=fake_boundary)
+                    boundary_solver=fake_boundary, plate_solver=fake_plate)
     (m,) = r.maps
-    assert r.solves == len(m.cells) + 2  # every cell, and the two stations
+    assert r.solves == len(m.cells) + 2 + 1  # every cell, the two stations, the plate rung at the one crossing
     # the refinement added nodes next to the synthetic boundary only
     assert 12 < len(m.cells) < 35
     assert {c["shape_class"] for c in m.cells} == {"dome", "roll along x"}
@@ -214,11 +222,16 @@ def test_build_atlas_with_fake_solvers_is_cached_and_resumable(tmp_path):
     assert square.first["value"] == 0.7 and square.unfolded is None
     narrow = next(st for st in m.stations if st.y == 0.5)
     assert narrow.first is None and 0.4 <= narrow.unfolded["value"] <= 0.7
-    assert r.critical and {row["prediction"] for row in r.critical} == set(atlas.PREDICTIONS)
+    assert r.critical and {row["prediction"] for row in r.critical} == {*atlas.PREDICTIONS, PLATE_PREDICTION}
+    (plate_row,) = [row for row in r.critical if row["model"] == atlas.PLATE_MODEL]
+    # the plate's first crossing against the 3D one, its search centred there
+    assert plate_row["reduced"] == 0.69 and plate_row["reduced_class"] == "SS"
+    assert plate_row["rel_diff"] == pytest.approx(0.69 / 0.7 - 1)
+    assert PLATE_PREDICTION in {row.prediction for row in atlas.headline_rows(r.critical)}
     data = json.loads((out / "atlas.json").read_text())
     assert data["maps"][0]["name"] == "ar-1e7" and os.path.exists(out / "tables" / "critical.csv")
     again = build_atlas(str(out), quick=True, jobs=1, maps=["ar-1e7"], models=FAST, figures=False,
-                        cell_solver=_must_not_run, boundary_solver=_must_not_run)
+                        cell_solver=_must_not_run, boundary_solver=_must_not_run, plate_solver=_must_not_run)
     assert again.solves == 0 and [c["shape_class"] for c in again.maps[0].cells] == [c["shape_class"] for c in m.cells]
 
 
@@ -230,7 +243,7 @@ def fake_crossing(point_dict):
 def test_planform_stations_join_the_scaling_test_without_cells(tmp_path):
     names = ["hl-1e7", "hl-disk-1e7", "ar-ellipse-1e7"]
     r = build_atlas(str(tmp_path / "atlas"), quick=True, jobs=1, maps=names, models=FAST, figures=False,
-                    cell_solver=fake_cell, boundary_solver=fake_crossing)
+                    cell_solver=fake_cell, boundary_solver=fake_crossing, plate_solver=None)
     square, *planforms = r.maps
     assert [m.spec.name for m in planforms] == names[1:] and all(m.cells == m.leaves == [] for m in planforms)
     assert r.solves == len(square.cells) + 3 + 2  # the square's cells and stations, one station per planform
@@ -259,6 +272,19 @@ def test_disk_ritz_pitchfork_is_the_32_27_law():
                                                                            rel=1e-6)
 
 
+def test_the_plate_rung_worker_reports_a_range_without_a_crossing_as_an_error_entry():
+    from comparison.atlas.cells import plate_bounds
+    from comparison.scene import Scene
+    from comparison.sweep import SweepPoint, point_to_dict
+
+    assert plate_bounds(0.1) == (0.03, pytest.approx(0.25)) and plate_bounds(0.9) == (pytest.approx(0.75), 0.99)
+    point = SweepPoint("atlas-test", {"bounds": [0.95, 0.99], "tol": 1e-3, "intervals": 2},
+                       Scene(paper_plate(1e7, 0.95)))
+    entry = atlas.solve_plate_boundary(point_to_dict(point))
+    # both ends of the range are stable: the message names the bounds and gives the eigenvalues
+    assert entry["fem"] is None and "bounds" in entry["error"]["message"]
+
+
 def _must_not_run(point_dict):
     raise AssertionError("a cached task was solved again")
 
@@ -271,6 +297,7 @@ def test_build_atlas_rejects_an_unknown_map(tmp_path):
 # ---------------------------------------------------------------- one real cell
 def test_real_cell_past_the_bifurcation_switches_to_a_stable_roll():
     """G_b 1e7 square at alpha 0.5 (8 per side): the dome is a saddle there; the cell reaches a stable roll."""
+    from comparison.scene import Scene
     from comparison.scene import Scene
     from comparison.sweep import SweepPoint, point_to_dict
     from fem3d.options import MeshOptions
@@ -326,7 +353,8 @@ def test_locate_bifurcations_rejects_bad_classes_before_solving(classes):
 
 def test_rolls_of_a_mirror_symmetric_plate_are_one_class():
     from comparison.scene import Scene
-    from comparison.sweep import SweepPoint
+    from comparison.scene import Scene
+    from comparison.sweep import SweepPoint, point_to_dict
 
     entry = {"fem": {"shape_class": "roll along y", "stable": True, "kappa_1": -2.0, "kappa_2": -90.0, "energy": -1.0,
                      "switched": True}, "error": None}
@@ -340,7 +368,8 @@ def test_rolls_of_a_mirror_symmetric_plate_are_one_class():
 
 def test_a_cell_without_a_stable_state_is_marked_so():
     from comparison.scene import Scene
-    from comparison.sweep import SweepPoint
+    from comparison.scene import Scene
+    from comparison.sweep import SweepPoint, point_to_dict
 
     point = SweepPoint("t", {"x": 0.5, "y": 0.03}, Scene(paper_plate(1e7, 0.5, slenderness=0.03)))
     entry = {"fem": {"shape_class": "dome", "stable": False, "kappa_1": -33.7, "kappa_2": -33.7, "energy": -1.0,

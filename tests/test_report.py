@@ -259,6 +259,25 @@ def test_atlas_critical_points_and_their_sentence(tmp_path):
     assert findings.atlas_critical_points(str(tmp_path / "none")) is None
 
 
+def test_the_plate_rung_of_the_atlas_is_a_column_of_the_critical_points(tmp_path):
+    from comparison.atlas import PLATE_MODEL
+    from comparison.evidence import PLATE_PREDICTION
+
+    base = {"family": "square", "map": "ar", "station": "AR 1", "mode_class": "SS", "fem": 0.64, "fem_error": 0.01}
+    rows = [{**base, "model": "nonlinear-drained-beam", "prediction": name, "reduced": 0.5, "rel_diff": 0.5 / 0.64 - 1}
+            for name in PREDICTIONS]
+    rows.append({**base, "model": PLATE_MODEL, "prediction": PLATE_PREDICTION, "reduced": 0.637,
+                 "rel_diff": 0.637 / 0.64 - 1, "reduced_error": 1e-4, "reduced_class": "SS", "note": ""})
+    (tmp_path / "atlas.json").write_text(json.dumps({"critical": rows}))
+    (point,) = findings.atlas_critical_points(str(tmp_path))
+    assert list(point.predictions) == [*PREDICTIONS, PLATE_PREDICTION]
+    assert point.agrees[PLATE_PREDICTION] and not any(point.agrees[name] for name in PREDICTIONS)
+    tally = findings.formula_tally([point])
+    # the only rung inside the 3D bar leads the tally
+    assert tally[0].formula == PLATE_PREDICTION and tally[0].agrees == 1
+    assert tally[0].median_rel_diff == pytest.approx(0.003 / 0.64)
+
+
 def test_closest_models_pool_curvatures_of_stable_states_only():
     results = [SimpleNamespace(study="s", params={"p": p}, fem=SimpleNamespace(stable=p == 1)) for p in (1, 2)]
 

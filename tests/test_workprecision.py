@@ -84,25 +84,40 @@ def test_work_precision_table_families():
     k_star = 1500.0
     results = [_level(n, k_star + 900.0 * n**-2.0) for n in (4, 6, 8)]
     results += [_level(n, k_star + 300.0 * n**-2.0, element="hexs2", per_layer=2) for n in (4, 8)]
-    table = work_precision_table(results, repeats=1)
+    table = work_precision_table(results, repeats=1, plate=False)
     fem = [r for r in table if r.kind == "fem"]
     assert {r.family for r in fem} == {"hex2, 1 el/layer", "hexs2, 2 el/layer"}
     assert all(r.K_reference == pytest.approx(k_star) for r in table)
     (finest,) = [r for r in fem if r.family == "hexs2, 2 el/layer" and r.elements_per_side == 8]
     assert finest.rel_error == pytest.approx(300.0 / 64 / k_star) and finest.method == "finest-level"
     assert all(r.wall_time_s > 0 for r in table if r.kind == "reduced")
-    plain = work_precision_table(results[3:], reduced=False)
+    plain = work_precision_table(results[3:], reduced=False, plate=False)
     assert plain[-1].rel_error is None and plain[-1].rel_error_estimate == pytest.approx(
         (300.0 / 16 - 300.0 / 64) / (k_star + 300.0 / 64))
     other = _level(4, 1.0)
     other["scene"]["plate"]["length"] = 5e-3
     with pytest.raises(ParameterError):
-        work_precision_table(results + [other], reduced=False)
+        work_precision_table(results + [other], reduced=False, plate=False)
 
 
 def test_work_precision_columns_are_the_row_fields():
     assert WORK_PRECISION_COLUMNS == tuple(f.name for f in dataclasses.fields(WorkPrecisionRow)) == (
         "kind", "family", "element", "elements_per_side", "elements_per_layer", "dofs", "wall_time_s", "K",
         "K_reference", "rel_error", "rel_error_estimate", "method", "note")
-    table = work_precision_table([_level(n, 1500.0 + 900.0 * n**-2.0) for n in (4, 6, 8)], repeats=1)
+    table = work_precision_table([_level(n, 1500.0 + 900.0 * n**-2.0) for n in (4, 6, 8)], repeats=1, plate=False)
     assert table and all(type(r) is WorkPrecisionRow for r in table)
+
+
+def test_the_plate_rung_is_a_curve_at_its_distance_from_3d():
+    from comparison.paper import K_REFERENCE
+    from comparison.scene import load_scene
+    from comparison.workprecision import PLATE_FAMILY, plate_model_rows
+
+    (row,) = plate_model_rows(load_scene("appendix_b"), K_REFERENCE, refinements=(3,))
+    assert row.kind == "plate" and row.family == PLATE_FAMILY and row.dofs == 2082 and row.wall_time_s > 0
+    # the plate's K (kappa ~ -38.90, 1/m) is 3.9 % above the 3D reference; its own mesh bar is 1e-4 of that
+    assert row.rel_error == pytest.approx(abs(row.K) / K_REFERENCE - 1) and 0.035 < row.rel_error < 0.045
+    assert row.rel_error_estimate < 1e-4
+    fibres = bilayer(1e5, 0.7, 0.6, 7e-4, top_fibres=(0.0, 1.0, 0.0), fibre_stiffness=1.0)
+    (refused,) = plate_model_rows(Scene(fibres), K_REFERENCE)
+    assert refused.K is None and "fibre" in refused.note

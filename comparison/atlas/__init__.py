@@ -35,15 +35,16 @@ from .config import (ATLAS_VERSION, SHAPE_CLASSES, NO_STABLE_STATE, DIAGONAL_ANG
                      PREDICTIONS, shape_class, Axis, MapSpec, AtlasConfig, QUICK, FULL, ALPHA_AXIS, BOUNDARY_BOUNDS,
                      atlas_maps)
 from .grid import AdaptiveGrid
-from .cells import solve_cell, solve_boundary
+from .cells import solve_cell, solve_boundary, solve_plate_boundary
 from .reduced import MaterialTable, material_table, REDUCED_PARAMETERS, reduced_critical_values, diagram_overlays
 from .results import (BoundaryStation, AtlasMap, ScalingFit, fit_through_origin, scaling_points, scaling_fits,
-                      critical_table, AtlasResult)
+                      critical_table, AtlasResult, PLATE_MODEL)
 from .build import HeadlineRow, headline_rows, build_atlas
 
 __all__ = ["ATLAS_VERSION", "SHAPE_CLASSES", "NO_STABLE_STATE", "DIAGONAL_ANGLE_DEG", "RITZ_DISK_CONSTANT",
            "PREDICTIONS", "shape_class", "Axis", "MapSpec", "AtlasConfig", "QUICK", "FULL", "ALPHA_AXIS",
-           "BOUNDARY_BOUNDS", "atlas_maps", "AdaptiveGrid", "solve_cell", "solve_boundary", "MaterialTable",
+           "BOUNDARY_BOUNDS", "atlas_maps", "AdaptiveGrid", "solve_cell", "solve_boundary", "solve_plate_boundary",
+           "MaterialTable",
            "material_table", "REDUCED_PARAMETERS", "reduced_critical_values", "diagram_overlays", "BoundaryStation",
            "AtlasMap", "ScalingFit", "fit_through_origin", "scaling_points", "scaling_fits", "critical_table",
-           "HeadlineRow", "headline_rows", "AtlasResult", "build_atlas"]
+           "HeadlineRow", "headline_rows", "AtlasResult", "PLATE_MODEL", "build_atlas"]

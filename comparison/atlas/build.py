@@ -14,11 +14,11 @@ from platetheory.models import Bath
 from .. import rows as row_io
 from ..scene import Scene
 from ..sweep import SweepPoint, check_jobs, executor_for, run_sweep
-from .cells import _task_dir, solve_boundary, solve_cell
+from .cells import PLATE_INTERVALS, PLATE_TOL, _task_dir, plate_bounds, solve_boundary, solve_cell, solve_plate_boundary
 from .config import BOUNDARY_BOUNDS, FULL, NO_STABLE_STATE, PREDICTIONS, QUICK, atlas_maps
 from .grid import AdaptiveGrid
 from .reduced import reduced_critical_values
-from .results import AtlasMap, AtlasResult, BoundaryStation, critical_table, scaling_fits, scaling_points
+from .results import PLATE_MODEL, AtlasMap, AtlasResult, BoundaryStation, critical_table, scaling_fits, scaling_points
 
 __all__ = ["HeadlineRow", "headline_rows", "build_atlas"]
 
@@ -88,6 +88,23 @@ def _boundaries(specs, config, mesh, run, solver):
     return {name: [stations[y] for y in sorted(stations)] for name, stations in out.items()}
 
 
+def _plate_boundaries(specs, stations, config, mesh, run, solver):
+    """The plate model's crossings at every isotropic station with a 3D one: ``(map, y)`` -> result entry.
+
+    The plate model's search is centred on the 3D critical value (:func:`~comparison.atlas.cells.plate_bounds`),
+    so its cache directory is keyed by the atlas configuration that produced that value.
+    """
+    params = {"tol": PLATE_TOL, "intervals": PLATE_INTERVALS}
+    tasks = [(s, st) for s in specs if s.plate.architecture == "isotropic" for st in stations[s.name] if st.first]
+    if not tasks:
+        return {}
+    points = [SweepPoint(f"atlas-{s.name}", {"kind": "plate-boundary", "y": st.y,
+                                              "bounds": list(plate_bounds(st.first["value"])), **params},
+                         Scene(s.station_plate(st.y), mesh=mesh)) for s, st in tasks]
+    directory = _task_dir(run.cache_dir, "plate-boundary", {**params, "config": config.name})
+    return {(s.name, st.y): entry for (s, st), entry in zip(tasks, run(points, directory, solver))}
+
+
 def _threshold_lines(spec, model, count=9, bath=Bath()):
     ys = [spec.y.at(t) for t in np.linspace(0.0, 1.0, count)]
     lines = {p: {"y": ys, "alpha": []} for p in PREDICTIONS}
@@ -141,16 +158,18 @@ class HeadlineRow:
 
 
 def headline_rows(critical) -> list[HeadlineRow]:
-    """The critical-value table with its first natural-curvature model only (the report's headline).
+    """The critical-value table with its first natural-curvature model only, and the plate rung (the report's
+    headline).
 
     ``critical``: the rows of :func:`~comparison.atlas.results.critical_table`, dicts as in ``atlas.json``.
     """
     first = critical[0]["model"] if critical else None
-    return [row_io.from_dict(HeadlineRow, r) for r in critical if r["model"] == first]
+    return [row_io.from_dict(HeadlineRow, r) for r in critical if r["model"] in (first, PLATE_MODEL)]
 
 
 def build_atlas(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, progress=None, maps=None,
-                models=None, figures=True, cell_solver=solve_cell, boundary_solver=solve_boundary):
+                models=None, figures=True, cell_solver=solve_cell, boundary_solver=solve_boundary,
+                plate_solver=solve_plate_boundary):
     """Compute the atlas (maps, boundaries, scaling test, critical-value table) and write it into ``out``.
 
     Parameters
@@ -173,9 +192,10 @@ def build_atlas(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, 
         model first); the first also gives the maps' threshold lines and the scaling test.
     figures : bool
         Draw the PNGs (:mod:`comparison.atlas.plot`).
-    cell_solver, boundary_solver : callable
-        ``point_dict -> result dict`` workers (:func:`solve_cell`, :func:`solve_boundary`);
-        replaceable, e.g. by cheap fakes in tests.
+    cell_solver, boundary_solver, plate_solver : callable
+        ``point_dict -> result dict`` workers (:func:`solve_cell`, :func:`solve_boundary`,
+        :func:`solve_plate_boundary`: the plate rung's critical alpha at each isotropic station with a 3D
+        crossing); replaceable, e.g. by cheap fakes in tests; ``plate_solver=None`` leaves the plate rung out.
 
     Returns
     -------
@@ -206,6 +226,7 @@ def build_atlas(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, 
     run = _Runner(cache_dir, executor, 1 if executor is None else jobs, progress)
     try:
         stations = _boundaries(specs, config, mesh, run, boundary_solver)
+        plates = {} if plate_solver is None else _plate_boundaries(specs, stations, config, mesh, run, plate_solver)
         grids = {s.name: AdaptiveGrid(config.nx, config.ny, s.levels) for s in specs if s.cells}
         cells = {s.name: {} for s in specs}
         celldir = _task_dir(cache_dir, "cell", {})
@@ -239,7 +260,7 @@ def build_atlas(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, 
         for st in m.stations:
             if st.y in m.spec.follow and st.result is not None and st.result.get("critical"):
                 diagrams.setdefault(m.spec.family, st.result)
-    result = AtlasResult(config, built, points, scaling_fits(points), critical_table(built, models=models),
+    result = AtlasResult(config, built, points, scaling_fits(points), critical_table(built, models=models, plates=plates),
                          diagrams, solves=run.solved)
     result.wall_time_s = time.perf_counter() - t0
     result.files = _write_tables(result, out)

@@ -14,7 +14,16 @@ from ..results import PointError
 from ..scene import scene_from_dict
 from .config import ATLAS_VERSION, shape_class
 
-__all__ = ["solve_cell", "solve_boundary"]
+__all__ = ["solve_cell", "solve_boundary", "solve_plate_boundary", "plate_bounds", "PLATE_MARGIN", "PLATE_TOL",
+           "PLATE_INTERVALS"]
+
+PLATE_MARGIN = 0.15
+"""Half-width of the alpha range the plate model searches around the 3D critical value (clipped to
+[0.03, 0.99]): the plate's critical alpha was within 11 % of the 3D one at every atlas plate."""
+PLATE_TOL = 1e-3
+"""Relative tolerance of the plate model's crossings (its mesh bars are 1e-7 to 1e-3 of alpha there)."""
+PLATE_INTERVALS = 3
+"""Stations of the plate model's march over its range."""
 
 # ---------------------------------------------------------------- workers (sent to the executor)
 def _scene_and_mesh(point_dict):
@@ -91,6 +100,28 @@ def solve_boundary(point_dict):
             t0 = time.perf_counter()
             r.bifurcated = follow_bifurcated_branches(r, scene.plate, scene.bath, mesh, intervals=p["intervals"])
             r.wall_time_s += time.perf_counter() - t0
+    except GelsheetsError as exc:
+        return _result(point_dict, exc=exc)
+    return _result(point_dict, r.to_dict())
+
+
+def plate_bounds(alpha):
+    """The alpha range of the plate model's search around a 3D critical ``alpha``."""
+    return max(0.03, alpha - PLATE_MARGIN), min(0.99, alpha + PLATE_MARGIN)
+
+
+def solve_plate_boundary(point_dict):
+    """The plate model's critical ``alpha`` of one station (a :func:`run_sweep` solver):
+    :meth:`comparison.plate.PlateBifurcation.to_dict`.
+
+    ``params`` carries ``bounds``, ``tol`` and ``intervals`` of :func:`comparison.plate.plate_bifurcation`.
+    """
+    from ..plate import plate_bifurcation
+
+    scene, _, _ = _scene_and_mesh(point_dict)
+    p = point_dict["params"]
+    try:
+        r = plate_bifurcation(scene, "alpha", tuple(p["bounds"]), tolerance=p["tol"], intervals=p["intervals"])
     except GelsheetsError as exc:
         return _result(point_dict, exc=exc)
     return _result(point_dict, r.to_dict())

@@ -8,11 +8,12 @@ from platetheory.errors import ParameterError
 from platetheory.models import Bath
 from platetheory.threshold import BIFURCATION_CONSTANT, READINGS
 
+from ..evidence import PLATE_PREDICTION
 from .config import RITZ_DISK_CONSTANT, AtlasConfig, MapSpec
 from .reduced import reduced_critical_values
 
 __all__ = ["BoundaryStation", "AtlasMap", "ScalingFit", "fit_through_origin", "scaling_points", "scaling_fits",
-           "critical_table", "AtlasResult"]
+           "critical_table", "AtlasResult", "PLATE_MODEL"]
 
 # ---------------------------------------------------------------- results
 @dataclass
@@ -228,7 +229,7 @@ def scaling_fits(points):
     return fits
 
 
-def critical_table(maps, bath=Bath(), models=None):
+def critical_table(maps, bath=Bath(), models=None, plates=None):
     """Rows of the critical-value table: each station's 3D critical ``alpha`` against every reduced prediction.
 
     One row per (plate family and station with a crossing, natural-curvature model, prediction):
@@ -236,6 +237,11 @@ def critical_table(maps, bath=Bath(), models=None):
     ``prediction``, ``reduced`` (the prediction's root nearest the 3D value; None: no root
     in 0.02-1) and ``rel_diff = (reduced - fem)/fem``. Each plate once. ``models``: the
     natural-curvature models (default every one of :data:`platetheory.curvature.CURVATURE_MODELS`).
+    ``plates``: the plate rung's results by ``(map, y)`` (``build_atlas``'s plate phase): one more row
+    per station, ``model`` :data:`PLATE_MODEL` and ``prediction``
+    :data:`~comparison.evidence.PLATE_PREDICTION`, ``reduced`` its first crossing, with
+    ``reduced_error`` (its error bar) and ``reduced_class``; ``reduced`` None and the failure in
+    ``note`` where the plate solve failed.
     """
     from platetheory.curvature import CURVATURE_MODELS
 
@@ -250,14 +256,35 @@ def critical_table(maps, bath=Bath(), models=None):
                 continue
             seen.add(key)
             fem = st.first["value"]
+            base = {"family": m.spec.family, "map": m.spec.name, "station": f"{m.spec.y.label} {st.y:g}",
+                    "mode_class": st.first["mode_class"], "fem": fem, "fem_error": st.first["error"]}
             for model in models or CURVATURE_MODELS:
                 for prediction, roots in reduced_critical_values(plate, bath, model).items():
                     reduced = min(roots, key=lambda r: abs(r - fem)) if roots else None
-                    rows.append({"family": m.spec.family, "map": m.spec.name, "station": f"{m.spec.y.label} {st.y:g}",
-                                 "mode_class": st.first["mode_class"], "fem": fem, "fem_error": st.first["error"],
-                                 "model": model, "prediction": prediction, "reduced": reduced,
+                    rows.append({**base, "model": model, "prediction": prediction, "reduced": reduced,
                                  "rel_diff": None if reduced is None else reduced / fem - 1})
+            entry = (plates or {}).get((m.spec.name, st.y))
+            if entry is not None:
+                rows.append({**base, **_plate_row(entry, fem)})
     return rows
+
+
+PLATE_MODEL = "plate"
+"""``model`` of the plate rung's rows in the critical-value table."""
+
+
+def _plate_row(entry, fem):
+    """The plate rung's part of a critical-table row from a :func:`~comparison.atlas.cells.solve_plate_boundary` result."""
+    out = {"model": PLATE_MODEL, "prediction": PLATE_PREDICTION, "reduced": None, "rel_diff": None,
+           "reduced_error": None, "reduced_class": None, "note": ""}
+    if entry.get("fem") is None:
+        out["note"] = (entry.get("error") or {}).get("message", "plate solve failed")
+        return out
+    result = entry["fem"]
+    first = next(c for c in result["critical"] if c["mode_class"] == result["first"])
+    out.update(reduced=first["value"], rel_diff=first["value"] / fem - 1, reduced_error=first["error"],
+               reduced_class=first["mode_class"], note=f"{result['solves']} solves, {result['wall_time_s']:.1f} s")
+    return out
 
 
 @dataclass

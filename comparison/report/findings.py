@@ -245,7 +245,8 @@ def audit_totals(rows: list[AuditRow]) -> AuditTotals:
 def _point(plates, parameter, interval, swept_range, roots, rel_diff=None):
     """One critical point: the 3D interval (None: no change over ``swept_range``) against each formula's roots."""
     predictions, agrees = {}, {}
-    for name in PREDICTIONS:
+    # the formulas, then the solved rungs the atlas adds (the plate model)
+    for name in PREDICTIONS + tuple(n for n in roots if n not in PREDICTIONS):
         values = roots.get(name, [])
         if interval is None:
             predictions[name], agrees[name] = (values[0] if values else None), not values
@@ -254,7 +255,7 @@ def _point(plates, parameter, interval, swept_range, roots, rel_diff=None):
             predictions[name] = min(values, key=lambda v: abs(v - mid)) if values else None
             agrees[name] = any(interval[0] <= v <= interval[1] for v in values)
     return CriticalPoint(plates, parameter, interval, swept_range, predictions, agrees,
-                         rel_diff or dict.fromkeys(PREDICTIONS))
+                         {name: (rel_diff or {}).get(name) for name in predictions})
 
 
 def atlas_critical_points(path: str) -> list[CriticalPoint] | None:
@@ -375,7 +376,7 @@ def formula_tally(points: list[CriticalPoint]) -> list[FormulaTally]:
     Sorted best first (most agreements, then smallest median difference).
     """
     out = []
-    for name in PREDICTIONS:
+    for name in dict.fromkeys(name for p in points for name in p.predictions):
         diffs = [abs(p.rel_diff[name]) for p in points if p.rel_diff[name] is not None]
         out.append(FormulaTally(name, sum(p.agrees[name] for p in points), len(points),
                                 float(np.median(diffs)) if diffs else None))

@@ -107,13 +107,19 @@ def mesh_convergence(spec: Figure, results: list[PointResult], path: str, contex
 
 
 def work_precision(spec: Figure, results: list[PointResult], path: str, context: Any) -> list[str] | None:
-    """Error against run time: FEM families and one point per reduced model."""
+    """Error against run time: FEM families, the plate rung's mesh ladder and one point per reduced model."""
     rows = _fem_rows(context)
     if not rows:
         return None
     curves: dict[str, dict] = {}
     for row in rows:
         if row.wall_time_s:
+            curve = curves.setdefault(row.family, {"label": row.family, "time_s": [], "error": []})
+            curve["time_s"].append(row.wall_time_s)
+            curve["error"].append(100 * row.rel_error)
+    # the plate rung is a curve too: its own mesh ladder, at the plate model's distance from 3D
+    for row in context.work_precision:
+        if row.kind == "plate" and row.rel_error is not None and row.wall_time_s:
             curve = curves.setdefault(row.family, {"label": row.family, "time_s": [], "error": []})
             curve["time_s"].append(row.wall_time_s)
             curve["error"].append(100 * row.rel_error)
