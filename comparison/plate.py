@@ -14,9 +14,10 @@ from typing import Any
 from fem3d.options import check_tolerance
 from fem3d.parameters import with_parameter
 from platetheory.convergence import three_level_error
-from platetheory.errors import ParameterError, SolverError
-from platetheory.plate import (KINEMATICS, GelPlateSolution, PlateSection, critical_points, gel_section, plate_model,
-                               plate_stability, quarter_mesh, solve_gel_plate)
+from platetheory.errors import GelsheetsError, ParameterError, SolverError
+from platetheory.plate import (KINEMATICS, AxisymmetricCriticalPoint, GelPlateSolution, PlateSection, critical_points,
+                               gel_disk_critical_point, gel_section, plate_model, plate_stability, quarter_mesh,
+                               solve_gel_plate)
 from platetheory.plate.gelplate import DEFAULT_REFINEMENTS, PLATE_QUANTITIES, symmetric_state
 
 from .classify import classify_state
@@ -216,6 +217,10 @@ class PlateBifurcation:
     (:func:`comparison.evidence.measured_point`), when the parameter is ``alpha``; else None.
     ``three_d_solve``: the 3D bifurcation of the scene over the same range
     (:class:`fem3d.bifurcation.BifurcationResult`), when asked for (``with_3d``).
+    ``axisymmetric``: on a disk, the same theory reduced to the meridian
+    (:func:`platetheory.plate.gel_disk_critical_point`: the cap's loss of stability to the wavenumber-2
+    mode, the SS and AA crossings of the 2D plate in one); the failure's message where it failed; None
+    off the disk.
     """
 
     scene: Scene
@@ -227,6 +232,7 @@ class PlateBifurcation:
     wall_time_s: float
     three_d: AtlasCriticalPoint | None = None
     three_d_solve: Any = None
+    axisymmetric: AxisymmetricCriticalPoint | str | None = None
 
     @property
     def first(self) -> PlateCrossing:
@@ -245,8 +251,15 @@ class PlateBifurcation:
         return {"model": "plate", "parameter": self.parameter, "range": list(self.bounds),
                 "stable_end": self.stable_end, "kinematics": self.kinematics,
                 "critical": [c.to_dict() for c in self.critical], "first": self.first.mode_class,
-                "three_d": three_d, "three_d_solve": self._solved_3d(),
+                "three_d": three_d, "three_d_solve": self._solved_3d(), "axisymmetric": self._axisymmetric(),
                 "solves": sum(c.solves for c in self.critical), "wall_time_s": self.wall_time_s}
+
+    def _axisymmetric(self) -> dict[str, Any] | None:
+        a = self.axisymmetric
+        if a is None or isinstance(a, str):
+            return None if a is None else {"failed": a}
+        return {"value": a.parameter, "error": a.error, "order": a.convergence.order,
+                "levels": [{"elements": n, "value": v} for n, v in a.levels], "wall_time_s": a.wall_time_s}
 
     def _solved_3d(self) -> dict[str, Any] | None:
         """Each class's plate crossing against the 3D solve's, with the bars of both."""
@@ -272,12 +285,7 @@ def _scaled_family(scene: Scene, parameter: str):
 
     def family(value: float) -> PlateSection:
         if value not in known:
-            plate, bath = with_parameter(scene.plate, scene.bath, parameter, value)
-            gel = gel_section(plate, bath)
-            s = gel.reference_stretch
-            sec = gel.section
-            known[value] = PlateSection(sec.stretching, sec.bending / s ** 2, sec.natural_strain,
-                                        sec.natural_curvature * s)
+            known[value] = gel_section(*with_parameter(scene.plate, scene.bath, parameter, value)).on_dry_planform()
         return known[value]
     return family
 
@@ -353,10 +361,17 @@ def plate_bifurcation(scene: Scene, parameter: str, bounds: tuple[float, float],
     assert stable_end is not None
     measured = measured_point(scene.plate) if parameter == "alpha" else None
     wall = time.perf_counter() - t0
+    axisymmetric: AxisymmetricCriticalPoint | str | None = None
+    if plate.planform == "disk":
+        try:
+            axisymmetric = gel_disk_critical_point(lambda p: with_parameter(plate, scene.bath, parameter, p), lo, hi,
+                                                   from_end=stable_end, rtol=tolerance)
+        except GelsheetsError as exc:
+            axisymmetric = str(exc)
     solved = None
     if with_3d:
         from .bifurcation import scene_bifurcations
         solved = scene_bifurcations(scene, parameter, (lo, hi), tolerance=max(tolerance, 1e-6),
                                     intervals=intervals)
     return PlateBifurcation(scene, parameter, (lo, hi), stable_end, tuple(crossings), kinematics, wall, measured,
-                            solved)
+                            solved, axisymmetric)

@@ -111,3 +111,20 @@ def test_the_plate_crossings_beside_the_3d_solve():
     # measured: SS plate 0.610585 against 3D 0.612999 +- 0.0021 (12 per side), AA 0.587484 against 0.605346
     assert rows["SS"]["difference"] == pytest.approx(-0.0039, abs=1e-3)
     assert rows["AA"]["difference"] == pytest.approx(-0.0295, abs=3e-3)
+
+
+@pytest.mark.slow
+def test_the_disk_crossing_of_the_meridian_is_the_2d_plates_in_a_thirtieth_of_the_time():
+    from comparison.cli.bifurcation import plate_bifurcation_text
+    from comparison.plate import plate_bifurcation
+
+    disk = bilayer(1e7, 0.8286, 0.6, 4e-4, planform="disk")    # the atlas's disk at h/D 0.04
+    r = plate_bifurcation(Scene(disk), "alpha", (0.70, 0.95), tolerance=1e-4, intervals=3)
+    meridian, (ss, aa) = r.axisymmetric, sorted(r.critical, key=lambda c: c.mode_class, reverse=True)
+    # measured: meridian 0.825519 +- 8e-5 in 1.5 s, 2D SS 0.825276 and AA 0.825276 +- 3.3e-4 in 44 s: the
+    # wavenumber-2 mode is the SS and the AA mode of a disk at once
+    assert abs(meridian.parameter - ss.value) <= ss.error + meridian.error
+    assert abs(ss.value - aa.value) <= ss.error
+    assert meridian.wall_time_s < 0.2 * r.wall_time_s
+    text = plate_bifurcation_text({"scene": "disk", "scene_sha256": "0" * 12, **r.to_dict()})
+    assert f"meridian    alpha = {meridian.parameter:.6g}" in text

@@ -131,6 +131,11 @@ def plate_bifurcation_text(r):
         order = "no order" if c["order"] is None else f"order {c['order']:.2g}"
         lines.append(f"critical    {r['parameter']} = {c['value']:.6g} +- {c['error']:.2g}  class {c['mode_class']}"
                      f"{'  (first)' if c['mode_class'] == r['first'] else ''}; meshes {ladder}; {c['regime']}, {order}")
+    a = r["axisymmetric"]
+    if a is not None:
+        lines.append(f"meridian    failed: {a['failed']}" if "failed" in a else
+                     f"meridian    {r['parameter']} = {a['value']:.6g} +- {a['error']:.2g}  wavenumber 2 of the "
+                     f"axisymmetric cap (1D, {a['levels'][-1]['elements']} elements), {a['wall_time_s']:.2g} s")
     if r["three_d"] is not None:
         t = r["three_d"]
         lines.append(f"3D          {r['parameter']} = {t['value']:.4g} +- {t['error']:.2g} class {t['mode_class']} "

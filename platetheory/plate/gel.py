@@ -60,6 +60,13 @@ class GelSection:
     moduli: tuple[DrainedModuli, ...]
     curvature_model: str
 
+    def on_dry_planform(self) -> PlateSection:
+        """The section that solves this plate on its dry planform: bending ``D / s^2`` and natural curvature
+        ``s k0`` (``s`` the reference stretch). The swollen plate of size ``s L`` and the plate of size ``L``
+        with this section have energies in the ratio ``s^2``: one mesh serves a family whose swelling varies."""
+        s, sec = self.reference_stretch, self.section
+        return PlateSection(sec.stretching, sec.bending / s ** 2, sec.natural_strain, sec.natural_curvature * s)
+
 
 def _plane_stress(m: DrainedModuli) -> np.ndarray:
     nu = (3 * m.bulk_modulus - 2 * m.shear_modulus) / (2 * (3 * m.bulk_modulus + m.shear_modulus))
