@@ -133,12 +133,6 @@ class PlateSceneSolution:
         return out
 
 
-def _relative_bar(solution: GelPlateSolution) -> float:
-    s = solution.state
-    scale = max(abs(s.kappa_1), abs(s.kappa_2))
-    return max(solution.errors["kappa_1"], solution.errors["kappa_2"]) / scale if scale else 0.0
-
-
 def solve_scene_plate(scene: Scene, tolerance: float | None = None, with_3d: bool = False,
                       kinematics: str = "koiter") -> PlateSceneSolution:
     """Solve a scene with the plate model, refined to a tolerance, optionally beside 3D.
@@ -149,9 +143,9 @@ def solve_scene_plate(scene: Scene, tolerance: float | None = None, with_3d: boo
         Its plate (isotropic layers) and bath; the 3D mesh settings are used by ``with_3d`` only.
     tolerance : float or None
         Relative error of the principal curvatures, in [1e-5, 0.5]; default the scene's, else
-        :data:`comparison.solve.DEFAULT_TOLERANCE`. The quarter mesh starts at
-        :data:`~platetheory.plate.gelplate.DEFAULT_REFINEMENTS` and is refined up to
-        :data:`MAX_PLATE_REFINEMENTS`.
+        :data:`comparison.solve.DEFAULT_TOLERANCE`. The mesh ladder starts on the coarsest quarter
+        meshes and adds finer ones up to :data:`MAX_PLATE_REFINEMENTS` until the bars meet it
+        (:func:`~platetheory.plate.solve_gel_plate` with ``tolerance``).
     with_3d : bool
         Also solve the scene in 3D (to the same tolerance) and compare.
     kinematics : str
@@ -169,15 +163,11 @@ def solve_scene_plate(scene: Scene, tolerance: float | None = None, with_3d: boo
     tol = check_tolerance("tolerance", tolerance if tolerance is not None else scene.tolerance or DEFAULT_TOLERANCE)
     if kinematics not in KINEMATICS:
         raise ParameterError("kinematics", kinematics, ", ".join(KINEMATICS))
-    refinements = DEFAULT_REFINEMENTS
-    solution = solve_gel_plate(scene.plate, scene.bath, refinements, kinematics=kinematics)
-    while _relative_bar(solution) > tol and refinements < MAX_PLATE_REFINEMENTS:
-        refinements += 1
-        solution = solve_gel_plate(scene.plate, scene.bath, refinements, kinematics=kinematics)
+    solution = solve_gel_plate(scene.plate, scene.bath, MAX_PLATE_REFINEMENTS, kinematics=kinematics, tolerance=tol)
     s = solution.state
     shape = classify_state(s.kappa_1, s.kappa_2, s.gaussian_curvature, scene.plate.width)
     three_d = solve_scene(scene, tolerance=tol) if with_3d else None
-    return PlateSceneSolution(scene, solution, tol, _relative_bar(solution) <= tol, shape, three_d)
+    return PlateSceneSolution(scene, solution, tol, solution.relative_error <= tol, shape, three_d)
 
 
 PLATE_PARAMETERS = ("alpha", "beta", "thickness", "bottom_modulus", "chemical_potential")

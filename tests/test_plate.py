@@ -228,6 +228,17 @@ def test_the_gel_plate_error_bar_covers_the_next_mesh():
     assert error <= solution.errors["kappa_1"] <= 20 * max(error, 1e-7 * abs(finer.state.kappa_1))
 
 
+def test_a_tolerance_starts_the_ladder_coarse_and_refines_only_as_far_as_it_needs():
+    plate = bilayer(1e7, 0.7, 0.6, 7e-4)                  # appendix B: -38.8996 on refinements 1-3
+    loose = solve_gel_plate(plate, refinements=5, tolerance=0.01)
+    assert [lv.refinements for lv in loose.levels] == [0, 1, 2] and loose.relative_error <= 0.01
+    # measured: -38.9117 +- 0.248 (the coarsest levels oscillate: the cautious bound), 0.012 from the finer value
+    assert abs(loose.state.kappa_1 + 38.8996) <= loose.errors["kappa_1"]
+    tight = solve_gel_plate(plate, refinements=5, tolerance=1e-4)
+    assert tight.levels[-1].refinements >= 3 and tight.relative_error <= 1e-4
+    assert abs(tight.state.kappa_1 + 38.8996) <= tight.errors["kappa_1"] + 1e-4
+
+
 def test_a_gel_section_is_the_drained_laminate_of_its_layers():
     g = gel_section(bilayer(1e7, 0.7, 0.6, 7e-4))
     a, d = g.section.stretching, g.section.bending
@@ -244,13 +255,15 @@ def test_a_gel_section_is_the_drained_laminate_of_its_layers():
         gel_section(bilayer(1e7, 0.7, 0.6, 7e-4), curvature_model="beam")
     with pytest.raises(ParameterError, match="refinements"):
         solve_gel_plate(bilayer(1e7, 0.7, 0.6, 7e-4), refinements=2)
+    with pytest.raises(ParameterError, match="tolerance"):
+        solve_gel_plate(bilayer(1e7, 0.7, 0.6, 7e-4), tolerance=0.0)
 
 
 def test_bad_input_is_refused_naming_the_parameter():
     with pytest.raises(ParameterError, match="planform"):
         quarter_mesh("square", 1.0, 1.0, 2)
     with pytest.raises(ParameterError, match="refinements"):
-        quarter_mesh("disk", 1.0, 1.0, 0)
+        quarter_mesh("disk", 1.0, 1.0, -1)
     with pytest.raises(ParameterError, match="width"):
         quarter_mesh("disk", 1.0, 0.5, 2)
     with pytest.raises(ParameterError, match="bending"):

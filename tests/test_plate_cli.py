@@ -17,12 +17,12 @@ def test_the_plate_model_answers_with_the_keys_of_the_3d_solve_and_its_bars():
                 "gaussian_curvature_error", "kappa_xx", "stable", "negative_directions_by_class", "shape_class",
                 "dofs", "wall_time_s"):
         assert key in r
-    # appendix B: -38.8996 (Koiter, drained laminate); the next mesh gives -38.8988 (measured)
-    assert r["kappa_1"] == pytest.approx(-38.8996, abs=2e-3)
-    assert r["kappa_1_error"] < 1e-4 * abs(r["kappa_1"])
+    # appendix B: -38.8996 (Koiter, drained laminate, refinements 1-3; the next mesh gives -38.8988); the
+    # default 1 % is met on the coarsest three, -38.9117 +- 0.25 (measured), whose bar covers it
+    assert abs(r["kappa_1"] + 38.8996) <= r["kappa_1_error"] < 0.01 * abs(r["kappa_1"])
     assert r["stable"] and r["shape_class"] == "sphere-like" and r["three_d"] is None
-    assert [lv["refinements"] for lv in r["plate"]["levels"]] == [1, 2, 3]
-    text = run_cli("solve", "appendix_b", "--model", "plate").stdout
+    assert [lv["refinements"] for lv in r["plate"]["levels"]] == [0, 1, 2]
+    text = run_cli("solve", "appendix_b", "--model", "plate", "--tol", "1e-4").stdout
     assert "koiter kinematics" in text and "kappa_1       -38.8996 +-" in text
 
 

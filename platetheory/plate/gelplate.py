@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..convergence import Convergence, three_level_error
+from .._validate import check_real
 from ..errors import ParameterError, SolverError
 from ..models import Bath, LayeredPlate
 from .branch import follow_branch, switch_branch
@@ -75,7 +76,7 @@ class GelPlateSolution:
     convergence : dict of str to Convergence
         The observed orders and regimes behind ``errors``.
     levels : tuple of PlateLevel
-        The ladder, coarsest first.
+        The ladder, coarsest first; the bars are from the last three.
     switched_from : PlateState or None
         The unstable symmetric state a branch switch started from (on the finest mesh the switch
         was made on: a finer one carries the switched state).
@@ -99,6 +100,11 @@ class GelPlateSolution:
     @property
     def stable(self) -> bool:
         return all(s.negative == 0 for s in self.stability.values())
+
+    @property
+    def relative_error(self) -> float:
+        """The larger bar of the two principal curvatures over the larger curvature's magnitude."""
+        return _relative_error(_values(self.state), self.convergence)
 
     @property
     def negative_directions_by_class(self) -> dict[str, int]:
@@ -158,9 +164,66 @@ def _switched(problem: PlateModel, state: PlateState, mode, amplitude: float) ->
                               f"roll's cylinder ({second})") from second
 
 
+class _Ladder:
+    """The mesh levels of one gel plate, solved one after the other, each from the coarser state."""
+
+    def __init__(self, plate: LayeredPlate, gel: GelSection, kinematics: str, switch: bool):
+        self.plate, self.gel, self.kinematics, self.switch = plate, gel, kinematics, switch
+        self.levels: list[PlateLevel] = []
+        # the symmetric state on the finest mesh it was needed on, and the reported state of the last level
+        self.symmetric_on: tuple[PlateModel, PlateState] | None = None
+        self.previous: tuple[PlateModel, PlateState] | None = None
+        self.switched_from: PlateState | None = None
+
+    def add(self, level: int) -> None:
+        """Solve one finer level. The coarsest follows the natural curvature up from the flat plate; each
+        finer one starts from the coarser state it refines, so the ladder stays on one branch; a switched
+        branch is carried alone, the symmetric state solved again only where the carry fails."""
+        gel = self.gel
+        problem = plate_model(self.kinematics, quarter_mesh(self.plate.planform, gel.length, gel.width, level),
+                              gel.section)
+        carried = None
+        if self.previous is not None and self.symmetric_on is not None and self.previous[1] is not self.symmetric_on[1]:
+            try:
+                carried = _carried(problem, *self.previous)
+            except SolverError:
+                pass  # Newton lost the carried branch: this level switches again below
+        if carried is not None:
+            state, iterations = carried, carried.iterations
+        else:
+            symmetric = symmetric_state(problem) if self.symmetric_on is None else _refined_state(problem,
+                                                                                                   *self.symmetric_on)
+            self.symmetric_on = (problem, symmetric)
+            state, iterations = symmetric, symmetric.iterations
+            if self.switch:
+                # a level that solves the symmetric state switches: the ladder measures the branch reported
+                half = min(gel.length, gel.width) / 2
+                for _ in range(MAX_SWITCHES):
+                    ss = plate_stability(problem, state, classes=("SS",))["SS"]
+                    if not ss.negative:
+                        break
+                    state = _switched(problem, state, ss.modes[:, 0], _SWITCH_AMPLITUDE * half)
+                    iterations += state.iterations
+            self.switched_from = None if state is symmetric else symmetric
+        self.levels.append(PlateLevel(level, problem.size, iterations, _values(state)))
+        self.previous = (problem, state)
+
+    def convergence(self) -> dict[str, Convergence]:
+        """The three-level estimate of the finest level from the last three."""
+        coarse, middle, fine = self.levels[-3:]
+        counts = (2.0 ** coarse.refinements, 2.0 ** middle.refinements, 2.0 ** fine.refinements)
+        return {q: three_level_error((coarse.values[q], middle.values[q], fine.values[q]), counts)
+                for q in PLATE_QUANTITIES}
+
+
+def _relative_error(values: dict[str, float], convergence: dict[str, Convergence]) -> float:
+    scale = max(abs(values["kappa_1"]), abs(values["kappa_2"]))
+    return max(convergence["kappa_1"].error, convergence["kappa_2"].error) / scale if scale else 0.0
+
+
 def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int = DEFAULT_REFINEMENTS,
                     curvature_model: str = DEFAULT_PLATE_CURVATURE, switch: bool = True,
-                    kinematics: str = "koiter") -> GelPlateSolution:
+                    kinematics: str = "koiter", tolerance: float | None = None) -> GelPlateSolution:
     """Solve a layered gel plate with the plate model, with error bars.
 
     Parameters
@@ -169,70 +232,56 @@ def solve_gel_plate(plate: LayeredPlate, bath: Bath = Bath(), refinements: int =
         Isotropic layers, bottom first; its planform (rectangle, disk or ellipse).
     bath : Bath
     refinements : int
-        Of the reported quarter mesh, 3 to 7; the two coarser levels are the error probes.
+        Of the reported quarter mesh, 3 to 7; the two coarser levels are the error probes. With a
+        ``tolerance``, the finest level the ladder may add.
     curvature_model : str
         The natural curvature (:func:`~platetheory.plate.gel.gel_section`).
     switch : bool
         Follow the symmetric class's lowest mode where it is unstable.
     kinematics : str
         ``"koiter"`` (large rotations) or ``"von-karman"`` (:data:`~platetheory.plate.model.KINEMATICS`).
+    tolerance : float or None
+        None: the levels ``refinements - 2`` to ``refinements``. A relative error of the principal
+        curvatures, in (0, 1): the ladder starts on the coarsest meshes (refinements 0, 1, 2; 1, 2, 3
+        where Newton fails on the coarsest) and adds one finer level at a time until the bar of the
+        last three meets it or the level is ``refinements``; the levels solved are kept.
 
     Raises
     ------
     ParameterError
-        Bad ``refinements``, fibre-reinforced layers, or an unknown model.
+        Bad ``refinements`` or ``tolerance``, fibre-reinforced layers, or an unknown model.
     SolverError
         Newton or the branch switch failed (the message says what to try).
     """
     if isinstance(refinements, bool) or not isinstance(refinements, int) or not 3 <= refinements <= MAX_REFINEMENTS:
         raise ParameterError("refinements", refinements, f"an integer in [3, {MAX_REFINEMENTS}]")
+    if tolerance is not None:
+        tolerance = check_real("tolerance", tolerance, 0, 1, lo_open=True, hi_open=True)
     t0 = time.perf_counter()
     gel = gel_section(plate, bath, curvature_model)
-    levels = []
-    half = min(gel.length, gel.width) / 2
-    # the symmetric state on the finest mesh it was needed on, and the reported state of the last level
-    symmetric_on: tuple[PlateModel, PlateState] | None = None
-    previous: tuple[PlateModel, PlateState] | None = None
-    switched_from = None
-    for level in range(refinements - 2, refinements + 1):
-        problem = plate_model(kinematics, quarter_mesh(plate.planform, gel.length, gel.width, level), gel.section)
-        # the coarsest level follows the natural curvature up from the flat plate; each finer one
-        # starts from the coarser state it refines, so the ladder stays on one branch; a switched
-        # branch is carried alone, the symmetric state solved again only where the carry fails
-        carried = None
-        if previous is not None and symmetric_on is not None and previous[1] is not symmetric_on[1]:
-            try:
-                carried = _carried(problem, *previous)
-            except SolverError:
-                pass  # Newton lost the carried branch: this level switches again below
-        if carried is not None:
-            state, iterations = carried, carried.iterations
-        else:
-            if symmetric_on is None:
-                symmetric = symmetric_state(problem)
-            else:
-                symmetric = _refined_state(problem, *symmetric_on)
-            symmetric_on = (problem, symmetric)
-            state, iterations = symmetric, symmetric.iterations
-            if switch:
-                # a level that solves the symmetric state switches: the ladder measures the branch reported
-                for _ in range(MAX_SWITCHES):
-                    ss = plate_stability(problem, state, classes=("SS",))["SS"]
-                    if not ss.negative:
-                        break
-                    state = _switched(problem, state, ss.modes[:, 0], _SWITCH_AMPLITUDE * half)
-                    iterations += state.iterations
-            switched_from = None if state is symmetric else symmetric
-        levels.append(PlateLevel(level, problem.size, iterations, _values(state)))
-        previous = (problem, state)
-    coarse, middle, fine = levels
-    counts = (2.0 ** coarse.refinements, 2.0 ** middle.refinements, 2.0 ** fine.refinements)
-    convergence = {q: three_level_error((coarse.values[q], middle.values[q], fine.values[q]), counts)
-                   for q in PLATE_QUANTITIES}
+    first = refinements - 2 if tolerance is None else 0
+    while True:
+        ladder = _Ladder(plate, gel, kinematics, switch)
+        try:
+            for level in range(first, first + 3):
+                ladder.add(level)
+            break
+        except SolverError:
+            if tolerance is None or first + 3 > refinements:
+                raise
+            first += 1  # the coarsest meshes cannot hold the shape (a thin sheet's tight roll)
+    convergence = ladder.convergence()
+    while tolerance is not None and _relative_error(ladder.levels[-1].values, convergence) > tolerance \
+            and ladder.levels[-1].refinements < refinements:
+        ladder.add(ladder.levels[-1].refinements + 1)
+        convergence = ladder.convergence()
+    assert ladder.previous is not None
+    problem, state = ladder.previous
     stability = plate_stability(problem, state)
     errors = {q: c.error for q, c in convergence.items()}
-    return GelPlateSolution(gel, plate.planform, kinematics, state, stability, errors, convergence, tuple(levels),
-                            switched_from, _warnings(kinematics, state, convergence), time.perf_counter() - t0)
+    return GelPlateSolution(gel, plate.planform, kinematics, state, stability, errors, convergence,
+                            tuple(ladder.levels), ladder.switched_from, _warnings(kinematics, state, convergence),
+                            time.perf_counter() - t0)
 
 
 def _warnings(kinematics: str, state: PlateState, convergence: dict[str, Convergence]) -> tuple[str, ...]:

@@ -89,6 +89,9 @@ class KoiterPlate:
         self._dofs = np.concatenate([self.basis.element_dofs + c * self.n_scalar for c in range(3)])
         self._component = np.repeat(np.arange(3), nb)
         self._function = np.tile(np.arange(nb), 3)
+        # what depends on the mesh alone (the Hessian's sparsity, each class's constraints), found once
+        # and shared with every copy of another section (a continuation makes one per step)
+        self._mesh_cache: dict = {}
 
     def with_section(self, section: PlateSection) -> "KoiterPlate":
         """The same mesh and basis with another section."""
@@ -189,20 +192,25 @@ class KoiterPlate:
                                -v["dm"] * (beta / (2 * jac)), mu, v["dg"][:, 0],
                                -(_dot(c_vec, v["dm"]) / jac)[:, None]], axis=1)
         right = np.concatenate([v["de"], v["dk"], v["p_dm"], v["p_dm"], w2, v["n_dm"][:, None]], axis=1)
-        k = np.empty((dx.shape[0], left.shape[0], left.shape[0]))
-        for chunk in np.array_split(np.arange(dx.shape[0]), max(1, dx.shape[0] // _CHUNK)):
-            q = np.einsum("Lxeq,Kxeq,eq->eLK", left[:, :, chunk], right[:, :, chunk], dx[chunk], optimize=True)
-            k[chunk] = q + q.transpose(0, 2, 1)
+        nel, size = dx.shape[0], left.shape[0]
+        k = np.empty((nel, size, size))
+        for start in range(0, nel, _CHUNK):
+            # element-major copies: a batched matrix product, 1.8x faster than einsum's path here
+            part = slice(start, start + _CHUNK)
+            lw = np.ascontiguousarray((left[:, :, part] * dx[part]).transpose(2, 0, 1, 3)).reshape(-1, size,
+                                                                                                   left[0].size // nel)
+            rw = np.ascontiguousarray(right[:, :, part].transpose(2, 0, 1, 3)).reshape(lw.shape)
+            q = lw @ rw.transpose(0, 2, 1)
+            k[part] = q + q.transpose(0, 2, 1)
         # membrane: N . d2e is (grad psi_i . N grad psi_j) on equal components, one scalar block
         n_tensor = np.array([[force[0], force[2]], [force[2], force[1]]])
         scalar = np.einsum("iaeq,abeq,jbeq,eq->eij", self._grad, n_tensor, self._grad, dx, optimize=True)
         nb = scalar.shape[1]
         for c in range(3):
             k[:, c * nb:(c + 1) * nb, c * nb:(c + 1) * nb] += scalar
-        pattern = self.__dict__.get("_pattern")
-        if pattern is None:
-            self._pattern = pattern = MatrixPattern(self._dofs, self._dofs, (self.size, self.size))
-        return pattern.assemble(k)
+        if "pattern" not in self._mesh_cache:
+            self._mesh_cache["pattern"] = MatrixPattern(self._dofs, self._dofs, (self.size, self.size))
+        return self._mesh_cache["pattern"].assemble(k)
 
     def mass(self) -> sparse.csr_matrix:
         """The L2 mass matrix of the three components (m^2)."""
@@ -238,6 +246,12 @@ class KoiterPlate:
         """
         if reflection_class not in REFLECTION_CLASSES:
             raise ParameterError("reflection_class", reflection_class, ", ".join(REFLECTION_CLASSES))
+        key = ("constraints", reflection_class)
+        if key not in self._mesh_cache:
+            self._mesh_cache[key] = self._constraints_of(reflection_class)
+        return self._mesh_cache[key]
+
+    def _constraints_of(self, reflection_class: str) -> NDArray[np.int64]:
         fixed = []
         for c in range(3):
             px, py = (_PARITY_S[axis][c] if reflection_class[axis] == "S" else _FLIP[_PARITY_S[axis][c]]

@@ -41,7 +41,9 @@ def quarter_mesh(planform: str, length: float, width: float, refinements: int) -
     A disk or ellipse is the first quadrant of scikit-fem's circle mesh (edges on both axes,
     symmetric about the diagonal) scaled to the semi-axes, 16 triangles at one refinement; a
     rectangle is the diagonal-symmetric square mesh scaled to the half sides, 8 triangles at one.
-    Each further refinement quarters every triangle.
+    Each further refinement quarters every triangle. Refinement 0, the coarsest probe of a mesh
+    ladder, is the quadrant of the coarsest circle mesh (4 triangles) or the square cut along its
+    diagonal (2).
 
     Parameters
     ----------
@@ -50,7 +52,7 @@ def quarter_mesh(planform: str, length: float, width: float, refinements: int) -
     length, width : float
         Full extents along x and y (m); a disk's are its diameter.
     refinements : int
-        1 to 7.
+        0 to 7.
 
     >>> quarter_mesh("disk", 2.0, 2.0, 2).t.shape
     (3, 64)
@@ -61,10 +63,10 @@ def quarter_mesh(planform: str, length: float, width: float, refinements: int) -
     b = check_real("width", width, 0, lo_open=True, unit="m") / 2
     if planform == "disk" and a != b:
         raise ParameterError("width", width, f"equal to length ({length}) for a disk")
-    if isinstance(refinements, bool) or not isinstance(refinements, int) or not 1 <= refinements <= MAX_REFINEMENTS:
-        raise ParameterError("refinements", refinements, f"an integer in [1, {MAX_REFINEMENTS}]")
+    if isinstance(refinements, bool) or not isinstance(refinements, int) or not 0 <= refinements <= MAX_REFINEMENTS:
+        raise ParameterError("refinements", refinements, f"an integer in [0, {MAX_REFINEMENTS}]")
     if planform == "rectangle":
-        mesh = skfem.MeshTri.init_sqsymmetric().refined(refinements - 1)
+        mesh = skfem.MeshTri() if refinements == 0 else skfem.MeshTri.init_sqsymmetric().refined(refinements - 1)
     else:
         full = skfem.MeshTri.init_circle(refinements + 1)
         centroids = full.p[:, full.t].mean(axis=1)

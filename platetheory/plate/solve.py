@@ -240,10 +240,12 @@ class _ScaledFactor:
     """
 
     def __init__(self, matrix: sparse.spmatrix):
-        diagonal = np.abs(matrix.diagonal())
+        scaled = sparse.csc_matrix(matrix, copy=True)
+        diagonal = np.abs(scaled.diagonal())
         self.scale = 1 / np.sqrt(np.where(diagonal > 0, diagonal, 1.0))
-        s = sparse.diags(self.scale)
-        self._lu = splinalg.splu((s @ matrix @ s).tocsc(), **SUPERLU_OPTIONS)
+        columns = np.repeat(np.arange(scaled.shape[1]), np.diff(scaled.indptr))
+        scaled.data *= self.scale[scaled.indices] * self.scale[columns]
+        self._lu = splinalg.splu(scaled, **SUPERLU_OPTIONS)
 
     def solve(self, b: NDArray[np.float64]) -> NDArray[np.float64]:
         return self.scale * self._lu.solve(self.scale * b)
