@@ -304,14 +304,15 @@ def plate_bifurcation(scene: Scene, parameter: str, bounds: tuple[float, float],
     loses stability in the side-roll (SS) and twist (AA) classes, each with a three-level error bar.
 
     The branch is followed from the end of the range where it is stable (found by solving both
-    ends) on the quarter meshes of refinements ``r - 2``, ``r - 1`` and ``r``. ``with_3d``: also the
-    3D bifurcation of the scene over the same range (:func:`comparison.bifurcation.scene_bifurcations`).
+    ends) on the quarter meshes of refinements ``r - 2``, ``r - 1`` and ``r`` (``refinements`` 2 to
+    :data:`MAX_PLATE_REFINEMENTS`). ``with_3d``: also the 3D bifurcation of the scene over the same
+    range (:func:`comparison.bifurcation.scene_bifurcations`).
 
     Raises
     ------
     ParameterError
-        A parameter that changes the planform, bad bounds, or no crossing in the range (both ends
-        stable or both unstable: the message gives the eigenvalues).
+        A parameter that changes the planform, bad bounds or refinements, or no crossing in the range
+        (both ends stable or both unstable: the message gives the eigenvalues).
     """
     if not isinstance(scene, Scene):
         raise ParameterError("scene", scene, "a Scene")
@@ -322,6 +323,9 @@ def plate_bifurcation(scene: Scene, parameter: str, bounds: tuple[float, float],
         raise ParameterError("bounds", bounds, "two reals A < B")
     if kinematics not in KINEMATICS:
         raise ParameterError("kinematics", kinematics, ", ".join(KINEMATICS))
+    if isinstance(refinements, bool) or not isinstance(refinements, int) or \
+            not 2 <= refinements <= MAX_PLATE_REFINEMENTS:
+        raise ParameterError("refinements", refinements, f"an integer in [2, {MAX_PLATE_REFINEMENTS}]")
     t0 = time.perf_counter()
     family = _scaled_family(scene, parameter)
     plate = scene.plate

@@ -33,6 +33,8 @@ import types
 import warnings
 import weakref
 
+import threadpoolctl
+
 from platetheory.errors import GelsheetsError, ParameterError
 from platetheory.files import atomic_write_text, writable_directory
 
@@ -365,9 +367,17 @@ def run_sweep(points, cache_dir, *, executor=None, jobs=None, progress=None, sol
     return results
 
 
+def _one_thread():
+    """A pool worker's BLAS on one thread: the workers share the cores already, and two workers each running
+    two OpenBLAS threads on two cores ran the plate rung's dense products five times slower (measured: two
+    plate bifurcations side by side, 39 s each, against 8 s one thread each)."""
+    threadpoolctl.threadpool_limits(1)
+
+
 def _ignore_interrupt():
     """Pool workers leave Ctrl-C to the parent, which stops them (:func:`_terminate`): no traceback per worker."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _one_thread()
 
 
 def _terminate(pool):
@@ -420,7 +430,7 @@ def executor_for(scheduler=None, jobs=None):
     """
     jobs = check_jobs(jobs)
     if scheduler is None:
-        return concurrent.futures.ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1)
+        return concurrent.futures.ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1, initializer=_one_thread)
     if not isinstance(scheduler, str) or not _ADDRESS.fullmatch(scheduler):
         raise ParameterError("scheduler", scheduler, "a Dask scheduler address such as tcp://HOST:PORT")
     try:

@@ -278,7 +278,7 @@ def test_the_plate_rung_worker_reports_a_range_without_a_crossing_as_an_error_en
     from comparison.sweep import SweepPoint, point_to_dict
 
     assert plate_bounds(0.1) == (0.03, pytest.approx(0.25)) and plate_bounds(0.9) == (pytest.approx(0.75), 0.99)
-    point = SweepPoint("atlas-test", {"bounds": [0.95, 0.99], "tol": 1e-3, "intervals": 2},
+    point = SweepPoint("atlas-test", {"bounds": [0.95, 0.99], "tol": 1e-3, "intervals": 2, "refinements": 2},
                        Scene(paper_plate(1e7, 0.95)))
     entry = atlas.solve_plate_boundary(point_to_dict(point))
     # both ends of the range are stable: the message names the bounds and gives the eigenvalues

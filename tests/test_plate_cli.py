@@ -63,6 +63,9 @@ def test_bad_input_names_the_parameter():
         solve_scene_plate(scene, kinematics="mindlin")
     run = run_cli("solve", "appendix_b", "--model", "plate", "--tol", "2")
     assert run.returncode == 2 and "--tol" in run.stderr
+    from comparison.plate import plate_bifurcation
+    with pytest.raises(ParameterError, match="refinements"):
+        plate_bifurcation(scene, "alpha", (0.5, 0.9), refinements=1)
 
 
 def test_the_plate_critical_alpha_of_the_paper_square_is_within_half_a_percent_of_3d():

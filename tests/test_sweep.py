@@ -56,6 +56,12 @@ def hanging_solver(point_dict):
     return fake_solver(point_dict)
 
 
+def thread_counting_solver(point_dict):
+    """As fake_solver, reporting the most threads any BLAS of the worker would use."""
+    import threadpoolctl
+    return {**fake_solver(point_dict), "blas_threads": max(i["num_threads"] for i in threadpoolctl.threadpool_info())}
+
+
 @pytest.fixture(autouse=True)
 def _reset_calls():
     CALLS.clear()
@@ -419,3 +425,18 @@ def test_unknown_study():
     with pytest.raises(ParameterError) as err:
         study_points("fig9")
     assert err.value.name == "study" and "fig1" in err.value.valid
+
+
+@pytest.mark.parametrize("through", ["run_sweep", "executor_for"])
+def test_pool_workers_run_their_blas_on_one_thread(tmp_path, through):
+    import threadpoolctl
+    # the workers are forked from a parent whose BLAS would run two threads: each must run one
+    with threadpoolctl.threadpool_limits(2):
+        executor = executor_for(jobs=2) if through == "executor_for" else None
+        try:
+            results = run_sweep([tiny_point(0), tiny_point(1)], tmp_path, jobs=2, executor=executor,
+                                solver=thread_counting_solver, progress=False)
+        finally:
+            if executor is not None:
+                executor.shutdown()
+    assert [r["blas_threads"] for r in results] == [1, 1]

@@ -94,7 +94,7 @@ def _plate_boundaries(specs, stations, config, mesh, run, solver):
     The plate model's search is centred on the 3D critical value (:func:`~comparison.atlas.cells.plate_bounds`),
     so its cache directory is keyed by the atlas configuration that produced that value.
     """
-    params = {"tol": PLATE_TOL, "intervals": PLATE_INTERVALS}
+    params = {"tol": PLATE_TOL, "intervals": PLATE_INTERVALS, "refinements": config.plate_refinements}
     tasks = [(s, st) for s in specs if s.plate.architecture == "isotropic" for st in stations[s.name] if st.first]
     if not tasks:
         return {}

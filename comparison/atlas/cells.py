@@ -114,14 +114,16 @@ def solve_plate_boundary(point_dict):
     """The plate model's critical ``alpha`` of one station (a :func:`run_sweep` solver):
     :meth:`comparison.plate.PlateBifurcation.to_dict`.
 
-    ``params`` carries ``bounds``, ``tol`` and ``intervals`` of :func:`comparison.plate.plate_bifurcation`.
+    ``params`` carries ``bounds``, ``tol``, ``intervals`` and ``refinements`` of
+    :func:`comparison.plate.plate_bifurcation`.
     """
     from ..plate import plate_bifurcation
 
     scene, _, _ = _scene_and_mesh(point_dict)
     p = point_dict["params"]
     try:
-        r = plate_bifurcation(scene, "alpha", tuple(p["bounds"]), tolerance=p["tol"], intervals=p["intervals"])
+        r = plate_bifurcation(scene, "alpha", tuple(p["bounds"]), tolerance=p["tol"], intervals=p["intervals"],
+                              refinements=p["refinements"])
     except GelsheetsError as exc:
         return _result(point_dict, exc=exc)
     return _result(point_dict, r.to_dict())

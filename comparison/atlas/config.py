@@ -166,7 +166,8 @@ class AtlasConfig:
     ``classes`` located (None: all), ``stations`` per map kind (``"aspect_ratio"``,
     ``"slenderness"``, ``"fibre"``, ``"disk"``, ``"ellipse"``) and ``mesh_check``, the
     neighbouring mesh level on which every crossing is located again so that its error
-    bar includes the discretisation error.
+    bar includes the discretisation error; ``plate_refinements``, the finest quarter mesh of the plate
+    rung's critical points (:func:`~comparison.atlas.cells.solve_plate_boundary`).
     """
 
     name: str
@@ -179,13 +180,14 @@ class AtlasConfig:
     classes: tuple | None
     stations: dict
     mesh_check: str
+    plate_refinements: int = 3
 
 
 QUICK = AtlasConfig("quick", 4, 3, {"aspect_ratio": 1, "slenderness": 1, "fibre": 0}, 8, 0.02, 3, ("SS",),
                     {"aspect_ratio": (0.5, 1.0), "slenderness": (0.04, SLENDERNESS, 0.12), "fibre": (),
-                     "disk": (SLENDERNESS,), "ellipse": (0.5,)}, "finer")
+                     "disk": (SLENDERNESS,), "ellipse": (0.5,)}, "finer", 2)
 """The quick atlas: 8 per side, 4 x 3 coarse nodes refined once (the fibre maps not at all), SS crossings
-only, no fibre stations, mesh check on 12 per side."""
+only, no fibre stations, mesh check on 12 per side; the plate rung on refinements 0-2."""
 FULL = AtlasConfig("full", 5, 4, {"aspect_ratio": 1, "slenderness": 1, "fibre": 0}, 12, 5e-3, 5, ("SS", "AA"),
                    {"aspect_ratio": (0.5, 0.75, 1.0), "slenderness": (0.03, 0.05, SLENDERNESS, 0.1, 0.14, 0.2),
                     "fibre": (FIBRE_STIFFNESS,), "disk": (0.04, SLENDERNESS, 0.12), "ellipse": (0.5, 0.75)}, "coarser")

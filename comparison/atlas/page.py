@@ -86,7 +86,11 @@ def atlas_section(out, page_dir=None, *, build=False, **build_kwargs):
              f"{data['config']['mesh_check']} mesh level and with one more element per layer (a second-order "
              "Richardson tail of each change, times 1.25: fem3d.bifurcation); reduced: the critical alpha "
              "of each reading with the default natural-curvature model, and its difference reduced/3D - 1 in "
-             "percent; \"no root\": that prediction has no critical alpha in the range.</p>",
+             "percent; \"no root\": that prediction has no critical alpha in the range. The plate model "
+             "(where the atlas solved it: a Koiter plate of the drained laminate, comparison.plate_bifurcation, "
+             "its first crossing from the stable end with a mesh-ladder bar far below the 3D one) is the rung "
+             "between: the formulas' differences from it are their own, its difference from 3D the plate "
+             "limit's.</p>",
              row_io.to_html(_wide_headline(data["critical"]))]
     fits = [f for f in data["scaling"] if not f["includes_unfolded"]]
     if fits:

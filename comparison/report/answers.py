@@ -83,8 +83,9 @@ def critical_sentence(headline: Headline) -> str:
         for t in found.formulas]
     if found.source == "atlas":
         return inline(f"Critical points, from the atlas cached in {atlas} ({len(points)} 3D critical alphas of the "
-                      "symmetric branch, each with its error bar): a formula agrees where its critical alpha lies "
-                      "within the 3D error bar: " + ", ".join(tally) + ".")
+                      "symmetric branch, each with its error bar): a formula (or the plate model, where the atlas "
+                      "solved it) agrees where its critical alpha lies within the 3D error bar: "
+                      + ", ".join(tally) + ".")
     where = _and([f"{_interval(p, 'at ')} for {p.plates}" for p in points])
     return inline(f"Critical points, from this report's sweeps (no atlas is cached in {atlas};", build,
                   f"locates them to an error bar): 3D loses the spherical dome {where}; a formula agrees where its "
