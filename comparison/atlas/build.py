@@ -260,8 +260,8 @@ def build_atlas(out, *, quick=False, jobs=None, scheduler=None, cache_dir=None, 
         for st in m.stations:
             if st.y in m.spec.follow and st.result is not None and st.result.get("critical"):
                 diagrams.setdefault(m.spec.family, st.result)
-    result = AtlasResult(config, built, points, scaling_fits(points), critical_table(built, models=models, plates=plates),
-                         diagrams, solves=run.solved)
+    critical = critical_table(built, models=models, plates=plates)
+    result = AtlasResult(config, built, points, scaling_fits(points), critical, diagrams, solves=run.solved)
     result.wall_time_s = time.perf_counter() - t0
     result.files = _write_tables(result, out)
     if figures:

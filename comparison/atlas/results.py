@@ -274,7 +274,8 @@ PLATE_MODEL = "plate"
 
 
 def _plate_row(entry, fem):
-    """The plate rung's part of a critical-table row from a :func:`~comparison.atlas.cells.solve_plate_boundary` result."""
+    """The plate rung's part of a critical-table row from a
+    :func:`~comparison.atlas.cells.solve_plate_boundary` result."""
     out = {"model": PLATE_MODEL, "prediction": PLATE_PREDICTION, "reduced": None, "rel_diff": None,
            "reduced_error": None, "reduced_class": None, "note": ""}
     if entry.get("fem") is None:

@@ -1,8 +1,9 @@
 """A layered gel plate solved with the plate model, with error bars from a mesh ladder.
 
 :func:`solve_gel_plate` turns the plate and bath into a section (:func:`gel_section`), solves
-the symmetric state on three nested quarter meshes (refinements ``r - 2``, ``r - 1``, ``r``),
-estimates the error of the finest from their changes (:mod:`platetheory.convergence`), counts
+the symmetric state on three nested quarter meshes (refinements ``r - 2``, ``r - 1``, ``r``; or,
+given a tolerance, from the coarsest meshes up, one finer mesh at a time until the bars meet it),
+estimates the error of the finest from the last three (:mod:`platetheory.convergence`), counts
 the unstable directions of every reflection class, and where the symmetric class is unstable
 follows its lowest mode to the state it leads to (the side roll).
 """
