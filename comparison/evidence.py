@@ -17,7 +17,7 @@ from platetheory.models import LayeredPlate
 from platetheory.threshold import READINGS
 
 __all__ = ["AtlasCriticalPoint", "ATLAS_CRITICAL_POINTS", "ATLAS_SOURCE", "ReadingEvidence", "reading_evidence",
-           "measured_point", "PREDICTIONS", "READING_LABELS", "PLATE_PREDICTION"]
+           "measured_point", "PREDICTIONS", "READING_LABELS", "PLATE_PREDICTION", "MERIDIAN_PREDICTION"]
 
 #: Label of each reading of (3.14)/(3.15) in the critical tables.
 READING_LABELS = {"dry": "(3.14) dry h, S", "dry-revised": "(3.15) dry h, S", "swollen": "(3.14) swollen",
@@ -28,6 +28,8 @@ PREDICTIONS = tuple(READING_LABELS[r] for r in READINGS) + ("Ritz pitchfork dry"
 #: The plate rung in the critical tables: the Koiter plate model's first loss of stability
 #: (:func:`comparison.plate.plate_bifurcation`), a solved model rather than a formula.
 PLATE_PREDICTION = "plate model"
+#: The same plate model reduced to the meridian of a disk (:func:`platetheory.plate.gel_disk_critical_point`).
+MERIDIAN_PREDICTION = "plate model, meridian"
 
 ATLAS_SOURCE = ("full atlas (gelsheets atlas --jobs 2: 12 per side, crossings to 5e-3 located again on 8 per side; "
                 f"reduced predictions with the natural-curvature model {DEFAULT_MODEL})")

@@ -11,7 +11,8 @@ from comparison import atlas
 from comparison.atlas import build as atlas_build, page as atlaspage
 from comparison.atlas import (AdaptiveGrid, ScalingFit, build_atlas, fit_through_origin, reduced_critical_values,
                               scaling_fits, shape_class)
-from comparison.evidence import PLATE_PREDICTION, READING_LABELS
+from comparison.evidence import MERIDIAN_PREDICTION, PLATE_PREDICTION, READING_LABELS
+from comparison.scene import scene_from_dict
 from comparison.paper import paper_plate
 from platetheory.errors import ParameterError
 from platetheory.threshold import BIFURCATION_CONSTANT, READINGS, critical_alpha
@@ -240,13 +241,25 @@ def fake_crossing(point_dict):
     return {**r, "params": point_dict["params"]}
 
 
+def fake_disk_plate(point_dict):
+    entry = fake_plate(point_dict)
+    if scene_from_dict(point_dict["scene"]).plate.planform == "disk":
+        entry["fem"]["axisymmetric"] = {"value": 0.695, "error": 1e-5, "wall_time_s": 0.5}
+    return entry
+
+
 def test_planform_stations_join_the_scaling_test_without_cells(tmp_path):
     names = ["hl-1e7", "hl-disk-1e7", "ar-ellipse-1e7"]
     r = build_atlas(str(tmp_path / "atlas"), quick=True, jobs=1, maps=names, models=FAST, figures=False,
-                    cell_solver=fake_cell, boundary_solver=fake_crossing, plate_solver=None)
+                    cell_solver=fake_cell, boundary_solver=fake_crossing, plate_solver=fake_disk_plate)
     square, *planforms = r.maps
     assert [m.spec.name for m in planforms] == names[1:] and all(m.cells == m.leaves == [] for m in planforms)
-    assert r.solves == len(square.cells) + 3 + 2  # the square's cells and stations, one station per planform
+    # the square's cells and stations, one station per planform, the plate rung at each of the five crossings
+    assert r.solves == len(square.cells) + 3 + 2 + 5
+    # a meridian row on the disk only
+    meridian = {row["family"]: row for row in r.critical if row["prediction"] == MERIDIAN_PREDICTION}
+    assert set(meridian) == {"disk, G_b 1e7"} and meridian["disk, G_b 1e7"]["reduced"] == 0.695
+    assert MERIDIAN_PREDICTION in {row.prediction for row in atlas.headline_rows(r.critical)}
     points = {p["family"]: p for p in r.scaling_points}
     # the disk has the square's materials, side and thickness: it is still a plate of its own
     assert set(points) == {"G_b 1e7", "disk, G_b 1e7", "ellipse, G_b 1e7"}

@@ -322,3 +322,15 @@ def test_newton_that_cannot_converge_says_what_to_try():
     disk = AxisymmetricDisk(_section(curvature=3.0), 1.0, 4)
     with pytest.raises(SolverError, match="did not converge in 2 iterations.*try a smaller continuation step"):
         solve_axisymmetric(disk, max_iterations=2)
+
+
+def test_a_deep_cap_at_the_first_station_is_reached_by_continuation_from_the_flat_disk():
+    from fem3d.parameters import with_parameter
+    from platetheory.models import Bath, bilayer
+
+    disk = bilayer(1e7, 0.5778, 0.6, 7e-4, planform="disk")   # the atlas's disk at h/D 0.07
+    point = gel_disk_critical_point(lambda a: with_parameter(disk, Bath(), "alpha", a), 0.4278, 0.7278,
+                                    from_end="hi", rtol=1e-3)
+    # Newton from the flat disk diverged at alpha 0.7278; the 2D plate on refinements 1-3 found
+    # 0.56186 +- 6.6e-4 (measured), the meridian 0.56242 +- 5.6e-4 (its bar the root's tolerance)
+    assert abs(point.parameter - 0.56186) <= point.error + 6.6e-4

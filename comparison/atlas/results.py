@@ -8,7 +8,7 @@ from platetheory.errors import ParameterError
 from platetheory.models import Bath
 from platetheory.threshold import BIFURCATION_CONSTANT, READINGS
 
-from ..evidence import PLATE_PREDICTION
+from ..evidence import MERIDIAN_PREDICTION, PLATE_PREDICTION
 from .config import RITZ_DISK_CONSTANT, AtlasConfig, MapSpec
 from .reduced import reduced_critical_values
 
@@ -240,8 +240,9 @@ def critical_table(maps, bath=Bath(), models=None, plates=None):
     ``plates``: the plate rung's results by ``(map, y)`` (``build_atlas``'s plate phase): one more row
     per station, ``model`` :data:`PLATE_MODEL` and ``prediction``
     :data:`~comparison.evidence.PLATE_PREDICTION`, ``reduced`` its first crossing, with
-    ``reduced_error`` (its error bar) and ``reduced_class``; ``reduced`` None and the failure in
-    ``note`` where the plate solve failed.
+    ``reduced_error`` (its error bar) and ``reduced_class``; on a disk another,
+    :data:`~comparison.evidence.MERIDIAN_PREDICTION`; ``reduced`` None and the failure in ``note``
+    where a solve failed.
     """
     from platetheory.curvature import CURVATURE_MODELS
 
@@ -265,7 +266,7 @@ def critical_table(maps, bath=Bath(), models=None, plates=None):
                                  "rel_diff": None if reduced is None else reduced / fem - 1})
             entry = (plates or {}).get((m.spec.name, st.y))
             if entry is not None:
-                rows.append({**base, **_plate_row(entry, fem)})
+                rows += [{**base, **row} for row in _plate_rows(entry, fem)]
     return rows
 
 
@@ -273,19 +274,28 @@ PLATE_MODEL = "plate"
 """``model`` of the plate rung's rows in the critical-value table."""
 
 
-def _plate_row(entry, fem):
-    """The plate rung's part of a critical-table row from a
-    :func:`~comparison.atlas.cells.solve_plate_boundary` result."""
+def _plate_rows(entry, fem):
+    """The plate rung's parts of critical-table rows from a :func:`~comparison.atlas.cells.solve_plate_boundary`
+    result: the 2D plate's first crossing, and on a disk the meridian's."""
     out = {"model": PLATE_MODEL, "prediction": PLATE_PREDICTION, "reduced": None, "rel_diff": None,
            "reduced_error": None, "reduced_class": None, "note": ""}
     if entry.get("fem") is None:
         out["note"] = (entry.get("error") or {}).get("message", "plate solve failed")
-        return out
+        return [out]
     result = entry["fem"]
     first = next(c for c in result["critical"] if c["mode_class"] == result["first"])
     out.update(reduced=first["value"], rel_diff=first["value"] / fem - 1, reduced_error=first["error"],
                reduced_class=first["mode_class"], note=f"{result['solves']} solves, {result['wall_time_s']:.1f} s")
-    return out
+    meridian = result.get("axisymmetric")
+    if meridian is None:
+        return [out]
+    row = {**out, "prediction": MERIDIAN_PREDICTION, "reduced_class": "n = 2"}
+    if "failed" in meridian:
+        row.update(reduced=None, rel_diff=None, reduced_error=None, note=meridian["failed"])
+    else:
+        row.update(reduced=meridian["value"], rel_diff=meridian["value"] / fem - 1, reduced_error=meridian["error"],
+                   note=f"{meridian['wall_time_s']:.1f} s")
+    return [out, row]
 
 
 @dataclass

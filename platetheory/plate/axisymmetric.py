@@ -49,6 +49,8 @@ MAX_ITERATIONS, MAX_WAVENUMBER = 40, 32
 STEP_TOLERANCE, ROUNDOFF_STEP = 1e-10, 1e-6
 # a laminate's isotropic A and D are isotropic to the roundoff of its sums and products only
 ISOTROPY_RTOL = 1e-9
+# steps of the natural curvature from the flat disk to the first station's cap
+_CONTINUATION = 4
 # Gauss points per element: the von Kármán densities of the lenticular disk are polynomials of degree <= 11
 QUADRATURE = 6
 
@@ -451,16 +453,27 @@ def axisymmetric_critical_point(section_family: SectionFamily, lo: float, hi: fl
                                      state, mode, records, time.perf_counter() - t0)
 
 
+def _from_flat(disk: AxisymmetricDisk) -> AxisymmetricState:
+    """The cap of ``disk``'s section by continuation in its natural curvature from the flat disk (Newton
+    from flat diverges on a deep cap: the atlas's gel disk at h/D 0.07)."""
+    section, state = disk.section, None
+    for fraction in np.linspace(1 / _CONTINUATION, 1, _CONTINUATION):
+        step = disk.with_section(section.with_natural_curvature(fraction * section.natural_curvature))
+        state = solve_axisymmetric(step, None if state is None else state.dofs)
+    assert state is not None
+    return state
+
+
 def _crossing(disk: AxisymmetricDisk, section_family: SectionFamily, grid: list[float], n: int, rtol: float,
               from_end: str) -> tuple[float, float, AxisymmetricState, NDArray[np.float64], tuple]:
     """One level of :func:`axisymmetric_critical_point`: root, its tolerance, state, mode, stations."""
     solved: dict[float, tuple[float, AxisymmetricState, NDArray[np.float64]]] = {}
 
     def lowest(p: float) -> float:
-        if p not in solved:  # each solve warm-started from the nearest one
-            start = solved[min(solved, key=lambda q: abs(q - p))][1].dofs if solved else None
+        if p not in solved:  # each solve warm-started from the nearest one, the first from the flat disk
             at = disk.with_section(section_family(p))
-            state = solve_axisymmetric(at, start)
+            state = (solve_axisymmetric(at, solved[min(solved, key=lambda q: abs(q - p))][1].dofs) if solved
+                     else _from_flat(at))
             stability = mode_stability(at, state, n, count=1)
             solved[p] = (float(stability.eigenvalues[0]), state, stability.modes[:, 0])
         return solved[p][0]
