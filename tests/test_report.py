@@ -261,21 +261,28 @@ def test_atlas_critical_points_and_their_sentence(tmp_path):
 
 def test_the_plate_rung_of_the_atlas_is_a_column_of_the_critical_points(tmp_path):
     from comparison.atlas import PLATE_MODEL
-    from comparison.evidence import PLATE_PREDICTION
+    from comparison.evidence import MERIDIAN_PREDICTION, PLATE_PREDICTION
 
     base = {"family": "square", "map": "ar", "station": "AR 1", "mode_class": "SS", "fem": 0.64, "fem_error": 0.01}
     rows = [{**base, "model": "nonlinear-drained-beam", "prediction": name, "reduced": 0.5, "rel_diff": 0.5 / 0.64 - 1}
             for name in PREDICTIONS]
     rows.append({**base, "model": PLATE_MODEL, "prediction": PLATE_PREDICTION, "reduced": 0.637,
                  "rel_diff": 0.637 / 0.64 - 1, "reduced_error": 1e-4, "reduced_class": "SS", "note": ""})
+    # a disk carries the meridian too
+    disk = {**base, "family": "disk", "station": "h/D 0.07"}
+    rows += [{**disk, **{k: r[k] for k in ("model", "prediction", "reduced", "rel_diff")}} for r in rows]
+    rows.append({**disk, "model": PLATE_MODEL, "prediction": MERIDIAN_PREDICTION, "reduced": 0.645,
+                 "rel_diff": 0.645 / 0.64 - 1, "reduced_error": 1e-4, "reduced_class": "n = 2", "note": ""})
     (tmp_path / "atlas.json").write_text(json.dumps({"critical": rows}))
-    (point,) = findings.atlas_critical_points(str(tmp_path))
-    assert list(point.predictions) == [*PREDICTIONS, PLATE_PREDICTION]
-    assert point.agrees[PLATE_PREDICTION] and not any(point.agrees[name] for name in PREDICTIONS)
-    tally = findings.formula_tally([point])
-    # the only rung inside the 3D bar leads the tally
-    assert tally[0].formula == PLATE_PREDICTION and tally[0].agrees == 1
-    assert tally[0].median_rel_diff == pytest.approx(0.003 / 0.64)
+    square, disk_point = findings.atlas_critical_points(str(tmp_path))
+    assert list(square.predictions) == [*PREDICTIONS, PLATE_PREDICTION]
+    assert square.agrees[PLATE_PREDICTION] and not any(square.agrees[name] for name in PREDICTIONS)
+    tally = {t.formula: t for t in findings.formula_tally([square, disk_point])}
+    # each rung counts over the points that carry it: the meridian the disk only
+    assert (tally[PLATE_PREDICTION].agrees, tally[PLATE_PREDICTION].points) == (2, 2)
+    assert (tally[MERIDIAN_PREDICTION].agrees, tally[MERIDIAN_PREDICTION].points) == (1, 1)
+    assert tally[PLATE_PREDICTION].median_rel_diff == pytest.approx(0.003 / 0.64)
+    assert findings.formula_tally([square, disk_point])[0].formula == PLATE_PREDICTION
 
 
 def test_closest_models_pool_curvatures_of_stable_states_only():

@@ -373,12 +373,14 @@ def sweep_critical_points(results: dict) -> list[CriticalPoint]:
 def formula_tally(points: list[CriticalPoint]) -> list[FormulaTally]:
     """Per formula: at how many critical points it agrees with 3D, and its median |reduced/3D - 1| when known.
 
-    Sorted best first (most agreements, then smallest median difference).
+    A prediction counts over the points that carry it (the meridian: the disks only). Sorted best
+    first (most agreements, then smallest median difference).
     """
     out = []
     for name in dict.fromkeys(name for p in points for name in p.predictions):
-        diffs = [abs(p.rel_diff[name]) for p in points if p.rel_diff[name] is not None]
-        out.append(FormulaTally(name, sum(p.agrees[name] for p in points), len(points),
+        having = [p for p in points if name in p.predictions]
+        diffs = [abs(p.rel_diff[name]) for p in having if p.rel_diff[name] is not None]
+        out.append(FormulaTally(name, sum(p.agrees[name] for p in having), len(having),
                                 float(np.median(diffs)) if diffs else None))
     return sorted(out, key=lambda t: (-t.agrees, math.inf if t.median_rel_diff is None else t.median_rel_diff))
 
