@@ -362,8 +362,8 @@ def reduced_model_points(scene, converged_fem_K, repeats=3):
 def plate_model_rows(scene, reference_K, refinements=PLATE_REFINEMENTS):
     """The plate rung of the work-precision diagram: one row per quarter mesh of the plate model.
 
-    Each is :func:`comparison.plate.solve_scene_plate`'s solve on that mesh (its three-level ladder,
-    error bars and four-class stability included), timed whole; ``K`` is its Gaussian curvature at the
+    Each is :func:`platetheory.plate.solve_gel_plate` with that mesh the finest of its three-level ladder
+    (error bars and four-class stability included), timed whole; ``K`` is its Gaussian curvature at the
     centre, ``rel_error`` against ``reference_K`` (the 3D reference: the plate model's own error, what it
     leaves out of the 3D gel), ``rel_error_estimate`` its mesh bar over ``|K|``. A scene the plate model
     does not take (fibres) gives one row with the reason in ``note``.
@@ -374,10 +374,10 @@ def plate_model_rows(scene, reference_K, refinements=PLATE_REFINEMENTS):
         scene = scene_from_dict(scene)
     reference = abs(float(reference_K))
     rows = []
-    for refinements in refinements:
+    for finest in refinements:
         try:
             start = time.perf_counter()
-            solution = solve_gel_plate(scene.plate, scene.bath, refinements)
+            solution = solve_gel_plate(scene.plate, scene.bath, finest)
             seconds = time.perf_counter() - start
         except GelsheetsError as exc:
             return [WorkPrecisionRow("plate", PLATE_FAMILY, None, None, None, None, None, None, reference, None, None,
@@ -387,7 +387,7 @@ def plate_model_rows(scene, reference_K, refinements=PLATE_REFINEMENTS):
         bar = solution.errors["gaussian_curvature"] / abs(k) if k else None
         rows.append(WorkPrecisionRow("plate", PLATE_FAMILY, "argyris", None, None, solution.levels[-1].dofs, seconds,
                                      k, reference, None if error is None else abs(error), bar,
-                                     f"plate model, three-level bar (refinements {refinements - 2}-{refinements})",
+                                     f"plate model, three-level bar (refinements {finest - 2}-{finest})",
                                      f"{solution.kinematics}, {solution.levels[-1].iterations} Newton iterations on "
                                      "the reported mesh; its error is against the 3D reference"))
     return rows
