@@ -37,16 +37,14 @@ from ..convergence import Convergence, three_level_error
 from ..errors import ParameterError, SolverError
 from .gel import DEFAULT_PLATE_CURVATURE, gel_section
 from .section import PlateSection
+from .solve import MAX_ITERATIONS, newton_converged
 
 __all__ = ["AXISYMMETRIC_KINEMATICS", "AxisymmetricCriticalPoint", "AxisymmetricDisk", "AxisymmetricState",
            "ModeStability", "axisymmetric_critical_point", "gel_disk_critical_point", "mode_stability",
            "solve_axisymmetric"]
 
 AXISYMMETRIC_KINEMATICS = ("koiter", "von-karman")
-MAX_ITERATIONS, MAX_WAVENUMBER = 40, 32
-# Newton stops at a step this small against the state (or the radius), or a millionth of it once the
-# residual has stopped falling (roundoff), as solve_plate does
-STEP_TOLERANCE, ROUNDOFF_STEP = 1e-10, 1e-6
+MAX_WAVENUMBER = 32
 # a laminate's isotropic A and D are isotropic to the roundoff of its sums and products only
 ISOTROPY_RTOL = 1e-9
 # steps of the natural curvature from the flat disk to the first station's cap
@@ -350,9 +348,7 @@ def solve_axisymmetric(disk: AxisymmetricDisk, start: NDArray[np.float64] | None
         if not np.all(np.isfinite(step)):
             break
         x[free] += step
-        reference, big = max(np.abs(x).max(), disk.radius), np.abs(step).max()
-        if big <= STEP_TOLERANCE * reference or (len(history) >= 3 and history[-1] > 0.5 * history[-3]
-                                                 and big <= ROUNDOFF_STEP * reference):
+        if newton_converged(history, float(np.abs(step).max()), max(np.abs(x).max(), disk.radius)):
             nf, h = disk.n_field, disk.nodes[1]
             # w''(0) of the first element (w(0) = w'(0) = 0), over the metric a_rhorho = (1 + u'(0))^2 (Koiter)
             centre = (6 * x[nf + 2] - 2 * h * x[nf + 3]) / h ** 2 / (1 + x[1]) ** (2 * (disk.kinematics == "koiter"))

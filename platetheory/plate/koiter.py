@@ -89,6 +89,11 @@ class KoiterPlate:
         self._dofs = np.concatenate([self.basis.element_dofs + c * self.n_scalar for c in range(3)])
         self._component = np.repeat(np.arange(3), nb)
         self._function = np.tile(np.arange(nb), 3)
+        # the variations of the tangents by local DOF do not depend on the state: formed once
+        self._grad_local = self._grad[self._function]                       # (L, 2, nel, nqp)
+        self._hess_local = self._hess[self._function]                       # (L, 2, 2, nel, nqp)
+        self._unit = _E[self._component][:, :, None, None]                  # (L, 3, 1, 1)
+        self._dg = self._grad_local[:, :, None] * self._unit[:, None]       # (L, 2, 3, nel, nqp)
         # what depends on the mesh alone (the Hessian's sparsity, each class's constraints), found once
         # and shared with every copy of another section (a continuation makes one per step)
         self._mesh_cache: dict = {}
@@ -147,10 +152,7 @@ class KoiterPlate:
         sec = self.section
         force = self._s * voigt_times(sec.stretching, strain)
         moment = self._s ** 3 * voigt_times(sec.bending, bend)
-        c, f = self._component, self._function
-        grad = self._grad[f]                                      # (L, 2, nel, nqp)
-        unit = _E[c][:, :, None, None]                            # (L, 3, 1, 1)
-        dg = grad[:, :, None] * unit[:, None]                     # (L, 2, 3, nel, nqp)
+        c, grad, dg = self._component, self._grad_local, self._dg
         de = np.stack([grad[:, 0] * g[0][c], grad[:, 1] * g[1][c],
                        grad[:, 1] * g[0][c] + grad[:, 0] * g[1][c]], axis=1)
         dm = _cross(dg[:, 0], g[1]) + _cross(g[0], dg[:, 1])      # (L, 3, nel, nqp)
@@ -158,11 +160,10 @@ class KoiterPlate:
         p_dm = (dm - n * n_dm[:, None]) / jac
         # c_ab = P phi_ab / J: the normal's variation seen by b_ab
         c_ab = (second - n * b[:, :, None]) / jac
-        hess = self._hess[f]                                      # (L, 2, 2, nel, nqp)
-        db = hess * n[c][:, None, None] + np.einsum("abkeq,Lkeq->Labeq", c_ab, dm)
+        db = self._hess_local * n[c][:, None, None] + np.einsum("abkeq,Lkeq->Labeq", c_ab, dm)
         dk = np.stack([db[:, 0, 0], db[:, 1, 1], 2 * db[:, 0, 1]], axis=1)
         return dict(g=g, second=second, jac=jac, n=n, b=b, force=force, moment=moment, dg=dg, de=de, dm=dm,
-                    n_dm=n_dm, p_dm=p_dm, dk=dk, grad=grad, hess=hess, unit=unit)
+                    n_dm=n_dm, p_dm=p_dm, dk=dk)
 
     def residual(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """Gradient of :meth:`energy` (N, or N m for derivative DOFs)."""
@@ -178,7 +179,7 @@ class KoiterPlate:
         force, moment, jac, n = v["force"], v["moment"], v["jac"], v["n"]
         # bending: M : d2b, with M_hat the tensor of the Voigt moment (2 M_12 pairs with 2 b_12)
         m_hat = np.array([[moment[0], moment[2]], [moment[2], moment[1]]])
-        mu = np.einsum("abeq,Labeq->Leq", m_hat, v["hess"])[:, None] * v["unit"]   # (L, 3, nel, nqp)
+        mu = np.einsum("abeq,Labeq->Leq", m_hat, self._hess_local)[:, None] * self._unit   # (L, 3, nel, nqp)
         phi_hat = np.einsum("abeq,abceq->ceq", m_hat, v["second"])
         beta = _dot(phi_hat, n)
         c_vec = (phi_hat - n * beta) / jac

@@ -18,7 +18,7 @@ from ..errors import ParameterError, SolverError
 from .mesh import REFLECTION_CLASSES
 from .model import PlateModel
 
-__all__ = ["PlateState", "ClassStability", "solve_plate", "plate_stability", "MAX_ITERATIONS"]
+__all__ = ["PlateState", "ClassStability", "solve_plate", "plate_stability", "MAX_ITERATIONS", "newton_converged"]
 
 MAX_ITERATIONS = 40
 # Newton stops when the step is this small against the state (or the plate's size)
@@ -174,17 +174,22 @@ def solve_plate(problem: PlateModel, reflection_class: str = "SS", start: NDArra
             raise SolverError(f"plate Newton: singular tangent at iteration {iteration}; "
                               "the state is at a critical point: move the parameter off it")
         x[free] += step
-        reference = max(np.abs(x).max(), size)
-        # at roundoff the residual stops falling; near a critical point the tangent is nearly singular
-        # and the steps roundoff drives need not shrink below the step tolerance
-        stalled = (len(history) >= 3 and history[-1] > 0.5 * history[-3]
-                   and np.abs(step).max() <= ROUNDOFF_STEP * reference)
-        if np.abs(step).max() <= STEP_TOLERANCE * reference or stalled:
+        if newton_converged(history, float(np.abs(step).max()), max(np.abs(x).max(), size)):
             return _state(problem, x, reflection_class, iteration, float(np.linalg.norm(problem.residual(x)[free])),
                           t0)
     raise SolverError(f"plate Newton did not converge in {len(history)} iterations (residual norms "
                       f"{', '.join(f'{v:.3g}' for v in history[-4:])}); try a smaller continuation step "
                       "in the loading parameter, or a start closer to the state")
+
+
+def newton_converged(history: list[float], step: float, reference: float) -> bool:
+    """Newton's stopping test of the plate solvers: the largest ``step`` below :data:`STEP_TOLERANCE` of
+    ``reference`` (the state's or the plate's size), or below :data:`ROUNDOFF_STEP` of it once the
+    residual norms ``history`` have stopped falling (at roundoff the residual stops falling; near a
+    critical point the tangent is nearly singular and the steps roundoff drives need not shrink
+    below the step tolerance)."""
+    stalled = len(history) >= 3 and history[-1] > 0.5 * history[-3] and step <= ROUNDOFF_STEP * reference
+    return step <= STEP_TOLERANCE * reference or stalled
 
 
 def _state(problem: PlateModel, x, reflection_class: str, iterations: int, residual: float, t0: float) -> PlateState:
