@@ -229,14 +229,14 @@ def test_the_gel_plate_error_bar_covers_the_next_mesh():
 
 
 def test_a_tolerance_starts_the_ladder_coarse_and_refines_only_as_far_as_it_needs():
-    plate = bilayer(1e7, 0.7, 0.6, 7e-4)                  # appendix B: -38.8996 on refinements 1-3
+    plate = bilayer(1e7, 0.7, 0.6, 7e-4)       # appendix B: -38.8988 on refinements 2-4, -38.8998 on 1-3
     loose = solve_gel_plate(plate, refinements=5, tolerance=0.01)
     assert [lv.refinements for lv in loose.levels] == [0, 1, 2] and loose.relative_error <= 0.01
-    # measured: -38.9117 +- 0.248 (the coarsest levels oscillate: the cautious bound), 0.012 from the finer value
-    assert abs(loose.state.kappa_1 + 38.8996) <= loose.errors["kappa_1"]
+    # measured: -38.9191 +- 0.247 (the coarsest levels oscillate: the cautious bound), 0.020 from the finer value
+    assert abs(loose.state.kappa_1 + 38.8988) <= loose.errors["kappa_1"]
     tight = solve_gel_plate(plate, refinements=5, tolerance=1e-4)
     assert tight.levels[-1].refinements >= 3 and tight.relative_error <= 1e-4
-    assert abs(tight.state.kappa_1 + 38.8996) <= tight.errors["kappa_1"] + 1e-4
+    assert abs(tight.state.kappa_1 + 38.8988) <= tight.errors["kappa_1"] + 1e-4
 
 
 def test_a_gel_section_is_the_drained_laminate_of_its_layers():
@@ -292,3 +292,40 @@ def test_the_calculator_import_path_stays_free_of_scikit_fem():
     code = "import sys, platetheory, platetheory.mansfield; print('skfem' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_a_graded_rectangle_keeps_its_centre_and_shrinks_its_edge_elements_on_nested_meshes():
+    coarse, fine = (quarter_mesh("rectangle", 2.0, 1.0, r) for r in (3, 4))
+    uniform = quarter_mesh("rectangle", 2.0, 1.0, 4, grading=0.0)
+    x, s = np.unique(fine.p[0].round(12)), np.unique(uniform.p[0].round(12))
+    # x = s + 0.7 s^2 (1 - s) on the unit half-side: slope 1 at the centre, 0.3 at the edge
+    np.testing.assert_allclose(x, s + 0.7 * s ** 2 * (1 - s), atol=1e-12)
+    assert np.diff(x)[0] > np.diff(s)[0] > np.diff(x)[-1] > 0.3 * np.diff(s)[-1]
+    assert np.unique(fine.p[1].round(12))[-1] == pytest.approx(0.5)
+    # the same map on nested uniform meshes: every coarse vertex is a fine one (the ladder's meshes halve everywhere)
+    fine_points = {tuple(p) for p in fine.p.T.round(12)}
+    assert all(tuple(p) in fine_points for p in coarse.p.T.round(12))
+    with pytest.raises(ParameterError, match="grading"):
+        quarter_mesh("rectangle", 2.0, 1.0, 2, grading=1.0)
+
+
+def test_a_hessian_restricted_by_its_pattern_is_the_sparse_indexing_exactly():
+    from platetheory.plate.assemble import restricted
+    problem = KoiterPlate(quarter_mesh("rectangle", 1.0, 0.6, 2), isotropic_section(1e6, 0.3, 1e-2, (0.5, 0.5, 0.0)))
+    h = problem.hessian(problem.cylinder(0.4))
+    for c in REFLECTION_CLASSES:
+        free = np.setdiff1d(np.arange(problem.size), problem.constraints(c))
+        fast, plain = restricted(h, free), h[free][:, free].tocsc()
+        assert fast.format == "csc" and (fast != plain).nnz == 0
+    # a matrix not assembled on a pattern takes the plain path
+    assert (restricted(problem.mass(), free) != problem.mass()[free][:, free]).nnz == 0
+
+
+def test_newton_stops_a_step_early_only_where_it_converges_quadratically():
+    from platetheory.plate.solve import newton_converged
+    # quadratic: the next step would be 1e-6^3 / 1e-3^2 = 1e-12 of the state, below the 1e-10 tolerance
+    assert newton_converged([1.0, 1e-2, 1e-5], [1e-1, 1e-3, 1e-6], 1.0)
+    assert not newton_converged([1.0, 1e-2, 1e-1], [1e-1, 1e-3, 1e-6], 1.0)      # the residual rose
+    assert not newton_converged([1.0, 0.5, 0.25], [1e-3, 5e-4, 2.5e-4], 1.0)     # linear: 6e-5 predicted
+    assert not newton_converged([1.0, 1e-2], [1e-3, 1e-7], 1.0)                 # too few steps to tell
+    assert newton_converged([1.0, 1e-2], [1e-3, 1e-11], 1.0)                    # below the tolerance itself

@@ -48,6 +48,15 @@ class ElementTriArgyrisVectorised(skfem.ElementTriArgyris):
     """
 
     _last: tuple | None = None
+    # scikit-fem's monomial lambdas, the same for every mesh: made once, not once per basis (10 ms each)
+    _shared_pbasis: dict | None = None
+
+    def _pbasis_init(self, *args, **kwargs):
+        cls = ElementTriArgyrisVectorised
+        if cls._shared_pbasis is None:
+            super()._pbasis_init(*args, **kwargs)
+            cls._shared_pbasis = self._pbasis
+        self._pbasis = cls._shared_pbasis
 
     def gbasis(self, mapping, X, i, tind=None):
         last = self._last

@@ -333,7 +333,7 @@ def solve_axisymmetric(disk: AxisymmetricDisk, start: NDArray[np.float64] | None
     t0 = time.perf_counter()
     x = np.zeros(disk.size) if start is None else disk._check(start).copy()
     x[disk.fixed] = 0.0
-    free, history = disk.free, []
+    free, history, steps = disk.free, [], []
     for iteration in range(1, max_iterations + 1):
         r = disk.residual(x)[free]
         history.append(float(np.linalg.norm(r)))
@@ -348,7 +348,8 @@ def solve_axisymmetric(disk: AxisymmetricDisk, start: NDArray[np.float64] | None
         if not np.all(np.isfinite(step)):
             break
         x[free] += step
-        if newton_converged(history, float(np.abs(step).max()), max(np.abs(x).max(), disk.radius)):
+        steps.append(float(np.abs(step).max()))
+        if newton_converged(history, steps, max(np.abs(x).max(), disk.radius)):
             nf, h = disk.n_field, disk.nodes[1]
             # w''(0) of the first element (w(0) = w'(0) = 0), over the metric a_rhorho = (1 + u'(0))^2 (Koiter)
             centre = (6 * x[nf + 2] - 2 * h * x[nf + 3]) / h ** 2 / (1 + x[1]) ** (2 * (disk.kinematics == "koiter"))

@@ -34,7 +34,7 @@ PLATE_QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature")
 # continuation steps in the natural curvature from the flat plate: every level follows the same
 # path, so the ladder stays on one branch (Newton from the flat plate straight to the natural
 # curvature reached other unstable symmetric states at h/L 0.03); more steps where Newton fails
-_CONTINUATION = (4, 16)
+_CONTINUATION = (2, 16)
 # amplitude of a branch switch, in units of the plate's half-width
 _SWITCH_AMPLITUDE = 0.05
 # Newton iterations along the mode before the roll's cylinder is tried instead (a push that has not

@@ -24,7 +24,7 @@ from .argyris import ElementTriArgyrisVectorised
 from .mesh import REFLECTION_CLASSES, L2Projection, argyris_parity_dofs, line_vertices
 from .section import PlateSection
 from ..errors import ParameterError
-from .assemble import MatrixPattern, assemble_matrix, assemble_vector, voigt_times
+from .assemble import MatrixPattern, assemble_matrix, assemble_vector, contract, voigt_times
 from .vonkarman import DEFAULT_INTORDER
 
 __all__ = ["KoiterPlate"]
@@ -53,6 +53,17 @@ def _cross(a, b):
     a0, a1, a2 = (a[..., k, :, :] for k in range(3))
     b0, b1, b2 = (b[..., k, :, :] for k in range(3))
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-3)
+
+
+def _element_major(terms, part: slice):
+    """The terms (each (L, n, nel, nqp)) of the elements ``part`` joined as one (nel, L, sum n, nqp) array."""
+    nel = terms[0][0, 0, part].shape[0]
+    out = np.empty((nel, terms[0].shape[0], sum(t.shape[1] for t in terms), terms[0].shape[-1]))
+    row = 0
+    for t in terms:
+        out[:, :, row:row + t.shape[1]] = t[:, :, part].transpose(2, 0, 1, 3)
+        row += t.shape[1]
+    return out
 
 
 class KoiterPlate:
@@ -155,7 +166,9 @@ class KoiterPlate:
         c, grad, dg = self._component, self._grad_local, self._dg
         de = np.stack([grad[:, 0] * g[0][c], grad[:, 1] * g[1][c],
                        grad[:, 1] * g[0][c] + grad[:, 0] * g[1][c]], axis=1)
-        dm = _cross(dg[:, 0], g[1]) + _cross(g[0], dg[:, 1])      # (L, 3, nel, nqp)
+        # dm = dg_1 x g_2 + g_1 x dg_2 with dg_a = grad_a psi e_c: three cross products, not one per DOF
+        units = _E[:, :, None, None]
+        dm = grad[:, 0][:, None] * _cross(units, g[1])[c] + grad[:, 1][:, None] * _cross(g[0], units)[c]
         n_dm = _dot(n, dm)
         p_dm = (dm - n * n_dm[:, None]) / jac
         # c_ab = P phi_ab / J: the normal's variation seen by b_ab
@@ -168,8 +181,8 @@ class KoiterPlate:
     def residual(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """Gradient of :meth:`energy` (N, or N m for derivative DOFs)."""
         v = self._variations(x)
-        r = np.einsum("aeq,Laeq,eq->eL", v["force"], v["de"], self._dx, optimize=True) \
-            + np.einsum("aeq,Laeq,eq->eL", v["moment"], v["dk"], self._dx, optimize=True)
+        r = contract("aeq,Laeq,eq->eL", v["force"], v["de"], self._dx) \
+            + contract("aeq,Laeq,eq->eL", v["moment"], v["dk"], self._dx)
         return assemble_vector(self._dofs, r, self.size)
 
     def hessian(self, x: NDArray[np.float64]) -> sparse.csr_matrix:
@@ -187,25 +200,23 @@ class KoiterPlate:
         w2 = _cross(v["dg"][:, 1], c_vec)
         # the Hessian is Q + Q^T, Q = sum over the terms of left_L . right_K: the symmetric products
         # (stretching, bending, the normal's curvature term) at half weight, the others whole; one
-        # product over all of them instead of one einsum per term: 42 ms against 92 at 2,082 DOFs
-        left = np.concatenate([self._s * np.einsum("ab,Lbeq->Laeq", sec.stretching / 2, v["de"]),
-                               self._s ** 3 * np.einsum("ab,Lbeq->Laeq", sec.bending / 2, v["dk"]),
-                               -v["dm"] * (beta / (2 * jac)), mu, v["dg"][:, 0],
-                               -(_dot(c_vec, v["dm"]) / jac)[:, None]], axis=1)
-        right = np.concatenate([v["de"], v["dk"], v["p_dm"], v["p_dm"], w2, v["n_dm"][:, None]], axis=1)
-        nel, size = dx.shape[0], left.shape[0]
+        # batched product over all of them instead of one einsum per term: 42 ms against 92 at 2,082 DOFs
+        left = (self._s * np.einsum("ab,Lbeq->Laeq", sec.stretching / 2, v["de"]),
+                self._s ** 3 * np.einsum("ab,Lbeq->Laeq", sec.bending / 2, v["dk"]),
+                -v["dm"] * (beta / (2 * jac)), mu, v["dg"][:, 0], -(_dot(c_vec, v["dm"]) / jac)[:, None])
+        right = (v["de"], v["dk"], v["p_dm"], v["p_dm"], w2, v["n_dm"][:, None])
+        nel, size = dx.shape[0], left[0].shape[0]
         k = np.empty((nel, size, size))
         for start in range(0, nel, _CHUNK):
-            # element-major copies for a batched matrix product (1.8x faster than einsum's path)
             part = slice(start, start + _CHUNK)
-            lw = np.ascontiguousarray((left[:, :, part] * dx[part]).transpose(2, 0, 1, 3)).reshape(-1, size,
-                                                                                                   left[0].size // nel)
-            rw = np.ascontiguousarray(right[:, :, part].transpose(2, 0, 1, 3)).reshape(lw.shape)
-            q = lw @ rw.transpose(0, 2, 1)
+            # element-major operands written term by term (a copy of the joined terms cost more than the product)
+            lw, rw = (_element_major(terms, part) for terms in (left, right))
+            lw *= dx[part, None, None, :]
+            q = lw.reshape(lw.shape[0], size, -1) @ rw.reshape(lw.shape[0], size, -1).transpose(0, 2, 1)
             k[part] = q + q.transpose(0, 2, 1)
         # membrane: N . d2e is (grad psi_i . N grad psi_j) on equal components, one scalar block
         n_tensor = np.array([[force[0], force[2]], [force[2], force[1]]])
-        scalar = np.einsum("iaeq,abeq,jbeq,eq->eij", self._grad, n_tensor, self._grad, dx, optimize=True)
+        scalar = contract("iaeq,abeq,jbeq,eq->eij", self._grad, n_tensor, self._grad, dx)
         nb = scalar.shape[1]
         for c in range(3):
             k[:, c * nb:(c + 1) * nb, c * nb:(c + 1) * nb] += scalar
@@ -215,7 +226,7 @@ class KoiterPlate:
 
     def mass(self) -> sparse.csr_matrix:
         """The L2 mass matrix of the three components (m^2)."""
-        mw = np.einsum("ieq,jeq,eq->eij", self._val, self._val, self._dx, optimize=True)
+        mw = contract("ieq,jeq,eq->eij", self._val, self._val, self._dx)
         one = assemble_matrix(self.basis.element_dofs, self.basis.element_dofs, mw, (self.n_scalar,) * 2)
         return sparse.block_diag([one, one, one], format="csr")
 

@@ -26,6 +26,12 @@ REFLECTION_CLASSES = ("SS", "AS", "SA", "AA")
 
 MAX_REFINEMENTS = 7
 
+# a rectangle's quarter is graded towards its free edges by x -> x + c x^2 (1 - x) on the unit
+# square: the centre's elements keep their size, the edge's shrink to 1 - c of it, for the boundary
+# layers (width sqrt(h / kappa)) where a thin sheet's roll curls its edges. Measured on the paper's
+# square at h/L 0.02, 1 %: the ladder of refinements 0-2 meets it (it needed 0-3 uniform)
+EDGE_GRADING = 0.7
+
 # Argyris vertex DOFs that vanish on a cut line, by the parity of w across it; index 0 of
 # each pair is the cut normal to x (the line x = 0), 1 the line y = 0
 _ARGYRIS_ZERO = {
@@ -35,7 +41,8 @@ _ARGYRIS_ZERO = {
 _ARGYRIS_ORDER = ("u", "u_x", "u_y", "u_xx", "u_xy", "u_yy")
 
 
-def quarter_mesh(planform: str, length: float, width: float, refinements: int) -> skfem.MeshTri:
+def quarter_mesh(planform: str, length: float, width: float, refinements: int,
+                 grading: float = EDGE_GRADING) -> skfem.MeshTri:
     """The quarter ``[0, length/2] x [0, width/2]`` of a planform, triangulated.
 
     A disk or ellipse is the first quadrant of scikit-fem's circle mesh (edges on both axes,
@@ -43,7 +50,10 @@ def quarter_mesh(planform: str, length: float, width: float, refinements: int) -
     rectangle is the diagonal-symmetric square mesh scaled to the half sides, 8 triangles at one.
     Each further refinement quarters every triangle. Refinement 0, the coarsest probe of a mesh
     ladder, is the quadrant of the coarsest circle mesh (4 triangles) or the square cut along its
-    diagonal (2).
+    diagonal (2). A rectangle's vertices are then moved towards its free edges by ``grading``
+    (:data:`EDGE_GRADING`), by the same smooth map at every refinement, so that a ladder's meshes still
+    halve their element size everywhere. The circle mesh is not graded: on the disk, grading changed the
+    values of a ladder by less than its bars and did not shorten it.
 
     Parameters
     ----------
@@ -53,9 +63,13 @@ def quarter_mesh(planform: str, length: float, width: float, refinements: int) -
         Full extents along x and y (m); a disk's are its diameter.
     refinements : int
         0 to 7.
+    grading : float
+        Of a rectangle, in [0, 1): its edge elements are ``1 - grading`` of the centre's size; 0 is uniform.
 
     >>> quarter_mesh("disk", 2.0, 2.0, 2).t.shape
     (3, 64)
+    >>> [float(x) for x in sorted(set(quarter_mesh("rectangle", 2.0, 2.0, 2).p[0].round(4)))]
+    [0.0, 0.2828, 0.5875, 0.8484, 1.0]
     """
     if planform not in PLANFORMS:
         raise ParameterError("planform", planform, ", ".join(PLANFORMS))
@@ -65,13 +79,20 @@ def quarter_mesh(planform: str, length: float, width: float, refinements: int) -
         raise ParameterError("width", width, f"equal to length ({length}) for a disk")
     if isinstance(refinements, bool) or not isinstance(refinements, int) or not 0 <= refinements <= MAX_REFINEMENTS:
         raise ParameterError("refinements", refinements, f"an integer in [0, {MAX_REFINEMENTS}]")
+    grading = check_real("grading", grading, 0, 1, hi_open=True)
     if planform == "rectangle":
         mesh = skfem.MeshTri() if refinements == 0 else skfem.MeshTri.init_sqsymmetric().refined(refinements - 1)
     else:
         full = skfem.MeshTri.init_circle(refinements + 1)
         centroids = full.p[:, full.t].mean(axis=1)
         mesh = full.restrict(np.nonzero((centroids[0] > 0) & (centroids[1] > 0))[0])
-    return skfem.MeshTri(mesh.p * np.array([[a], [b]]), mesh.t)
+    p = _graded(mesh.p, grading) if planform == "rectangle" else mesh.p
+    return skfem.MeshTri(p * np.array([[a], [b]]), mesh.t)
+
+
+def _graded(x, grading: float):
+    """The grading map of the unit interval, ``x + c x^2 (1 - x)``: slope 1 at 0, ``1 - c`` at 1."""
+    return x + grading * x ** 2 * (1 - x)
 
 
 def _line_facets(mesh: skfem.MeshTri, axis: int) -> NDArray[np.int64]:

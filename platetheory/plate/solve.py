@@ -15,6 +15,7 @@ from scipy import sparse
 from scipy.sparse import linalg as splinalg
 
 from ..errors import ParameterError, SolverError
+from .assemble import restricted
 from .mesh import REFLECTION_CLASSES
 from .model import PlateModel
 
@@ -27,6 +28,8 @@ STEP_TOLERANCE = 1e-10
 NEUTRAL_TOLERANCE = 1e-9
 # ... or this small (a millionth of the state) once the residual has stopped falling: roundoff
 ROUNDOFF_STEP = 1e-6
+# steps below this (of the state) are taken to converge quadratically: the next step is predicted
+QUADRATIC_REGIME = 1e-4
 # SuperLU on the scaled tangent: minimum degree on H + H^T, diagonal pivots unless one is 1000x smaller
 SUPERLU_OPTIONS = dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=1e-3, options=dict(SymmetricMode=True))
 
@@ -160,13 +163,14 @@ def solve_plate(problem: PlateModel, reflection_class: str = "SS", start: NDArra
     x[~mask] = 0.0
     size = float(np.ptp(problem.mesh.p, axis=1).max())
     history: list[float] = []
+    steps: list[float] = []
     for iteration in range(1, max_iterations + 1):
         r = problem.residual(x)[free]
         history.append(float(np.linalg.norm(r)))
         if not np.isfinite(history[-1]):
             break
         try:
-            step = _ScaledFactor(_restricted(problem.hessian(x), free)).solve(-r)
+            step = _ScaledFactor(restricted(problem.hessian(x), free)).solve(-r)
         except RuntimeError as exc:  # SuperLU: exactly singular
             raise SolverError(f"plate Newton: singular tangent at iteration {iteration} ({exc}); "
                               "the state is at a critical point: move the parameter off it") from exc
@@ -174,7 +178,8 @@ def solve_plate(problem: PlateModel, reflection_class: str = "SS", start: NDArra
             raise SolverError(f"plate Newton: singular tangent at iteration {iteration}; "
                               "the state is at a critical point: move the parameter off it")
         x[free] += step
-        if newton_converged(history, float(np.abs(step).max()), max(np.abs(x).max(), size)):
+        steps.append(float(np.abs(step).max()))
+        if newton_converged(history, steps, max(np.abs(x).max(), size)):
             return _state(problem, x, reflection_class, iteration, float(np.linalg.norm(problem.residual(x)[free])),
                           t0)
     raise SolverError(f"plate Newton did not converge in {len(history)} iterations (residual norms "
@@ -182,14 +187,25 @@ def solve_plate(problem: PlateModel, reflection_class: str = "SS", start: NDArra
                       "in the loading parameter, or a start closer to the state")
 
 
-def newton_converged(history: list[float], step: float, reference: float) -> bool:
-    """Newton's stopping test of the plate solvers: the largest ``step`` below :data:`STEP_TOLERANCE` of
-    ``reference`` (the state's or the plate's size), or below :data:`ROUNDOFF_STEP` of it once the
-    residual norms ``history`` have stopped falling (at roundoff the residual stops falling; near a
-    critical point the tangent is nearly singular and the steps roundoff drives need not shrink
-    below the step tolerance)."""
-    stalled = len(history) >= 3 and history[-1] > 0.5 * history[-3] and step <= ROUNDOFF_STEP * reference
-    return step <= STEP_TOLERANCE * reference or stalled
+def newton_converged(history: list[float], steps: list[float], reference: float) -> bool:
+    """Newton's stopping test of the plate solvers, from the residual norms ``history`` and the largest
+    entries ``steps`` of the steps taken, against ``reference`` (the state's or the plate's size).
+
+    Converged: the last step is below :data:`STEP_TOLERANCE` of the reference; or the next one, predicted
+    from quadratic convergence (``s_k^3 / s_(k-1)^2``, once the last two steps and the residual have
+    fallen and the step is below :data:`QUADRATIC_REGIME`), would be, so that the step that would only
+    confirm it is not taken; or the
+    last step is below :data:`ROUNDOFF_STEP` once the residual has stopped falling (at roundoff the
+    residual stops falling; near a critical point the tangent is nearly singular and the steps roundoff
+    drives need not shrink below the step tolerance).
+    """
+    step = steps[-1]
+    if step <= STEP_TOLERANCE * reference:
+        return True
+    falling = len(steps) >= 3 and step < steps[-2] < steps[-3] and history[-1] < history[-2]
+    if falling and step <= QUADRATIC_REGIME * reference and step ** 3 <= STEP_TOLERANCE * reference * steps[-2] ** 2:
+        return True
+    return len(history) >= 3 and history[-1] > 0.5 * history[-3] and step <= ROUNDOFF_STEP * reference
 
 
 def _state(problem: PlateModel, x, reflection_class: str, iterations: int, residual: float, t0: float) -> PlateState:
@@ -218,7 +234,7 @@ def plate_stability(problem: PlateModel, state: PlateState,
     for c in classes:
         free = _free(problem, c)
         k = min(count, len(free) - 2)
-        h, m = _restricted(h_full, free), _restricted(m_full, free)
+        h, m = restricted(h_full, free), restricted(m_full, free)
         lu = _ScaledFactor(h - shift * m)
         inverse = splinalg.LinearOperator(h.shape, matvec=lu.solve, dtype=float)
         values, vectors = splinalg.eigsh(h, k=k, M=m, sigma=shift, which="LM", OPinv=inverse)
@@ -229,10 +245,6 @@ def plate_stability(problem: PlateModel, state: PlateState,
         tolerance = NEUTRAL_TOLERANCE * float(h.diagonal().sum() / m.diagonal().sum())
         out[c] = ClassStability(c, values[order], modes, tolerance)
     return out
-
-
-def _restricted(matrix: sparse.spmatrix, free: NDArray[np.int64]) -> sparse.csc_matrix:
-    return matrix[free][:, free].tocsc()
 
 
 class _ScaledFactor:

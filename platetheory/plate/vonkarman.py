@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from scipy import sparse
 
 from .argyris import ElementTriArgyrisVectorised
-from .assemble import assemble_matrix, assemble_vector, voigt_times
+from .assemble import assemble_matrix, assemble_vector, contract, voigt_times
 from .mesh import L2Projection, class_constraints
 from .section import PlateSection
 
@@ -128,10 +128,10 @@ class VonKarmanPlate:
     def residual(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """Gradient of :meth:`energy` (N, or N m for the derivative DOFs of ``w``)."""
         slope, _, _, force, moment = self._fields(x)
-        ru = np.einsum("aeq,iaeq,eq->ei", force, self._bu, self._dx, optimize=True)
+        ru = contract("aeq,iaeq,eq->ei", force, self._bu, self._dx)
         bw = _voigt_of_slopes(slope, self._wgrad)
-        rw = (np.einsum("aeq,iaeq,eq->ei", force, bw, self._dx, optimize=True)
-              + np.einsum("aeq,iaeq,eq->ei", moment, self._bk, self._dx, optimize=True))
+        rw = (contract("aeq,iaeq,eq->ei", force, bw, self._dx)
+              + contract("aeq,iaeq,eq->ei", moment, self._bk, self._dx))
         return np.concatenate([assemble_vector(self.ubasis.element_dofs, ru, self.n_u),
                                assemble_vector(self.wbasis.element_dofs, rw, self.wbasis.N)])
 
@@ -141,13 +141,12 @@ class VonKarmanPlate:
         sec = self.section
         bw = _voigt_of_slopes(slope, self._wgrad)
         abw = self._s * np.einsum("ab,ibeq->iaeq", sec.stretching, bw)
-        wu = np.einsum("jaeq,iaeq,eq->eij", abw, self._bu, self._dx, optimize=True)
+        wu = contract("jaeq,iaeq,eq->eij", abw, self._bu, self._dx)
         # geometric term: N : sym(grad dw (x) grad v)
         n_tensor = np.array([[force[0], force[2]], [force[2], force[1]]])
-        ww = (np.einsum("jaeq,iaeq,eq->eij", abw, bw, self._dx, optimize=True)
-              + np.einsum("iaeq,abeq,jbeq,eq->eij", self._wgrad, n_tensor, self._wgrad, self._dx, optimize=True)
-              + np.einsum("iaeq,ab,jbeq,eq->eij", self._bk, sec.bending, self._bk, self._s ** 3 * self._dx,
-                          optimize=True))
+        ww = (contract("jaeq,iaeq,eq->eij", abw, bw, self._dx)
+              + contract("iaeq,abeq,jbeq,eq->eij", self._wgrad, n_tensor, self._wgrad, self._dx)
+              + contract("iaeq,ab,jbeq,eq->eij", self._bk, sec.bending, self._bk, self._s ** 3 * self._dx))
         ue, we = self.ubasis.element_dofs, self.wbasis.element_dofs
         shape_uw = (self.n_u, self.wbasis.N)
         uw = assemble_matrix(ue, we, wu, shape_uw)
@@ -157,8 +156,7 @@ class VonKarmanPlate:
     def _uu(self) -> sparse.csr_matrix:
         """The in-plane block: linear, the same at every state of one section's stiffness."""
         if self._uu_cache is None or self._uu_cache[0] is not self.section.stretching:
-            k = np.einsum("iaeq,ab,jbeq,eq->eij", self._bu, self.section.stretching, self._bu, self._s * self._dx,
-                          optimize=True)
+            k = contract("iaeq,ab,jbeq,eq->eij", self._bu, self.section.stretching, self._bu, self._s * self._dx)
             self._uu_cache = (self.section.stretching,
                               assemble_matrix(self.ubasis.element_dofs, self.ubasis.element_dofs, k, (self.n_u,) * 2))
         return self._uu_cache[1]
@@ -206,8 +204,8 @@ class VonKarmanPlate:
 
     def mass(self) -> sparse.csr_matrix:
         """The L2 mass matrix of ``[u; w]`` (m^2), the metric of the stability eigenproblem."""
-        mu = np.einsum("iaeq,jaeq,eq->eij", self._uval, self._uval, self._dx, optimize=True)
-        mw = np.einsum("ieq,jeq,eq->eij", self._wval, self._wval, self._dx, optimize=True)
+        mu = contract("iaeq,jaeq,eq->eij", self._uval, self._uval, self._dx)
+        mw = contract("ieq,jeq,eq->eij", self._wval, self._wval, self._dx)
         ue, we = self.ubasis.element_dofs, self.wbasis.element_dofs
         return sparse.block_diag([assemble_matrix(ue, ue, mu, (self.n_u,) * 2),
                                   assemble_matrix(we, we, mw, (self.wbasis.N,) * 2)], format="csr")
