@@ -8,7 +8,8 @@ Each job of the ``gelsheets`` command is one call here, returning a typed result
 - the same scene with the plate model: :func:`solve_scene_plate` -> :class:`~comparison.plate.PlateSceneSolution`;
 - bifurcations of the symmetric branch: :func:`scene_bifurcations` -> :class:`fem3d.bifurcation.BifurcationResult`;
 - the stable-shape atlas: :func:`build_atlas` -> :class:`comparison.atlas.AtlasResult`;
-- the report: :func:`build_report` -> :class:`comparison.report.ReportResult`.
+- the report: :func:`build_report` -> :class:`comparison.report.ReportResult`;
+- a plate that takes a target curvature: :func:`design` -> :class:`~comparison.design.Design`.
 
 >>> import comparison
 >>> scene = comparison.load_scene("appendix_b")
@@ -23,12 +24,14 @@ line's fast paths) loads neither matplotlib nor scikit-fem.
 import importlib
 
 __all__ = ["Scene", "load_scene", "threshold_calculator", "ThresholdResult", "solve_scene", "SceneSolution",
-           "solve_scene_plate", "PlateSceneSolution", "scene_bifurcations", "build_atlas", "build_report"]
+           "solve_scene_plate", "PlateSceneSolution", "scene_bifurcations", "build_atlas", "build_report", "design",
+           "Design"]
 
 _LAZY = {"Scene": ".scene", "load_scene": ".scene", "threshold_calculator": ".calculator",
          "ThresholdResult": ".calculator", "solve_scene": ".solve", "SceneSolution": ".solve",
          "solve_scene_plate": ".plate", "PlateSceneSolution": ".plate",
-         "scene_bifurcations": ".bifurcation", "build_atlas": ".atlas", "build_report": ".report"}
+         "scene_bifurcations": ".bifurcation", "build_atlas": ".atlas", "build_report": ".report",
+         "design": ".design", "Design": ".design"}
 
 
 def __getattr__(name):

@@ -10,10 +10,11 @@ import importlib
 from .options import MeshOptions
 
 __all__ = ["MeshOptions", "ConvergenceError", "SteadyState", "solve_steady_state", "AccurateState", "estimate_error",
-           "solve_to_tolerance"]
+           "solve_to_tolerance", "CurvatureSensitivity", "curvature_sensitivities"]
 
 _LAZY = {"ConvergenceError": ".newton", "SteadyState": ".state", "solve_steady_state": ".solve",
-         "AccurateState": ".accuracy", "estimate_error": ".accuracy", "solve_to_tolerance": ".accuracy"}
+         "AccurateState": ".accuracy", "estimate_error": ".accuracy", "solve_to_tolerance": ".accuracy",
+         "CurvatureSensitivity": ".sensitivity", "curvature_sensitivities": ".sensitivity"}
 
 
 def __getattr__(name):

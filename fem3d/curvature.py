@@ -53,14 +53,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from platetheory.errors import ParameterError
 
-from .fields import MID_SURFACES, mid_surface_points
+from .fields import MID_SURFACES, deformed_points_map, mid_surface_points
 
 if TYPE_CHECKING:
     from .assembly import SwellingProblem
 
 __all__ = ["SurfaceCurvature", "CurvatureProfile", "MidlineCurvature", "ALIGNMENT_TOLERANCE_DEG",
            "UMBILIC_TOLERANCE", "DIAGONAL_TIE_DEG", "PATCH_BENDING",
-           "surface_curvature", "midline_curvature", "fit_curvature", "fit_midline_curvature", "fe_curvature"]
+           "surface_curvature", "midline_curvature", "fit_curvature", "fit_midline_curvature", "fe_curvature",
+           "held_patch_curvature", "curvature_tensor_derivative"]
 
 #: Principal directions within this angle (degrees) of e_x and e_y count as "along x / along y".
 ALIGNMENT_TOLERANCE_DEG = 1.0
@@ -256,22 +257,32 @@ def _fit_patches(points, centres, radii, half_extent, degree, samples, planform)
     X = np.concatenate([g[0].ravel() for g in grids])
     Y = np.concatenate([g[1].ravel() for g in grids])
     r_all = np.asarray(points(X, Y), dtype=float).reshape(len(grids), samples, samples, 3)
+    out = []
+    for (gx, gy, straight), r, centre in zip(grids, r_all, centres):
+        derivatives = _patch_weights(gx, gy, centre, degree).T @ r.reshape(-1, 3)   # (5, 3)
+        out.append((_from_fundamental_forms(*derivatives), _three_point_bending(r, straight)))
+    return out
+
+
+# the derivatives of r a fit gives at the point, in the argument order of _from_fundamental_forms
+_DERIVATIVES = ((1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
+
+
+def _patch_weights(gx, gy, centre, degree):
+    """The weights ``W`` (samples, 5) with ``W.T @ r`` the fit's ``r_X, r_Y, r_XX, r_XY, r_YY`` at ``centre``.
+
+    The fit is linear in the samples ``r``: coefficients ``(V^T V)^-1 V^T r``, derivatives of the basis
+    at the point times those.
+    """
     exps = np.array(_exponents(degree))
     i, j = exps[:, 0], exps[:, 1]
-    out = []
-    for (gx, gy, straight), r, (X0, Y0) in zip(grids, r_all, centres):
-        (x0, x1), (y0, y1) = (gx.min(), gx.max()), (gy.min(), gy.max())
-        sx, sy = 2.0 / (x1 - x0), 2.0 / (y1 - y0)  # d sigma / dX, d sigma / dY
-        Lx = legendre.legvander(sx * (gx.ravel() - x0) - 1.0, degree)
-        Ly = legendre.legvander(sy * (gy.ravel() - y0) - 1.0, degree)
-        V = Lx[:, i] * Ly[:, j]
-        coef = np.linalg.solve(V.T @ V, V.T @ r.reshape(-1, 3))
-        dx, dy = _legendre_derivatives(sx * (X0 - x0) - 1.0, degree), _legendre_derivatives(sy * (Y0 - y0) - 1.0,
-                                                                                            degree)
-        d = lambda mx, my: (dx[mx, i] * dy[my, j]) @ coef * sx**mx * sy**my  # noqa: E731
-        curv = _from_fundamental_forms(d(1, 0), d(0, 1), d(2, 0), d(1, 1), d(0, 2))
-        out.append((curv, _three_point_bending(r, straight)))
-    return out
+    (x0, x1), (y0, y1), (X0, Y0) = (gx.min(), gx.max()), (gy.min(), gy.max()), centre
+    sx, sy = 2.0 / (x1 - x0), 2.0 / (y1 - y0)  # d sigma / dX, d sigma / dY
+    V = legendre.legvander(sx * (gx.ravel() - x0) - 1.0, degree)[:, i] * legendre.legvander(
+        sy * (gy.ravel() - y0) - 1.0, degree)[:, j]
+    dx, dy = _legendre_derivatives(sx * (X0 - x0) - 1.0, degree), _legendre_derivatives(sy * (Y0 - y0) - 1.0, degree)
+    rows = np.array([dx[mx, i] * dy[my, j] * sx**mx * sy**my for mx, my in _DERIVATIVES])   # (5, terms)
+    return V @ np.linalg.solve(V.T @ V, rows.T)
 
 
 def _adaptive_fits(points, centres, half_extent, radius, degree, samples, adaptive, min_radius, bending,
@@ -469,6 +480,49 @@ def fit_curvature(problem: "SwellingProblem", u: NDArray[np.float64], X0: float 
     return surface_curvature(lambda X, Y: points(problem, u, X, Y), pm.half_extent, X0, Y0, radius,
                              degree, samples, adaptive=adaptive, min_radius=_element_size(problem),
                              planform=pm.planform)
+
+
+def held_patch_curvature(problem: "SwellingProblem", u: NDArray[np.float64], radius: tuple[float, float],
+                         X0: float = 0.0, Y0: float = 0.0, degree: int = 6, samples: int = 13) -> SurfaceCurvature:
+    """:func:`fit_curvature` (material surface) on the patch of half-widths ``radius`` (nondimensional),
+    without adapting it: the measure :func:`curvature_tensor_derivative` differentiates."""
+    pm = problem.plate_mesh
+    curv, _ = _fit_patches(lambda X, Y: mid_surface_points(problem, u, X, Y), [(float(X0), float(Y0))],
+                           [np.asarray(radius, dtype=float)], pm.half_extent, degree, samples, pm.planform)[0]
+    return replace(curv, patch_radius=tuple(float(r) for r in radius))
+
+
+def curvature_tensor_derivative(problem: "SwellingProblem", u: NDArray[np.float64], curvature: SurfaceCurvature,
+                                X0: float = 0.0, Y0: float = 0.0, degree: int = 6,
+                                samples: int = 13) -> NDArray[np.float64]:
+    """Derivative of ``(kappa_xx, kappa_yy, kappa_xy)`` of :func:`fit_curvature` (material surface) with
+    respect to the full DOF vector ``u``, shape (3, ndofs), nondimensional.
+
+    The patch is held at the one the fit chose (``curvature.patch_radius``, nondimensional); the fit
+    is then linear in the samples (:func:`_patch_weights`), the samples affine in ``u``
+    (:func:`~fem3d.fields.deformed_points_map`), and only the tensor's algebra in the fitted
+    derivatives is nonlinear: its 15 partial derivatives by central differences.
+    """
+    if curvature.patch_radius is None:
+        raise ParameterError("curvature", "a curvature without a fit patch", "a fit_curvature result")
+    pm = problem.plate_mesh
+    gx, gy, _ = _patch_grid((X0, Y0), curvature.patch_radius, pm.half_extent, samples, pm.planform)
+    X, Y = gx.ravel(), gy.ravel()
+    base, M = deformed_points_map(problem, X, Y, np.full_like(X, pm.mid_height))
+    W = _patch_weights(gx, gy, (X0, Y0), degree)                                   # (n, 5)
+    d = W.T @ (base + (M @ u).reshape(-1, 3))                                    # (5, 3)
+    partial = np.empty((3, 5, 3))
+    for m in range(5):
+        for c in range(3):
+            h = 1e-6 * max(1.0, float(np.abs(d[m]).max()))
+            up, down = d.copy(), d.copy()
+            up[m, c] += h
+            down[m, c] -= h
+            tensors = [_from_fundamental_forms(*e) for e in (up, down)]
+            partial[:, m, c] = [(getattr(tensors[0], k) - getattr(tensors[1], k)) / (2 * h)
+                                for k in ("kappa_xx", "kappa_yy", "kappa_xy")]
+    weights = np.einsum("kmc,nm->knc", partial, W).reshape(3, -1)                # on the samples' coordinates
+    return np.asarray((M.T @ weights.T).T)
 
 
 def fit_midline_curvature(problem: "SwellingProblem", u: NDArray[np.float64], stations: int = 9) -> MidlineCurvature:

@@ -12,11 +12,13 @@ import weakref
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import sparse
 
 if TYPE_CHECKING:
     from .assembly import SwellingProblem
 
-__all__ = ["field_at", "deformed_points", "mid_surface_points", "geometric_mid_surface_points", "MID_SURFACES"]
+__all__ = ["field_at", "interpolation_matrix", "deformed_points", "deformed_points_map", "mid_surface_points",
+           "geometric_mid_surface_points", "MID_SURFACES"]
 
 
 def deformed_points(problem: "SwellingProblem", u: NDArray[np.float64], X: NDArray[np.float64], Y: NDArray[np.float64],
@@ -48,6 +50,19 @@ def deformed_points(problem: "SwellingProblem", u: NDArray[np.float64], X: NDArr
 _GRIDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
+def deformed_points_map(problem: "SwellingProblem", X: NDArray[np.float64], Y: NDArray[np.float64],
+                        Z: NDArray[np.float64]) -> tuple[NDArray[np.float64], sparse.csr_matrix]:
+    """:func:`deformed_points` as the affine map of the displacement it is: ``(P, M)`` with
+    ``deformed_points(problem, u, X, Y, Z) = P + (M @ u).reshape(n, 3)``; ``M`` has shape (3 n, ndofs)."""
+    pm = problem.plate_mesh
+    sx = np.where(X < 0, -1.0, 1.0) if pm.quarter else np.ones_like(X)
+    sy = np.where(Y < 0, -1.0, 1.0) if pm.quarter else np.ones_like(Y)
+    E = interpolation_matrix(problem, X * sx, Y * sy, np.asarray(Z, dtype=float))
+    signs = np.column_stack([sx, sy, np.ones_like(X)]).ravel()
+    M = sparse.diags(signs) @ sparse.kron(E, sparse.identity(3), format="csr")
+    return np.column_stack([X, Y, Z]), M.tocsr()
+
+
 def field_at(problem: "SwellingProblem", U: NDArray[np.float64], X: NDArray[np.float64], Y: NDArray[np.float64],
              Z: NDArray[np.float64]) -> NDArray[np.float64]:
     """The finite-element field ``U`` (nodal rows, shape (nnodes, c)) at material points, shape (n, c).
@@ -62,6 +77,22 @@ def field_at(problem: "SwellingProblem", U: NDArray[np.float64], X: NDArray[np.f
     (``probes`` would search the straight-sided tetrahedra of the corners, which
     miss the strip between a chord and the curved outline).
     """
+    cells, phi = _locate(problem, X, Y, Z)
+    return np.einsum("kn,knc->nc", phi, U[problem.basis.element_dofs[:, cells]])
+
+
+def interpolation_matrix(problem: "SwellingProblem", X: NDArray[np.float64], Y: NDArray[np.float64],
+                         Z: NDArray[np.float64]) -> sparse.csr_matrix:
+    """The matrix ``E`` (shape (n, nnodes)) with ``field_at(problem, U, X, Y, Z) = E @ U``: a field's
+    values at material points as a linear map of its nodal values (for derivatives of outputs)."""
+    cells, phi = _locate(problem, X, Y, Z)
+    rows = np.broadcast_to(np.arange(len(cells)), phi.shape)
+    return sparse.csr_matrix((phi.ravel(), (rows.ravel(), problem.basis.element_dofs[:, cells].ravel())),
+                             shape=(len(cells), problem.basis.N))
+
+
+def _locate(problem, X, Y, Z):
+    """The element holding each material point and its basis functions' values there, shape (nbfun, n)."""
     grid = _GRIDS.get(problem)
     if grid is None:
         grid = _GRIDS[problem] = _tensor_grid(problem.basis) or _CurvedLocator(problem.basis)
@@ -73,8 +104,7 @@ def field_at(problem: "SwellingProblem", U: NDArray[np.float64], X: NDArray[np.f
         cells = cell_of[idx[0], idx[1], idx[2]]
         ref = np.einsum("nij,nj->in", inverse[cells], np.column_stack([X, Y, Z]) - origin[cells])
     elem = problem.basis.elem
-    phi = np.array([elem.lbasis(ref, k)[0] for k in range(problem.basis.Nbfun)])  # (nbfun, n)
-    return np.einsum("kn,knc->nc", phi, U[problem.basis.element_dofs[:, cells]])
+    return cells, np.array([elem.lbasis(ref, k)[0] for k in range(problem.basis.Nbfun)])
 
 
 class _CurvedLocator:

@@ -13,7 +13,7 @@ from dataclasses import replace
 from platetheory.errors import ParameterError
 from platetheory.models import Bath, LayeredPlate, check_real
 
-__all__ = ["PARAMETERS", "check_parameter", "with_parameter"]
+__all__ = ["PARAMETERS", "check_parameter", "with_parameter", "parameter_value"]
 
 #: Scene parameters a bifurcation can be searched in, with their units.
 PARAMETERS = {"alpha": "", "thickness": "m", "aspect_ratio": "", "beta": "", "fibre_stiffness": "",
@@ -39,6 +39,29 @@ def check_parameter(plate: LayeredPlate, name: str) -> None:
         raise ParameterError(name, f"a scene of {len(plate.layers)} layers", "a bilayer scene (two layers)")
     if name == "fibre_stiffness" and not any(layer.fibre_direction is not None for layer in plate.layers):
         raise ParameterError(name, "a scene without fibres", "a scene with a fibre_direction in at least one layer")
+
+
+def parameter_value(plate: LayeredPlate, bath: Bath, name: str) -> float:
+    """The value (SI) of scene parameter ``name`` in ``(plate, bath)``: what :func:`with_parameter` sets.
+
+    >>> from platetheory.models import bilayer
+    >>> parameter_value(bilayer(1e7, 0.7, 0.6, 7e-4), Bath(), "thickness")
+    0.0007
+    """
+    check_parameter(plate, name)
+    if name == "alpha":
+        return float(plate.alpha)
+    if name == "beta":
+        return float(plate.beta)
+    if name == "bottom_modulus":
+        return float(plate.layers[0].shear_modulus)
+    if name == "thickness":
+        return float(plate.thickness)
+    if name == "aspect_ratio":
+        return float(plate.length / plate.width)
+    if name == "fibre_stiffness":
+        return float(next(x.fibre_stiffness for x in plate.layers if x.fibre_direction is not None))
+    return float(bath.chemical_potential)
 
 
 def with_parameter(plate: LayeredPlate, bath: Bath, name: str, value: float) -> tuple[LayeredPlate, Bath]:

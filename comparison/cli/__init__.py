@@ -24,6 +24,7 @@ import sys
 from .atlas import add_atlas
 from .bifurcation import add_bifurcation
 from .common import CliError
+from .design import add_design
 from .report import add_report
 from .solve import add_solve
 from .swell import add_swell
@@ -45,7 +46,7 @@ class _Parser(argparse.ArgumentParser):
         raise CliError(message)
 
 
-SUBCOMMANDS = [add_swell, add_threshold, add_solve, add_report, add_bifurcation, add_atlas]
+SUBCOMMANDS = [add_swell, add_threshold, add_solve, add_report, add_bifurcation, add_atlas, add_design]
 """Registration functions, one per subcommand (``add_<name>(subparsers)``)."""
 
 

@@ -1,0 +1,104 @@
+"""``gelsheets design``: a plate that takes a target curvature, designed reduced-first and verified in 3D."""
+
+import argparse
+
+from .common import parse_real
+
+__all__ = ["add_design", "run_design", "design_text"]
+
+
+def add_design(subparsers) -> argparse.ArgumentParser:
+    """Register ``gelsheets design`` on ``subparsers``."""
+    p = subparsers.add_parser(
+        "design", help="a plate that takes a target curvature (reduced design, 3D Gauss-Newton, verified)",
+        description="Set the free variables of BASE_SCENE so that the plate takes the target curvature: the "
+                    "Ritz bilayer inverted first, then Gauss-Newton steps on 3D solves with adjoint "
+                    "sensitivities, until the 3D curvature meets the target within --tol, error bar included. "
+                    "Prints the design, its stability, the robustness of kappa_1 to +-5 %% in each modulus and "
+                    "to the bath; an infeasible target ends with exit code 2 and the reason.")
+    p.add_argument("scene", metavar="BASE_SCENE", help="a scene TOML file or a built-in name (appendix_b)")
+    p.add_argument("--kappa-1", required=True, metavar="K1",
+                   help="principal curvature of larger magnitude (1/m; the appendix-B dome has about -38)")
+    p.add_argument("--kappa-2", default=None, metavar="K2", help="the smaller one (1/m; default: whatever the "
+                                                                   "design gives; a roll is 0, a dome K1)")
+    p.add_argument("--direction", choices=("x", "y"), default="x", help="plate axis of kappa_1 (default x)")
+    p.add_argument("--free", action="append", default=[], metavar="NAME=LO:HI", required=True,
+                   help="a free variable with its bounds (SI), repeatable: alpha, beta, thickness, "
+                        "bottom_modulus, aspect_ratio, fibre_stiffness, chemical_potential")
+    p.add_argument("--tol", default="0.02", metavar="REL", help="relative tolerance, error bar included "
+                                                                "(default 0.02)")
+    p.add_argument("--out", default=None, metavar="FILE", help="write the design as a scene file for gelsheets solve")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+    p.set_defaults(run=run_design, text=design_text)
+    return p
+
+
+def _free(text: str):
+    from comparison.design import FreeVariable
+    from platetheory.errors import ParameterError
+
+    name, sep, bounds = text.partition("=")
+    lo, sep2, hi = bounds.partition(":")
+    if not (sep and sep2):
+        raise ParameterError("--free", text, "NAME=LO:HI, e.g. alpha=0.5:0.95")
+    return FreeVariable(name.strip(), parse_real(f"--free {name}", lo, "a number"),
+                        parse_real(f"--free {name}", hi, "a number"))
+
+
+def run_design(args: argparse.Namespace) -> dict:
+    """Result of ``gelsheets design`` as a dict (the design, every 3D step, stability and robustness)."""
+    from comparison.design import CurvatureTarget, design
+    from comparison.scene import load_scene, scene_to_toml
+    from platetheory.files import atomic_write_text
+
+    scene = load_scene(args.scene)
+    target = CurvatureTarget(parse_real("--kappa-1", args.kappa_1, "a curvature (1/m)"),
+                             None if args.kappa_2 is None else parse_real("--kappa-2", args.kappa_2, "a curvature (1/m)"),
+                             args.direction, parse_real("--tol", args.tol, "a relative tolerance"))
+    result = design(scene, target, [_free(f) for f in args.free])
+    if args.out is not None:
+        atomic_write_text(args.out, scene_to_toml(result.scene))
+    state = result.solution.state.state
+    return {
+        "scene": args.scene, "target": {"kappa_1": target.kappa_1, "kappa_2": target.kappa_2,
+                                        "direction": target.direction, "tolerance": target.tolerance},
+        "met": result.met, "values": {k: float(v) for k, v in result.values.items()},
+        "kappa": list(result.steps[-1].kappa), "kappa_error": list(result.steps[-1].errors),
+        "kappa_1": state.kappa_1, "kappa_2": state.kappa_2, "stable": result.stable,
+        "negative_directions_by_class": state.negative_directions_by_class, "self_contact": result.self_contact,
+        "reduced": {"values": {k: float(v) for k, v in result.reduced.values.items()},
+                    "kappa_1": result.reduced.kappa_1, "kappa_2": result.reduced.kappa_2,
+                    "natural_curvature": result.reduced.natural_curvature, "pitchfork": result.reduced.pitchfork,
+                    "margin": result.reduced.margin, "branch": result.reduced.branch,
+                    "wall_time_s": result.reduced.wall_time_s},
+        "steps": [{"values": {k: float(v) for k, v in s.values.items()}, "kappa": list(s.kappa),
+                   "kappa_error": list(s.errors), "met": s.met, "dofs": s.dofs, "wall_time_s": s.wall_time_s}
+                  for s in result.steps],
+        "robustness": [{"change": r.change, "delta_kappa_1": float(r.delta_kappa_1)} for r in result.robustness],
+        "jacobian": result.jacobian.tolist(), "out": args.out, "wall_time_s": result.wall_time_s}
+
+
+def design_text(r: dict) -> str:
+    """Human-readable form of a :func:`run_design` result."""
+    t = r["target"]
+    target = f"kappa_1 {t['kappa_1']:g} 1/m along {t['direction']}" + (
+        "" if t["kappa_2"] is None else f", kappa_2 {t['kappa_2']:g} 1/m")
+    values = ", ".join(f"{k} {v:.6g}" for k, v in r["values"].items())
+    reduced = ", ".join(f"{k} {v:.6g}" for k, v in r["reduced"]["values"].items())
+    lines = [f"target      {target}, within {t['tolerance']:g} (error bar included)",
+             f"reduced     {reduced}: Ritz {r['reduced']['kappa_1']:.4g} / {r['reduced']['kappa_2']:.4g} 1/m, "
+             f"natural curvature {r['reduced']['natural_curvature']:.4g} against the pitchfork "
+             f"{r['reduced']['pitchfork']:.4g} 1/m ({r['reduced']['branch']} branch)"]
+    for i, s in enumerate(r["steps"], 1):
+        kappa = " / ".join(f"{k:.5g} +- {e:.2g}" for k, e in zip(s["kappa"], s["kappa_error"]))
+        lines.append(f"3D step {i:<3} {', '.join(f'{k} {v:.6g}' for k, v in s['values'].items())}: {kappa} 1/m "
+                     f"({s['dofs']:,} DOFs, {s['wall_time_s']:.1f} s){'  met' if s['met'] else ''}")
+    classes = ", ".join(f"{c} {n}" for c, n in (r["negative_directions_by_class"] or {}).items())
+    lines += [f"design      {values}: {'meets the target' if r['met'] else 'does not meet the target'}",
+              f"stability   {'stable' if r['stable'] else 'UNSTABLE'}: by class {classes}; self-contact "
+              f"{'yes' if r['self_contact'] else 'none'}",
+              "robustness  " + "; ".join(f"{x['change']}: {x['delta_kappa_1']:+.3g} 1/m" for x in r["robustness"])]
+    if r["out"]:
+        lines.append(f"written     {r['out']} (gelsheets solve {r['out']})")
+    lines.append(f"cost        {r['wall_time_s']:.1f} s in all")
+    return "\n".join(lines)

@@ -1,0 +1,418 @@
+"""Inverse design: from a target curvature to a plate that takes it, verified in 3D.
+
+:func:`design` takes a base scene, a :class:`CurvatureTarget` (the larger principal curvature
+``kappa_1`` along ``x`` or ``y``, optionally the smaller one) and the free variables with their
+bounds (:class:`FreeVariable`, any of :data:`DESIGN_PARAMETERS`), and returns a :class:`Design`:
+
+1. **Reduced first.** The uniform-curvature (Ritz) plate of the swollen bilayer, with the natural
+   curvature of the exact plate strip (:func:`comparison.tables.ritz_state`), is inverted by bounded
+   least squares over the free variables: milliseconds a try. The design must sit on the stable side
+   of the Ritz pitchfork with a margin of :data:`REDUCED_MARGIN`: below it for a dome, above it for a
+   roll (where the dome the plate starts from has lost stability). A target the reduced model can
+   reach only on the other side, or not within the bounds, is refused (:class:`InfeasibleDesign`,
+   naming the bound or the limit), as is a saddle of a plate without fibres.
+2. **Then 3D.** The design is solved in 3D (:func:`comparison.solve.solve_scene`, with error bars)
+   and corrected by Gauss-Newton steps on the free variables, the Jacobian of the curvature tensor
+   from the adjoint of the equilibrium (:func:`fem3d.sensitivity.curvature_sensitivities`: one solve
+   with the factorised tangent per component of the tensor, whatever the number of variables), each
+   step held inside the bounds and to :data:`MAX_RELATIVE_STEP` of each variable's range. It stops
+   when the 3D curvature meets the target within the tolerance with its error bar included.
+3. **Verified and judged.** The final state's stability in all four reflection classes and its
+   self-contact; the change of ``kappa_1`` for +-5 % in each modulus and for a change of the bath's
+   chemical potential, from the same adjoint derivatives (:class:`RobustnessRow`).
+
+Not yet here: the margin from the 3D critical point along the most sensitive variable (a
+``gelsheets bifurcation`` of the design), free variables ``chi`` and ``fibre_angle``, and targets at
+an angle to the axes.
+"""
+
+import math
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from fem3d.parameters import PARAMETERS, check_parameter, with_parameter
+from platetheory.curvature import natural_curvature
+from platetheory.errors import NoSolutionError, ParameterError, SolverError
+
+from .scene import Scene
+from .tables import RITZ_CURVATURE_MODEL, ritz_pitchfork, ritz_state
+
+__all__ = ["CurvatureTarget", "FreeVariable", "ReducedDesign", "DesignStep", "RobustnessRow", "Design",
+           "InfeasibleDesign", "design", "DESIGN_PARAMETERS", "REDUCED_MARGIN", "MAX_ITERATIONS",
+           "MAX_RELATIVE_STEP", "ROBUSTNESS_CHANGE", "POTENTIAL_CHANGE", "IMPERFECTION"]
+
+DESIGN_PARAMETERS = tuple(PARAMETERS)
+"""Scene parameters a design may free (:data:`fem3d.parameters.PARAMETERS`, SI)."""
+
+REDUCED_MARGIN = 0.05
+"""Relative distance of the reduced design's natural curvature from the Ritz pitchfork, on the stable side."""
+
+MAX_ITERATIONS = 8
+"""Gauss-Newton steps in 3D before the design is given up (with the history)."""
+
+MAX_RELATIVE_STEP = 0.3
+"""Largest Gauss-Newton step of a variable, as a fraction of its range (a trust region)."""
+
+ROBUSTNESS_CHANGE = 0.05
+"""The relative change of each modulus the robustness rows report."""
+
+IMPERFECTION = 0.02
+"""Seed of the 3D solves of a target that is not a dome (:func:`comparison.solve.solve_scene`): the dome the
+plate reaches first is unstable past the threshold, and the seed leaves it along its lowest mode."""
+
+POTENTIAL_CHANGE = 0.01
+"""The change of the bath's chemical potential the robustness rows report, as a fraction of ``R T``."""
+
+DIRECTIONS = ("x", "y")
+
+
+class InfeasibleDesign(NoSolutionError):
+    """A target no design within the bounds can take: the message names the bound or the limit (exit code 2)."""
+
+    def __init__(self, reason: str):
+        super().__init__(f"infeasible target: {reason}")
+        self.reason = reason
+
+
+@dataclass(frozen=True)
+class CurvatureTarget:
+    """What the plate is to take (SI).
+
+    Attributes
+    ----------
+    kappa_1 : float
+        The principal curvature of larger magnitude (1/m), in the project's sign convention (the
+        appendix-B dome has about -38 1/m).
+    kappa_2 : float or None
+        The smaller one (1/m); None: whatever the design gives. A dome is ``kappa_2 = kappa_1``, a
+        roll ``kappa_2 = 0``.
+    direction : {"x", "y"}
+        The plate axis along which ``kappa_1`` is measured (a roll along x curls about y).
+    tolerance : float
+        Relative tolerance on the curvatures, error bar included, in [1e-3, 0.5].
+    """
+
+    kappa_1: float
+    kappa_2: float | None = None
+    direction: str = "x"
+    tolerance: float = 0.02
+
+    def __post_init__(self):
+        if not (math.isfinite(self.kappa_1) and self.kappa_1 != 0):
+            raise ParameterError("kappa_1", self.kappa_1, "a finite non-zero curvature (1/m)")
+        if self.kappa_2 is not None and not (math.isfinite(self.kappa_2) and abs(self.kappa_2) <= abs(self.kappa_1)):
+            raise ParameterError("kappa_2", self.kappa_2, f"a finite curvature of magnitude at most |kappa_1| = "
+                                                          f"{abs(self.kappa_1):g} 1/m")
+        if self.direction not in DIRECTIONS:
+            raise ParameterError("direction", self.direction, " or ".join(DIRECTIONS))
+        if not 1e-3 <= self.tolerance <= 0.5:
+            raise ParameterError("tolerance", self.tolerance, "a relative tolerance in [1e-3, 0.5]")
+
+    @property
+    def dome(self) -> bool:
+        """A target of two equal curvatures (within the tolerance): a dome, below the pitchfork."""
+        return self.kappa_2 is not None and abs(self.kappa_2 - self.kappa_1) <= self.tolerance * abs(self.kappa_1)
+
+    def components(self) -> tuple[str, ...]:
+        """The tensor components matched: ``kappa_1``'s along the direction, then the other if given."""
+        along, across = ("kappa_xx", "kappa_yy") if self.direction == "x" else ("kappa_yy", "kappa_xx")
+        return (along,) if self.kappa_2 is None else (along, across)
+
+    def values(self) -> tuple[float, ...]:
+        return (self.kappa_1,) if self.kappa_2 is None else (self.kappa_1, self.kappa_2)
+
+
+@dataclass(frozen=True)
+class FreeVariable:
+    """A scene parameter the design may change, with its bounds (SI, ``lo < hi``)."""
+
+    name: str
+    lo: float
+    hi: float
+
+    def __post_init__(self):
+        if self.name not in DESIGN_PARAMETERS:
+            raise ParameterError("free", self.name, f"one of {', '.join(DESIGN_PARAMETERS)}")
+        if not (math.isfinite(self.lo) and math.isfinite(self.hi) and self.lo < self.hi):
+            raise ParameterError(f"free.{self.name}", f"{self.lo}:{self.hi}", "finite bounds LO < HI")
+
+    def clip(self, value: float) -> float:
+        return min(max(value, self.lo), self.hi)
+
+
+@dataclass(frozen=True)
+class ReducedDesign:
+    """The reduced model's design: values of the free variables and what the Ritz plate predicts there.
+
+    ``natural_curvature`` and ``pitchfork`` (1/m, magnitudes) place it against the Ritz threshold;
+    ``margin`` is ``1 - |kappa_o| / pitchfork`` (positive: the sphere side), ``branch`` the Ritz branch.
+    """
+
+    values: dict
+    kappa_1: float
+    kappa_2: float
+    natural_curvature: float
+    pitchfork: float
+    margin: float
+    branch: str
+    wall_time_s: float
+
+
+@dataclass(frozen=True)
+class DesignStep:
+    """One 3D solve of the correction: the variables, the curvatures with their bars, the mesh."""
+
+    values: dict
+    kappa: tuple[float, ...]
+    errors: tuple[float, ...]
+    met: bool
+    dofs: int
+    wall_time_s: float
+
+
+@dataclass(frozen=True)
+class RobustnessRow:
+    """The change of the design's ``kappa_1`` (1/m) for a change of one input, from the adjoint derivatives."""
+
+    change: str
+    delta_kappa_1: float
+
+
+@dataclass(frozen=True)
+class Design:
+    """A designed scene and the evidence that it takes the target.
+
+    Attributes
+    ----------
+    scene : comparison.scene.Scene
+        The base scene with the design's values (what ``--out`` writes).
+    target : CurvatureTarget
+    free : tuple of FreeVariable
+    reduced : ReducedDesign
+    steps : tuple of DesignStep
+        Every 3D solve, the last the reported one.
+    solution : comparison.solve.SceneSolution
+        The last 3D solve.
+    met : bool
+        The target is met within the tolerance, error bar included.
+    stable : bool
+        No unstable direction in any reflection class.
+    self_contact : bool
+    robustness : tuple of RobustnessRow
+    jacobian : ndarray, shape (components, free)
+        ``d curvature / d variable`` at the reported state (1/m per SI unit).
+    wall_time_s : float
+    """
+
+    scene: Scene
+    target: CurvatureTarget
+    free: tuple
+    reduced: ReducedDesign
+    steps: tuple
+    solution: object
+    met: bool
+    stable: bool
+    self_contact: bool
+    robustness: tuple
+    jacobian: np.ndarray
+    wall_time_s: float
+
+    @property
+    def values(self) -> dict:
+        return dict(self.steps[-1].values)
+
+
+def _with_values(scene: Scene, values: dict) -> Scene:
+    plate, bath = scene.plate, scene.bath
+    for name, value in values.items():
+        plate, bath = with_parameter(plate, bath, name, value)
+    return replace(scene, plate=plate, bath=bath)
+
+
+def _ritz(scene: Scene) -> tuple[float, float, float, float, str]:
+    """The Ritz plate's signed ``(kappa_along, kappa_across)``, ``|kappa_o|``, pitchfork, branch.
+
+    The 3D model curves opposite to the natural curvature's sign (the appendix-B dome: kappa_o
+    +69.6, 3D -38.2 1/m); the Ritz model cannot tell the roll's axis, so its larger curvature is
+    put along the target's direction.
+    """
+    kappa_o = natural_curvature(scene.plate, scene.bath, RITZ_CURVATURE_MODEL)
+    state = ritz_state(scene.plate, scene.bath, kappa_o)
+    sign = -math.copysign(1.0, kappa_o)
+    return (sign * float(state.kappa_1), sign * float(state.kappa_2), abs(kappa_o),
+            ritz_pitchfork(scene.plate, scene.bath), str(state.branch))
+
+
+def _reduced(scene: Scene, target: CurvatureTarget, free: tuple) -> ReducedDesign:
+    from scipy.optimize import least_squares
+
+    t0 = time.perf_counter()
+    lo, hi = np.array([f.lo for f in free]), np.array([f.hi for f in free])
+    wanted = np.array(target.values())
+
+    def predicted(z):
+        values = dict(zip((f.name for f in free), lo + z * (hi - lo)))
+        along, across, _, _, _ = _ritz(_with_values(scene, values))
+        return np.array([along, across][:len(wanted)])
+
+    def residual(z):
+        try:
+            return (predicted(z) - wanted) / abs(target.kappa_1)
+        except ParameterError:
+            return np.full(len(wanted), 1e3)
+
+    best = None
+    for start in (0.5, 0.25, 0.75):                                    # further starts only if the first misses
+        fit = least_squares(residual, np.full(len(free), start), bounds=(0.0, 1.0), xtol=1e-10, ftol=1e-12)
+        best = fit if best is None or fit.cost < best.cost else best
+        if np.sqrt(2 * best.cost) <= 0.1 * target.tolerance:
+            break
+    values = {f.name: float(v) for f, v in zip(free, lo + best.x * (hi - lo))}
+    along, across, kappa_o, pitchfork, branch = _ritz(_with_values(scene, values))
+    reached = np.array([along, across][:len(wanted)])
+    miss = np.abs(reached - wanted).max() / abs(target.kappa_1)
+    if miss > target.tolerance:
+        at_bound = [f"{f.name} at its {'lower' if z < 0.5 else 'upper'} bound {f.lo if z < 0.5 else f.hi:g}"
+                    for f, z in zip(free, best.x) if min(z, 1 - z) < 1e-6]
+        raise InfeasibleDesign(f"the reduced (Ritz) model reaches at most {reached[0]:.4g} 1/m against the "
+                               f"target {target.kappa_1:g} within the bounds"
+                               + (f" ({', '.join(at_bound)})" if at_bound else "")
+                               + ": widen the bounds or free another variable")
+    margin = 1 - kappa_o / pitchfork
+    dome = target.kappa_2 is not None and target.dome
+    if dome and margin < REDUCED_MARGIN:
+        raise InfeasibleDesign(f"a dome of {target.kappa_1:g} 1/m needs a natural curvature of {kappa_o:.4g} 1/m, "
+                               f"past the Ritz pitchfork {pitchfork:.4g} 1/m (less than {REDUCED_MARGIN:.0%} below "
+                               "it): the plate would roll instead; ask for a roll, or free the thickness")
+    if not dome and target.kappa_2 is not None and -margin < REDUCED_MARGIN:
+        raise InfeasibleDesign(f"a roll needs a natural curvature past the Ritz pitchfork {pitchfork:.4g} 1/m by "
+                               f"{REDUCED_MARGIN:.0%}; the target's is {kappa_o:.4g} 1/m: below it the plate stays a "
+                               "dome")
+    return ReducedDesign(values, float(along), float(across), float(kappa_o), float(pitchfork), float(margin), branch,
+                         time.perf_counter() - t0)
+
+
+def _check(scene: Scene, target: CurvatureTarget, free) -> tuple:
+    free = tuple(free)
+    if not free:
+        raise ParameterError("free", "none", "at least one free variable NAME=LO:HI")
+    names = [f.name for f in free]
+    if len(set(names)) != len(names):
+        raise ParameterError("free", ", ".join(names), "each variable once")
+    for f in free:
+        check_parameter(scene.plate, f.name)
+        for bound in (f.lo, f.hi):
+            with_parameter(scene.plate, scene.bath, f.name, bound)   # a bound the scene cannot take fails here
+    fibres = any(layer.fibre_direction is not None for layer in scene.plate.layers)
+    if target.kappa_2 is not None and target.kappa_2 * target.kappa_1 < 0 and not fibres:
+        raise InfeasibleDesign("a saddle (kappa_1 kappa_2 < 0) from a bilayer without fibres: its swelling "
+                               "misfit is the same in every direction, so its shapes are domes and rolls; add "
+                               "fibres to a layer")
+    return free
+
+
+def _measured(solution, target: CurvatureTarget) -> tuple[np.ndarray, np.ndarray]:
+    """The state's components along the target's axes and their bars (the principal ones, by magnitude)."""
+    state, errors = solution.state.state, solution.state.estimate.errors
+    tensor = {"kappa_xx": state.curvature.kappa_xx, "kappa_yy": state.curvature.kappa_yy}
+    values = np.array([tensor[c] for c in target.components()])
+    major, minor = sorted(("kappa_1", "kappa_2"), key=lambda q: abs(getattr(state, q)), reverse=True)
+    bars = np.array([errors[major], errors[minor]][:len(values)])
+    return values, bars
+
+
+def _robustness(sensitivity, scene: Scene, along: int) -> tuple:
+    plate, bath = scene.plate, scene.bath
+    d = {name: sensitivity.of(name)[along] for name in sensitivity.parameters}
+    rows = []
+    if "alpha" in d and "bottom_modulus" in d:
+        g_b, alpha = plate.layers[0].shear_modulus, plate.alpha
+        top = d["alpha"] / g_b                                            # d kappa / d G_t at fixed G_b
+        bottom = d["bottom_modulus"] - alpha / g_b * d["alpha"]            # d kappa / d G_b at fixed G_t
+        rows += [RobustnessRow(f"G_b {s:+.0%}", s * g_b * bottom) for s in (ROBUSTNESS_CHANGE, -ROBUSTNESS_CHANGE)]
+        rows += [RobustnessRow(f"G_t {s:+.0%}", s * alpha * g_b * top) for s in (ROBUSTNESS_CHANGE, -ROBUSTNESS_CHANGE)]
+    if "chemical_potential" in d:
+        rt = bath.molar_thermal_energy
+        rows += [RobustnessRow(f"mu_e {s:+.2g} R T", s * rt * d["chemical_potential"])
+                 for s in (POTENTIAL_CHANGE, -POTENTIAL_CHANGE)]
+    return tuple(rows)
+
+
+def design(base_scene: Scene, target: CurvatureTarget, free, progress=None) -> Design:
+    """A plate that takes ``target``: the base scene with the free variables set, verified in 3D.
+
+    Parameters
+    ----------
+    base_scene : comparison.scene.Scene
+        Everything not freed is this scene's; a bilayer (the reduced stage is the Ritz bilayer).
+    target : CurvatureTarget
+    free : sequence of FreeVariable
+        The variables and their bounds.
+    progress : callable, optional
+        Called with each :class:`DesignStep` as the 3D correction goes on.
+
+    Returns
+    -------
+    Design
+
+    Raises
+    ------
+    InfeasibleDesign
+        No design within the bounds (the reason names the bound or the physical limit).
+    platetheory.errors.ParameterError
+        Bad input (a variable that does not apply to the scene, a bound the scene cannot take).
+    platetheory.errors.SolverError
+        The 3D correction did not meet the target in :data:`MAX_ITERATIONS` steps (the history).
+    """
+    from fem3d.sensitivity import curvature_sensitivities
+
+    from .solve import solve_scene
+
+    t0 = time.perf_counter()
+    if not isinstance(target, CurvatureTarget):
+        raise ParameterError("target", target, "a CurvatureTarget")
+    free = _check(base_scene, target, free)
+    if len(base_scene.plate.layers) != 2:
+        raise ParameterError("base_scene", f"a scene of {len(base_scene.plate.layers)} layers",
+                             "a bilayer (the reduced design is the Ritz bilayer)")
+    reduced = _reduced(base_scene, target, free)
+    wanted = np.array(target.values())
+    components = target.components()
+    index = {"kappa_xx": 0, "kappa_yy": 1}
+    tolerance = target.tolerance / 2                                     # the bar leaves room for the error
+    values, steps = dict(reduced.values), []
+    robust_names = tuple(dict.fromkeys([f.name for f in free] + ["alpha", "bottom_modulus", "chemical_potential"]))
+    for _ in range(MAX_ITERATIONS):
+        t_step = time.perf_counter()
+        scene = _with_values(base_scene, values)
+        solution = solve_scene(replace(scene, explicit_mesh=False), tolerance=tolerance,
+                               imperfection=0.0 if target.dome else IMPERFECTION)
+        measured, bars = _measured(solution, target)
+        met = bool(np.all(np.abs(measured - wanted) + bars <= target.tolerance * abs(target.kappa_1)))
+        state = solution.state.state
+        steps.append(DesignStep(dict(values), tuple(float(v) for v in measured), tuple(float(v) for v in bars), met,
+                                state.dofs, time.perf_counter() - t_step))
+        if progress is not None:
+            progress(steps[-1])
+        sensitivity = curvature_sensitivities(state, scene.plate, scene.bath, state.mesh_options,
+                                              robust_names if met else tuple(f.name for f in free))
+        jacobian = np.array([[sensitivity.of(f.name)[index[c]] for f in free] for c in components])
+        if met:
+            return Design(scene, target, free, reduced, tuple(steps), solution, True, bool(state.stable),
+                          bool(state.self_contact), _robustness(sensitivity, scene, index[components[0]]), jacobian,
+                          time.perf_counter() - t0)
+        step = np.linalg.lstsq(jacobian, wanted - measured, rcond=None)[0]
+        span = np.array([f.hi - f.lo for f in free])
+        step *= min(1.0, MAX_RELATIVE_STEP / max(np.max(np.abs(step) / span), 1e-300))
+        new = {f.name: f.clip(float(values[f.name] + s)) for f, s in zip(free, step)}
+        if all(new[f.name] == values[f.name] for f in free):
+            raise InfeasibleDesign(f"the 3D curvature {measured[0]:.4g} 1/m needs "
+                                   + ", ".join(f"{f.name} past its bound" for f in free)
+                                   + f" to reach {target.kappa_1:g} 1/m: widen the bounds")
+        values = new
+    history = "; ".join(f"{s.values} -> {s.kappa}" for s in steps)
+    raise SolverError(f"design: the 3D curvature did not meet the target {target.values()} within "
+                      f"{target.tolerance:g} in {MAX_ITERATIONS} Gauss-Newton steps ({history}); widen the "
+                      "tolerance or free another variable")
