@@ -9,7 +9,7 @@ Each job of the ``gelsheets`` command is one call here, returning a typed result
 - bifurcations of the symmetric branch: :func:`scene_bifurcations` -> :class:`fem3d.bifurcation.BifurcationResult`;
 - the stable-shape atlas: :func:`build_atlas` -> :class:`comparison.atlas.AtlasResult`;
 - the report: :func:`build_report` -> :class:`comparison.report.ReportResult`;
-- a plate that takes a target curvature: :func:`design` -> :class:`~comparison.design.Design`.
+- a plate that takes a target curvature: :func:`design` -> :class:`~comparison.inverse.Design`.
 
 >>> import comparison
 >>> scene = comparison.load_scene("appendix_b")
@@ -31,7 +31,7 @@ _LAZY = {"Scene": ".scene", "load_scene": ".scene", "threshold_calculator": ".ca
          "ThresholdResult": ".calculator", "solve_scene": ".solve", "SceneSolution": ".solve",
          "solve_scene_plate": ".plate", "PlateSceneSolution": ".plate",
          "scene_bifurcations": ".bifurcation", "build_atlas": ".atlas", "build_report": ".report",
-         "design": ".design", "Design": ".design"}
+         "design": ".inverse", "Design": ".inverse"}
 
 
 def __getattr__(name):

@@ -34,7 +34,7 @@ def add_design(subparsers) -> argparse.ArgumentParser:
 
 
 def _free(text: str):
-    from comparison.design import FreeVariable
+    from comparison.inverse import FreeVariable
     from platetheory.errors import ParameterError
 
     name, sep, bounds = text.partition("=")
@@ -47,7 +47,7 @@ def _free(text: str):
 
 def run_design(args: argparse.Namespace) -> dict:
     """Result of ``gelsheets design`` as a dict (the design, every 3D step, stability and robustness)."""
-    from comparison.design import CurvatureTarget, design
+    from comparison.inverse import CurvatureTarget, design
     from comparison.scene import load_scene, scene_to_toml
     from platetheory.files import atomic_write_text
 
@@ -63,7 +63,7 @@ def run_design(args: argparse.Namespace) -> dict:
         "scene": args.scene, "target": {"kappa_1": target.kappa_1, "kappa_2": target.kappa_2,
                                         "direction": target.direction, "tolerance": target.tolerance},
         "met": result.met, "values": {k: float(v) for k, v in result.values.items()},
-        "kappa": list(result.steps[-1].kappa), "kappa_error": list(result.steps[-1].errors),
+        "kappa": list(result.steps[-1].kappa), "kappa_error": list(result.steps[-1].errors), "axis": result.steps[-1].axis,
         "kappa_1": state.kappa_1, "kappa_2": state.kappa_2, "stable": result.stable,
         "negative_directions_by_class": state.negative_directions_by_class, "self_contact": result.self_contact,
         "reduced": {"values": {k: float(v) for k, v in result.reduced.values.items()},
@@ -72,7 +72,8 @@ def run_design(args: argparse.Namespace) -> dict:
                     "margin": result.reduced.margin, "branch": result.reduced.branch,
                     "wall_time_s": result.reduced.wall_time_s},
         "steps": [{"values": {k: float(v) for k, v in s.values.items()}, "kappa": list(s.kappa),
-                   "kappa_error": list(s.errors), "met": s.met, "dofs": s.dofs, "wall_time_s": s.wall_time_s}
+                   "kappa_error": list(s.errors), "met": s.met, "axis": s.axis, "dofs": s.dofs,
+                   "wall_time_s": s.wall_time_s}
                   for s in result.steps],
         "robustness": [{"change": r.change, "delta_kappa_1": float(r.delta_kappa_1)} for r in result.robustness],
         "jacobian": result.jacobian.tolist(), "out": args.out, "wall_time_s": result.wall_time_s}
@@ -91,8 +92,9 @@ def design_text(r: dict) -> str:
              f"{r['reduced']['pitchfork']:.4g} 1/m ({r['reduced']['branch']} branch)"]
     for i, s in enumerate(r["steps"], 1):
         kappa = " / ".join(f"{k:.5g} +- {e:.2g}" for k, e in zip(s["kappa"], s["kappa_error"]))
-        lines.append(f"3D step {i:<3} {', '.join(f'{k} {v:.6g}' for k, v in s['values'].items())}: {kappa} 1/m "
-                     f"({s['dofs']:,} DOFs, {s['wall_time_s']:.1f} s){'  met' if s['met'] else ''}")
+        lines.append(f"3D step {i:<3} {', '.join(f'{k} {v:.6g}' for k, v in s['values'].items())}: {kappa} 1/m, "
+                     f"larger along {s['axis']} ({s['dofs']:,} DOFs, {s['wall_time_s']:.1f} s)"
+                     f"{'  met' if s['met'] else ''}")
     classes = ", ".join(f"{c} {n}" for c, n in (r["negative_directions_by_class"] or {}).items())
     lines += [f"design      {values}: {'meets the target' if r['met'] else 'does not meet the target'}",
               f"stability   {'stable' if r['stable'] else 'UNSTABLE'}: by class {classes}; self-contact "

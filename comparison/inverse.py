@@ -37,6 +37,7 @@ from platetheory.curvature import natural_curvature
 from platetheory.errors import NoSolutionError, ParameterError, SolverError
 
 from .scene import Scene
+from .solve import SceneSolution
 from .tables import RITZ_CURVATURE_MODEL, ritz_pitchfork, ritz_state
 
 __all__ = ["CurvatureTarget", "FreeVariable", "ReducedDesign", "DesignStep", "RobustnessRow", "Design",
@@ -63,7 +64,8 @@ IMPERFECTION = 0.02
 plate reaches first is unstable past the threshold, and the seed leaves it along its lowest mode."""
 
 POTENTIAL_CHANGE = 0.01
-"""The change of the bath's chemical potential the robustness rows report, as a fraction of ``R T``."""
+"""The fall of the bath's chemical potential the robustness rows report, as a fraction of ``R T`` (a poorer
+solvent; above ``mu_e = 0`` the swollen state is not unique)."""
 
 DIRECTIONS = ("x", "y")
 
@@ -89,7 +91,8 @@ class CurvatureTarget:
         The smaller one (1/m); None: whatever the design gives. A dome is ``kappa_2 = kappa_1``, a
         roll ``kappa_2 = 0``.
     direction : {"x", "y"}
-        The plate axis along which ``kappa_1`` is measured (a roll along x curls about y).
+        The plate axis along which ``kappa_1`` lies (a roll along x curls about y). A square or a disk of
+        isotropic layers has no preferred axis: it rolls about either, and the direction is not asked of it.
     tolerance : float
         Relative tolerance on the curvatures, error bar included, in [1e-3, 0.5].
     """
@@ -114,11 +117,6 @@ class CurvatureTarget:
     def dome(self) -> bool:
         """A target of two equal curvatures (within the tolerance): a dome, below the pitchfork."""
         return self.kappa_2 is not None and abs(self.kappa_2 - self.kappa_1) <= self.tolerance * abs(self.kappa_1)
-
-    def components(self) -> tuple[str, ...]:
-        """The tensor components matched: ``kappa_1``'s along the direction, then the other if given."""
-        along, across = ("kappa_xx", "kappa_yy") if self.direction == "x" else ("kappa_yy", "kappa_xx")
-        return (along,) if self.kappa_2 is None else (along, across)
 
     def values(self) -> tuple[float, ...]:
         return (self.kappa_1,) if self.kappa_2 is None else (self.kappa_1, self.kappa_2)
@@ -162,12 +160,14 @@ class ReducedDesign:
 
 @dataclass(frozen=True)
 class DesignStep:
-    """One 3D solve of the correction: the variables, the curvatures with their bars, the mesh."""
+    """One 3D solve of the correction: the variables, the principal curvatures (larger magnitude first) with
+    their bars, whether they meet the target, the axis (``"x"``/``"y"``) of the larger one, the DOFs."""
 
     values: dict
     kappa: tuple[float, ...]
     errors: tuple[float, ...]
     met: bool
+    axis: str
     dofs: int
     wall_time_s: float
 
@@ -201,8 +201,8 @@ class Design:
         No unstable direction in any reflection class.
     self_contact : bool
     robustness : tuple of RobustnessRow
-    jacobian : ndarray, shape (components, free)
-        ``d curvature / d variable`` at the reported state (1/m per SI unit).
+    jacobian : ndarray, shape (targets, free)
+        ``d kappa_i / d variable`` of the principal curvatures matched, at the reported state (1/m per SI unit).
     wall_time_s : float
     """
 
@@ -211,7 +211,7 @@ class Design:
     free: tuple
     reduced: ReducedDesign
     steps: tuple
-    solution: object
+    solution: "SceneSolution"
     met: bool
     stable: bool
     self_contact: bool
@@ -263,16 +263,21 @@ def _reduced(scene: Scene, target: CurvatureTarget, free: tuple) -> ReducedDesig
         except ParameterError:
             return np.full(len(wanted), 1e3)
 
-    best = None
+    fits = []
     for start in (0.5, 0.25, 0.75):                                    # further starts only if the first misses
-        fit = least_squares(residual, np.full(len(free), start), bounds=(0.0, 1.0), xtol=1e-10, ftol=1e-12)
-        best = fit if best is None or fit.cost < best.cost else best
-        if np.sqrt(2 * best.cost) <= 0.1 * target.tolerance:
+        fits.append(least_squares(residual, np.full(len(free), start), bounds=(0.0, 1.0), xtol=1e-10, ftol=1e-12))
+        if np.sqrt(2 * fits[-1].cost) <= 0.1 * target.tolerance:
             break
+    best = min(fits, key=lambda fit: fit.cost)
     values = {f.name: float(v) for f, v in zip(free, lo + best.x * (hi - lo))}
     along, across, kappa_o, pitchfork, branch = _ritz(_with_values(scene, values))
     reached = np.array([along, across][:len(wanted)])
     miss = np.abs(reached - wanted).max() / abs(target.kappa_1)
+    if miss > target.tolerance and target.dome and (branch != "sphere" or 1 - kappa_o / pitchfork < REDUCED_MARGIN):
+        raise InfeasibleDesign(f"a dome of {target.kappa_1:g} 1/m is beyond what the plate holds before it rolls: "
+                               f"the deepest Ritz dome within the bounds is {reached[0]:.4g} 1/m, where its natural "
+                               f"curvature meets the pitchfork ({pitchfork:.4g} 1/m) and past which the plate rolls; "
+                               "ask for a shallower dome, or free the thickness")
     if miss > target.tolerance:
         at_bound = [f"{f.name} at its {'lower' if z < 0.5 else 'upper'} bound {f.lo if z < 0.5 else f.hi:g}"
                     for f, z in zip(free, best.x) if min(z, 1 - z) < 1e-6]
@@ -281,15 +286,15 @@ def _reduced(scene: Scene, target: CurvatureTarget, free: tuple) -> ReducedDesig
                                + (f" ({', '.join(at_bound)})" if at_bound else "")
                                + ": widen the bounds or free another variable")
     margin = 1 - kappa_o / pitchfork
-    dome = target.kappa_2 is not None and target.dome
-    if dome and margin < REDUCED_MARGIN:
+    sphere = target.dome or (target.kappa_2 is None and branch == "sphere")
+    if sphere and margin < REDUCED_MARGIN:
         raise InfeasibleDesign(f"a dome of {target.kappa_1:g} 1/m needs a natural curvature of {kappa_o:.4g} 1/m, "
-                               f"past the Ritz pitchfork {pitchfork:.4g} 1/m (less than {REDUCED_MARGIN:.0%} below "
-                               "it): the plate would roll instead; ask for a roll, or free the thickness")
-    if not dome and target.kappa_2 is not None and -margin < REDUCED_MARGIN:
-        raise InfeasibleDesign(f"a roll needs a natural curvature past the Ritz pitchfork {pitchfork:.4g} 1/m by "
-                               f"{REDUCED_MARGIN:.0%}; the target's is {kappa_o:.4g} 1/m: below it the plate stays a "
-                               "dome")
+                               f"past or within {REDUCED_MARGIN:.0%} of the Ritz pitchfork {pitchfork:.4g} 1/m: the "
+                               "plate would roll, or sit at the threshold; ask for less, or free the thickness")
+    if not sphere and -margin < REDUCED_MARGIN:
+        raise InfeasibleDesign(f"a roll of {target.kappa_1:g} 1/m needs a natural curvature of {kappa_o:.4g} 1/m, "
+                               f"not {REDUCED_MARGIN:.0%} past the Ritz pitchfork {pitchfork:.4g} 1/m: at the "
+                               "threshold the plate may stay a dome; ask for a tighter roll")
     return ReducedDesign(values, float(along), float(across), float(kappa_o), float(pitchfork), float(margin), branch,
                          time.perf_counter() - t0)
 
@@ -313,19 +318,26 @@ def _check(scene: Scene, target: CurvatureTarget, free) -> tuple:
     return free
 
 
-def _measured(solution, target: CurvatureTarget) -> tuple[np.ndarray, np.ndarray]:
-    """The state's components along the target's axes and their bars (the principal ones, by magnitude)."""
+def _preferred_axis(plate) -> bool:
+    """Whether the plate tells x from y: a planform longer along one axis, or fibres. A square or a disk
+    of isotropic layers rolls about either axis alike (the seed picks one), so a direction cannot be asked of it."""
+    fibres = any(layer.fibre_direction is not None for layer in plate.layers)
+    return fibres or not math.isclose(plate.length, plate.width, rel_tol=1e-9)
+
+
+def _measured(solution, target: CurvatureTarget) -> tuple[np.ndarray, np.ndarray, str]:
+    """The state's principal curvatures (larger magnitude first, as many as the target has), their bars,
+    and the axis of the larger one (``"x"`` where the principal direction is within 45 degrees of x)."""
     state, errors = solution.state.state, solution.state.estimate.errors
-    tensor = {"kappa_xx": state.curvature.kappa_xx, "kappa_yy": state.curvature.kappa_yy}
-    values = np.array([tensor[c] for c in target.components()])
     major, minor = sorted(("kappa_1", "kappa_2"), key=lambda q: abs(getattr(state, q)), reverse=True)
+    values = np.array([getattr(state, major), getattr(state, minor)][:len(target.values())])
     bars = np.array([errors[major], errors[minor]][:len(values)])
-    return values, bars
+    return values, bars, "x" if major == "kappa_1" else "y"
 
 
-def _robustness(sensitivity, scene: Scene, along: int) -> tuple:
+def _robustness(sensitivity, scene: Scene) -> tuple:
     plate, bath = scene.plate, scene.bath
-    d = {name: sensitivity.of(name)[along] for name in sensitivity.parameters}
+    d = {name: sensitivity.principal(name)[0] for name in sensitivity.parameters}
     rows = []
     if "alpha" in d and "bottom_modulus" in d:
         g_b, alpha = plate.layers[0].shear_modulus, plate.alpha
@@ -333,10 +345,11 @@ def _robustness(sensitivity, scene: Scene, along: int) -> tuple:
         bottom = d["bottom_modulus"] - alpha / g_b * d["alpha"]            # d kappa / d G_b at fixed G_t
         rows += [RobustnessRow(f"G_b {s:+.0%}", s * g_b * bottom) for s in (ROBUSTNESS_CHANGE, -ROBUSTNESS_CHANGE)]
         rows += [RobustnessRow(f"G_t {s:+.0%}", s * alpha * g_b * top) for s in (ROBUSTNESS_CHANGE, -ROBUSTNESS_CHANGE)]
-    if "chemical_potential" in d:
-        rt = bath.molar_thermal_energy
-        rows += [RobustnessRow(f"mu_e {s:+.2g} R T", s * rt * d["chemical_potential"])
-                 for s in (POTENTIAL_CHANGE, -POTENTIAL_CHANGE)]
+    if "chemical_potential" in d and bath.chemical_potential - POTENTIAL_CHANGE * bath.molar_thermal_energy < 0:
+        # downwards only: a bath above mu_e = 0 (pure solvent) has no unique swollen state
+        change = -POTENTIAL_CHANGE * bath.molar_thermal_energy
+        rows.append(RobustnessRow(f"mu_e {change:+.3g} J/mol ({-POTENTIAL_CHANGE:+.2g} R T)",
+                                  change * d["chemical_potential"]))
     return tuple(rows)
 
 
@@ -379,29 +392,29 @@ def design(base_scene: Scene, target: CurvatureTarget, free, progress=None) -> D
                              "a bilayer (the reduced design is the Ritz bilayer)")
     reduced = _reduced(base_scene, target, free)
     wanted = np.array(target.values())
-    components = target.components()
-    index = {"kappa_xx": 0, "kappa_yy": 1}
     tolerance = target.tolerance / 2                                     # the bar leaves room for the error
     values, steps = dict(reduced.values), []
     robust_names = tuple(dict.fromkeys([f.name for f in free] + ["alpha", "bottom_modulus", "chemical_potential"]))
+    axis_matters = _preferred_axis(base_scene.plate)
     for _ in range(MAX_ITERATIONS):
         t_step = time.perf_counter()
         scene = _with_values(base_scene, values)
         solution = solve_scene(replace(scene, explicit_mesh=False), tolerance=tolerance,
                                imperfection=0.0 if target.dome else IMPERFECTION)
-        measured, bars = _measured(solution, target)
-        met = bool(np.all(np.abs(measured - wanted) + bars <= target.tolerance * abs(target.kappa_1)))
+        measured, bars, axis = _measured(solution, target)
+        met = bool(np.all(np.abs(measured - wanted) + bars <= target.tolerance * abs(target.kappa_1))) and (
+            target.dome or not axis_matters or axis == target.direction)
         state = solution.state.state
         steps.append(DesignStep(dict(values), tuple(float(v) for v in measured), tuple(float(v) for v in bars), met,
-                                state.dofs, time.perf_counter() - t_step))
+                                axis, state.dofs, time.perf_counter() - t_step))
         if progress is not None:
             progress(steps[-1])
         sensitivity = curvature_sensitivities(state, scene.plate, scene.bath, state.mesh_options,
                                               robust_names if met else tuple(f.name for f in free))
-        jacobian = np.array([[sensitivity.of(f.name)[index[c]] for f in free] for c in components])
+        jacobian = np.array([[sensitivity.principal(f.name)[i] for f in free] for i in range(len(wanted))])
         if met:
             return Design(scene, target, free, reduced, tuple(steps), solution, True, bool(state.stable),
-                          bool(state.self_contact), _robustness(sensitivity, scene, index[components[0]]), jacobian,
+                          bool(state.self_contact), _robustness(sensitivity, scene), jacobian,
                           time.perf_counter() - t0)
         step = np.linalg.lstsq(jacobian, wanted - measured, rcond=None)[0]
         span = np.array([f.hi - f.lo for f in free])
