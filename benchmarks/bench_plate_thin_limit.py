@@ -4,7 +4,8 @@ The paper's square (G_b 1e7 Pa, alpha 0.7, beta 0.6, 1 cm) or disk (1 cm diamete
 ``comparison.solve_scene_plate`` (Koiter plate of the drained laminate, default tolerance 1 %) and
 ``comparison.solve_scene`` (3D, the same tolerance, ``--imperfection 0.02`` so that an unstable
 symmetric state is left along its lowest mode, as the plate solve does), each timed in this process
-one after the other. Prints one Markdown row per thickness and, last, a JSON list of the rows.
+one after the other, after one untimed solve of each kind. Prints one Markdown row per thickness and,
+last, a JSON list of the rows.
 
 Usage: ``python benchmarks/bench_plate_thin_limit.py [--planform rectangle|disk]
 [--ratios 0.07 0.05 0.03 0.02 0.01] [--no-3d]`` (about three minutes for the square on two cores).
@@ -30,6 +31,11 @@ def main(argv=None):
     args = parser.parse_args(argv)
     print_header("h/L", "plate major", "plate minor", "plate stable", "rotation (rad)", "plate s",
                  "3D major", "3D minor", "3D mesh", "3D s", "major plate/3D - 1", "3D s / plate s")
+    # one solve of each kind first, untimed: neither side's one-off set-up (imports, caches) lands on a row
+    warm = Scene(bilayer(1e7, 0.7, 0.6, 7e-4, planform=args.planform), explicit_mesh=False)
+    solve_scene_plate(warm)
+    if not args.no_3d:
+        solve_scene(warm, tolerance=0.05)
     rows = []
     for ratio in args.ratios:
         plate = bilayer(1e7, 0.7, 0.6, ratio * 1e-2, planform=args.planform)

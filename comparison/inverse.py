@@ -19,11 +19,13 @@ bounds (:class:`FreeVariable`, any of :data:`DESIGN_PARAMETERS`), and returns a 
    when the 3D curvature meets the target within the tolerance with its error bar included.
 3. **Verified and judged.** The final state's stability in all four reflection classes and its
    self-contact; the change of ``kappa_1`` for +-5 % in each modulus and for a change of the bath's
-   chemical potential, from the same adjoint derivatives (:class:`RobustnessRow`).
+   chemical potential, from the same adjoint derivatives (:class:`RobustnessRow`); the margin from
+   the 3D threshold along the free variable that moves ``kappa_1`` most, the critical point of the
+   symmetric branch located by :func:`comparison.bifurcation.scene_bifurcations` between the design
+   and that variable's bound (:class:`ThresholdMargin`).
 
-Not yet here: the margin from the 3D critical point along the most sensitive variable (a
-``gelsheets bifurcation`` of the design), free variables ``chi`` and ``fibre_angle``, and targets at
-an angle to the axes.
+Not yet here: free variables ``chi`` and ``fibre_angle``, targets at an angle to the axes, bases of
+more than two layers.
 """
 
 import math
@@ -42,7 +44,8 @@ from .tables import RITZ_CURVATURE_MODEL, ritz_pitchfork, ritz_state
 
 __all__ = ["CurvatureTarget", "FreeVariable", "ReducedDesign", "DesignStep", "RobustnessRow", "Design",
            "InfeasibleDesign", "design", "DESIGN_PARAMETERS", "REDUCED_MARGIN", "MAX_ITERATIONS",
-           "MAX_RELATIVE_STEP", "ROBUSTNESS_CHANGE", "POTENTIAL_CHANGE", "IMPERFECTION"]
+           "MAX_RELATIVE_STEP", "ROBUSTNESS_CHANGE", "POTENTIAL_CHANGE", "IMPERFECTION", "ThresholdMargin",
+           "MARGIN_ELEMENTS_PER_SIDE"]
 
 DESIGN_PARAMETERS = tuple(PARAMETERS)
 """Scene parameters a design may free (:data:`fem3d.parameters.PARAMETERS`, SI)."""
@@ -58,6 +61,9 @@ MAX_RELATIVE_STEP = 0.3
 
 ROBUSTNESS_CHANGE = 0.05
 """The relative change of each modulus the robustness rows report."""
+
+MARGIN_ELEMENTS_PER_SIDE = 8
+"""In-plane elements of the margin's bifurcation search (its mesh check adds the discretisation bound)."""
 
 IMPERFECTION = 0.02
 """Seed of the 3D solves of a target that is not a dome (:func:`comparison.solve.solve_scene`): the dome the
@@ -181,6 +187,36 @@ class RobustnessRow:
 
 
 @dataclass(frozen=True)
+class ThresholdMargin:
+    """How far the design is from the 3D threshold along its most sensitive free variable.
+
+    Attributes
+    ----------
+    parameter : str
+    value : float
+        The design's value (SI).
+    searched : (float, float)
+        The range searched: from the design towards the threshold, to the variable's bound.
+    critical : float or None
+        Where the symmetric branch (the dome) changes stability in 3D (SI), with ``error`` its bar
+        (bracket and mesh); None: no crossing in ``searched``, the design is farther than its bound.
+    margin : float
+        ``|critical - value| / |value|`` (or the distance to the bound, at least, when None).
+    message : str
+    wall_time_s : float
+    """
+
+    parameter: str
+    value: float
+    searched: tuple
+    critical: float | None
+    error: float | None
+    margin: float
+    message: str
+    wall_time_s: float
+
+
+@dataclass(frozen=True)
 class Design:
     """A designed scene and the evidence that it takes the target.
 
@@ -201,6 +237,8 @@ class Design:
         No unstable direction in any reflection class.
     self_contact : bool
     robustness : tuple of RobustnessRow
+    margin : ThresholdMargin or None
+        None where not asked (``margin=False``).
     jacobian : ndarray, shape (targets, free)
         ``d kappa_i / d variable`` of the principal curvatures matched, at the reported state (1/m per SI unit).
     wall_time_s : float
@@ -216,6 +254,7 @@ class Design:
     stable: bool
     self_contact: bool
     robustness: tuple
+    margin: ThresholdMargin | None
     jacobian: np.ndarray
     wall_time_s: float
 
@@ -353,7 +392,41 @@ def _robustness(sensitivity, scene: Scene) -> tuple:
     return tuple(rows)
 
 
-def design(base_scene: Scene, target: CurvatureTarget, free, progress=None) -> Design:
+def _threshold_margin(scene: Scene, target: CurvatureTarget, free: tuple, values: dict,
+                      jacobian: np.ndarray) -> ThresholdMargin:
+    """The 3D critical point along the free variable that moves ``kappa_1`` most over its range, searched
+    from the design towards the threshold: where ``|kappa_1|`` grows for a dome, falls for a roll."""
+    from fem3d.options import MeshOptions
+
+    from .bifurcation import scene_bifurcations
+
+    t0 = time.perf_counter()
+    j = int(np.argmax([abs(jacobian[0, i]) * (f.hi - f.lo) for i, f in enumerate(free)]))
+    variable, value = free[j], float(values[free[j].name])
+    deepens = math.copysign(1.0, target.kappa_1) * jacobian[0, j] > 0      # |kappa_1| grows with the variable
+    upwards = deepens if target.dome else not deepens
+    searched = (value, variable.hi) if upwards else (variable.lo, value)
+    coarse = replace(scene, mesh=MeshOptions(elements_per_side=MARGIN_ELEMENTS_PER_SIDE, elements_per_layer=1,
+                                             element=scene.mesh.element, symmetry=scene.mesh.symmetry),
+                     explicit_mesh=True)
+    bound = variable.hi if upwards else variable.lo
+    try:
+        result = scene_bifurcations(coarse, variable.name, searched, tolerance=1e-3, intervals=2)
+    except (ParameterError, SolverError) as exc:
+        return ThresholdMargin(variable.name, value, searched, None, None, abs(bound - value) / abs(value),
+                               f"no 3D crossing between the design and the bound ({exc})", time.perf_counter() - t0)
+    if not result.critical:
+        return ThresholdMargin(variable.name, value, searched, None, None, abs(bound - value) / abs(value),
+                               "no 3D crossing between the design and the bound", time.perf_counter() - t0)
+    nearest = min(result.critical, key=lambda c: abs(c.value - value))
+    return ThresholdMargin(variable.name, value, searched, float(nearest.value), float(nearest.error),
+                           abs(nearest.value - value) / abs(value),
+                           f"the symmetric branch changes stability at {variable.name} {nearest.value:.6g} +- "
+                           f"{nearest.error:.2g} (class {nearest.mode_class}, {MARGIN_ELEMENTS_PER_SIDE} per side "
+                           "with its mesh check)", time.perf_counter() - t0)
+
+
+def design(base_scene: Scene, target: CurvatureTarget, free, progress=None, margin: bool = True) -> Design:
     """A plate that takes ``target``: the base scene with the free variables set, verified in 3D.
 
     Parameters
@@ -365,6 +438,9 @@ def design(base_scene: Scene, target: CurvatureTarget, free, progress=None) -> D
         The variables and their bounds.
     progress : callable, optional
         Called with each :class:`DesignStep` as the 3D correction goes on.
+    margin : bool
+        Locate the 3D threshold along the most sensitive variable (:class:`ThresholdMargin`; a
+        bifurcation search, tens of seconds).
 
     Returns
     -------
@@ -413,8 +489,9 @@ def design(base_scene: Scene, target: CurvatureTarget, free, progress=None) -> D
                                               robust_names if met else tuple(f.name for f in free))
         jacobian = np.array([[sensitivity.principal(f.name)[i] for f in free] for i in range(len(wanted))])
         if met:
+            found = _threshold_margin(scene, target, free, values, jacobian) if margin else None
             return Design(scene, target, free, reduced, tuple(steps), solution, True, bool(state.stable),
-                          bool(state.self_contact), _robustness(sensitivity, scene), jacobian,
+                          bool(state.self_contact), _robustness(sensitivity, scene), found, jacobian,
                           time.perf_counter() - t0)
         step = np.linalg.lstsq(jacobian, wanted - measured, rcond=None)[0]
         span = np.array([f.hi - f.lo for f in free])

@@ -27,6 +27,8 @@ def add_design(subparsers) -> argparse.ArgumentParser:
                         "bottom_modulus, aspect_ratio, fibre_stiffness, chemical_potential")
     p.add_argument("--tol", default="0.02", metavar="REL", help="relative tolerance, error bar included "
                                                                 "(default 0.02)")
+    p.add_argument("--no-margin", action="store_true", help="skip the search of the 3D threshold along the most "
+                                                             "sensitive variable (a bifurcation, tens of seconds)")
     p.add_argument("--out", default=None, metavar="FILE", help="write the design as a scene file for gelsheets solve")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(run=run_design, text=design_text)
@@ -55,7 +57,7 @@ def run_design(args: argparse.Namespace) -> dict:
     target = CurvatureTarget(parse_real("--kappa-1", args.kappa_1, "a curvature (1/m)"),
                              None if args.kappa_2 is None else parse_real("--kappa-2", args.kappa_2, "a curvature (1/m)"),
                              args.direction, parse_real("--tol", args.tol, "a relative tolerance"))
-    result = design(scene, target, [_free(f) for f in args.free])
+    result = design(scene, target, [_free(f) for f in args.free], margin=not args.no_margin)
     if args.out is not None:
         atomic_write_text(args.out, scene_to_toml(result.scene))
     state = result.solution.state.state
@@ -76,6 +78,10 @@ def run_design(args: argparse.Namespace) -> dict:
                    "wall_time_s": s.wall_time_s}
                   for s in result.steps],
         "robustness": [{"change": r.change, "delta_kappa_1": float(r.delta_kappa_1)} for r in result.robustness],
+        "margin": None if result.margin is None else {
+            "parameter": result.margin.parameter, "value": result.margin.value, "searched": list(result.margin.searched),
+            "critical": result.margin.critical, "error": result.margin.error, "margin": result.margin.margin,
+            "message": result.margin.message, "wall_time_s": result.margin.wall_time_s},
         "jacobian": result.jacobian.tolist(), "out": args.out, "wall_time_s": result.wall_time_s}
 
 
@@ -99,6 +105,8 @@ def design_text(r: dict) -> str:
     lines += [f"design      {values}: {'meets the target' if r['met'] else 'does not meet the target'}",
               f"stability   {'stable' if r['stable'] else 'UNSTABLE'}: by class {classes}; self-contact "
               f"{'yes' if r['self_contact'] else 'none'}",
+              ("margin      " + (f"{r['margin']['margin']:.1%} along {r['margin']['parameter']}: "
+                                   f"{r['margin']['message']}" if r["margin"] else "not searched (--no-margin)")),
               "robustness  " + "; ".join(f"{x['change']}: {x['delta_kappa_1']:+.3g} 1/m" for x in r["robustness"])]
     if r["out"]:
         lines.append(f"written     {r['out']} (gelsheets solve {r['out']})")
