@@ -392,10 +392,11 @@ def _robustness(sensitivity, scene: Scene) -> tuple:
     return tuple(rows)
 
 
-def _threshold_margin(scene: Scene, target: CurvatureTarget, free: tuple, values: dict,
-                      jacobian: np.ndarray) -> ThresholdMargin:
+def _threshold_margin(scene: Scene, dome: bool, free: tuple, values: dict, jacobian: np.ndarray,
+                      kappa_1: float) -> ThresholdMargin:
     """The 3D critical point along the free variable that moves ``kappa_1`` most over its range, searched
-    from the design towards the threshold: where ``|kappa_1|`` grows for a dome, falls for a roll."""
+    from the design (a ``dome``, or a roll) towards the threshold: where ``|kappa_1|`` grows for a dome,
+    falls for a roll."""
     from fem3d.options import MeshOptions
 
     from .bifurcation import scene_bifurcations
@@ -403,8 +404,8 @@ def _threshold_margin(scene: Scene, target: CurvatureTarget, free: tuple, values
     t0 = time.perf_counter()
     j = int(np.argmax([abs(jacobian[0, i]) * (f.hi - f.lo) for i, f in enumerate(free)]))
     variable, value = free[j], float(values[free[j].name])
-    deepens = math.copysign(1.0, target.kappa_1) * jacobian[0, j] > 0      # |kappa_1| grows with the variable
-    upwards = deepens if target.dome else not deepens
+    deepens = math.copysign(1.0, kappa_1) * jacobian[0, j] > 0             # |kappa_1| grows with the variable
+    upwards = deepens if dome else not deepens
     searched = (value, variable.hi) if upwards else (variable.lo, value)
     coarse = replace(scene, mesh=MeshOptions(elements_per_side=MARGIN_ELEMENTS_PER_SIDE, elements_per_layer=1,
                                              element=scene.mesh.element, symmetry=scene.mesh.symmetry),
@@ -418,7 +419,10 @@ def _threshold_margin(scene: Scene, target: CurvatureTarget, free: tuple, values
     if not result.critical:
         return ThresholdMargin(variable.name, value, searched, None, None, abs(bound - value) / abs(value),
                                "no 3D crossing between the design and the bound", time.perf_counter() - t0)
-    nearest = min(result.critical, key=lambda c: abs(c.value - value))
+    # the dome's first loss of stability from the end where it is stable: the design's end for a dome,
+    # the bound for a roll (past that crossing, towards the design, the dome is what the plate leaves)
+    stable_end = value if dome else bound
+    nearest = min(result.critical, key=lambda c: abs(c.value - stable_end))
     return ThresholdMargin(variable.name, value, searched, float(nearest.value), float(nearest.error),
                            abs(nearest.value - value) / abs(value),
                            f"the symmetric branch changes stability at {variable.name} {nearest.value:.6g} +- "
@@ -481,6 +485,12 @@ def design(base_scene: Scene, target: CurvatureTarget, free, progress=None, marg
         met = bool(np.all(np.abs(measured - wanted) + bars <= target.tolerance * abs(target.kappa_1))) and (
             target.dome or not axis_matters or axis == target.direction)
         state = solution.state.state
+        if axis_matters and not target.dome and axis != target.direction and \
+                np.all(np.abs(measured - wanted) + bars <= target.tolerance * abs(target.kappa_1)):
+            raise InfeasibleDesign(f"the plate takes {measured[0]:.5g} 1/m, but along {axis}, not {target.direction} "
+                                   f"(with {', '.join(f'{k} {v:.6g}' for k, v in values.items())}): a rectangle rolls "
+                                   "along its long side; ask for that direction, or free "
+                                   "aspect_ratio")
         steps.append(DesignStep(dict(values), tuple(float(v) for v in measured), tuple(float(v) for v in bars), met,
                                 axis, state.dofs, time.perf_counter() - t_step))
         if progress is not None:
@@ -489,7 +499,8 @@ def design(base_scene: Scene, target: CurvatureTarget, free, progress=None, marg
                                               robust_names if met else tuple(f.name for f in free))
         jacobian = np.array([[sensitivity.principal(f.name)[i] for f in free] for i in range(len(wanted))])
         if met:
-            found = _threshold_margin(scene, target, free, values, jacobian) if margin else None
+            dome = target.dome or (target.kappa_2 is None and reduced.branch == "sphere")
+            found = _threshold_margin(scene, dome, free, values, jacobian, target.kappa_1) if margin else None
             return Design(scene, target, free, reduced, tuple(steps), solution, True, bool(state.stable),
                           bool(state.self_contact), _robustness(sensitivity, scene), found, jacobian,
                           time.perf_counter() - t0)

@@ -1,6 +1,7 @@
 """``gelsheets design``: a plate that takes a target curvature, designed reduced-first and verified in 3D."""
 
 import argparse
+import sys
 
 from .common import parse_real
 
@@ -57,7 +58,12 @@ def run_design(args: argparse.Namespace) -> dict:
     target = CurvatureTarget(parse_real("--kappa-1", args.kappa_1, "a curvature (1/m)"),
                              None if args.kappa_2 is None else parse_real("--kappa-2", args.kappa_2, "a curvature (1/m)"),
                              args.direction, parse_real("--tol", args.tol, "a relative tolerance"))
-    result = design(scene, target, [_free(f) for f in args.free], margin=not args.no_margin)
+    def report(step):
+        if not args.json:
+            print(f"gelsheets: 3D step: {step.values} -> {step.kappa} 1/m ({step.dofs:,} DOFs, "
+                  f"{step.wall_time_s:.1f} s){' met' if step.met else ''}", file=sys.stderr, flush=True)
+
+    result = design(scene, target, [_free(f) for f in args.free], progress=report, margin=not args.no_margin)
     if args.out is not None:
         atomic_write_text(args.out, scene_to_toml(result.scene))
     state = result.solution.state.state
