@@ -299,7 +299,9 @@ def _reduced(scene: Scene, target: CurvatureTarget, free: tuple) -> ReducedDesig
     def residual(z):
         try:
             return (predicted(z) - wanted) / abs(target.kappa_1)
-        except ParameterError:
+        except (ParameterError, NoSolutionError):
+            # a trial point the reduced model has no state for (the strip balance without a root):
+            # a residual far above any reachable one steers the fit back; the design itself is checked below
             return np.full(len(wanted), 1e3)
 
     fits = []
