@@ -41,8 +41,8 @@ __all__ = ["CurvatureSensitivity", "curvature_sensitivities", "RELATIVE_STEP"]
 
 #: Central-difference step of the partial derivatives at fixed ``u``, relative to the parameter's value
 #: (to ``R T`` for the chemical potential, whose value may be 0): the residual is smooth in every
-#: parameter, so the truncation error (step squared) and the roundoff (1e-16 over the step) are both
-#: far below the 1e-6 the tests ask.
+#: parameter, so the truncation error (step squared, 1e-10) and the roundoff (1e-16 over the step,
+#: 1e-11) are far below the agreement with whole-solve differences the tests check (2e-5).
 RELATIVE_STEP = 1e-5
 
 _COMPONENTS = ("kappa_xx", "kappa_yy", "kappa_xy")
