@@ -86,8 +86,16 @@ def _check_ex08(g):
     assert all(r.rel_error > 0.5 for r in g["reduced_rows"])
 
 
+def _check_ex09(g):
+    result, target = g["result"], g["target"]
+    # the 3D dome within 2 % of -30 1/m with its bar; the Ritz start alone is 14 % off (measured -25.86)
+    assert result.met and abs(g["kappa"] - target.kappa_1) + g["error"] <= 0.02 * abs(target.kappa_1)
+    assert not result.steps[0].met and len(result.steps) <= 3 and result.stable
+    assert result.jacobian[0, 0] > 0                        # a stiffer top flattens the dome
+
+
 CHECKS = {"ex01": _check_ex01, "ex02": _check_ex02, "ex03": _check_ex03, "ex04": _check_ex04,
-          "ex05": _check_ex05, "ex06": _check_ex06, "ex07": _check_ex07, "ex08": _check_ex08}
+          "ex05": _check_ex05, "ex06": _check_ex06, "ex07": _check_ex07, "ex08": _check_ex08, "ex09": _check_ex09}
 
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=[p.stem for p in EXAMPLES])
