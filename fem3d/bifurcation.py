@@ -86,7 +86,8 @@ from .solve import SteadyState, solve_steady_state
 from .stability import REFLECTION_CLASSES
 
 __all__ = ["PARAMETERS", "BifurcationResult", "CriticalPoint", "BranchPoint", "Branch", "check_parameter",
-           "with_parameter", "parameter_value", "dilated_start", "mode_shape", "locate_bifurcations", "follow_bifurcated_branches"]
+           "with_parameter", "parameter_value", "dilated_start", "mode_shape", "locate_bifurcations",
+           "follow_bifurcated_branches"]
 
 #: Stations of the continuation across the range (intervals).
 DEFAULT_INTERVALS = 6

@@ -1,4 +1,5 @@
-"""Inverse design (comparison.design, comparison.inverse, gelsheets design): reduced first, 3D Gauss-Newton, refusals."""
+"""Inverse design (comparison.design in comparison.inverse, gelsheets design): reduced first, 3D Gauss-Newton,
+refusals."""
 
 import pytest
 

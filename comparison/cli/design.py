@@ -56,7 +56,8 @@ def run_design(args: argparse.Namespace) -> dict:
 
     scene = load_scene(args.scene)
     target = CurvatureTarget(parse_real("--kappa-1", args.kappa_1, "a curvature (1/m)"),
-                             None if args.kappa_2 is None else parse_real("--kappa-2", args.kappa_2, "a curvature (1/m)"),
+                             None if args.kappa_2 is None
+                             else parse_real("--kappa-2", args.kappa_2, "a curvature (1/m)"),
                              args.direction, parse_real("--tol", args.tol, "a relative tolerance"))
     def report(step):
         if not args.json:
@@ -71,7 +72,8 @@ def run_design(args: argparse.Namespace) -> dict:
         "scene": args.scene, "target": {"kappa_1": target.kappa_1, "kappa_2": target.kappa_2,
                                         "direction": target.direction, "tolerance": target.tolerance},
         "met": result.met, "values": {k: float(v) for k, v in result.values.items()},
-        "kappa": list(result.steps[-1].kappa), "kappa_error": list(result.steps[-1].errors), "axis": result.steps[-1].axis,
+        "kappa": list(result.steps[-1].kappa), "kappa_error": list(result.steps[-1].errors),
+        "axis": result.steps[-1].axis,
         "kappa_1": state.kappa_1, "kappa_2": state.kappa_2, "stable": result.stable,
         "negative_directions_by_class": state.negative_directions_by_class, "self_contact": result.self_contact,
         "reduced": {"values": {k: float(v) for k, v in result.reduced.values.items()},
@@ -85,7 +87,8 @@ def run_design(args: argparse.Namespace) -> dict:
                   for s in result.steps],
         "robustness": [{"change": r.change, "delta_kappa_1": float(r.delta_kappa_1)} for r in result.robustness],
         "margin": None if result.margin is None else {
-            "parameter": result.margin.parameter, "value": result.margin.value, "searched": list(result.margin.searched),
+            "parameter": result.margin.parameter, "value": result.margin.value,
+            "searched": list(result.margin.searched),
             "critical": result.margin.critical, "error": result.margin.error, "margin": result.margin.margin,
             "message": result.margin.message, "wall_time_s": result.margin.wall_time_s},
         "jacobian": result.jacobian.tolist(), "out": args.out, "wall_time_s": result.wall_time_s}

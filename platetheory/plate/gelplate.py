@@ -33,7 +33,9 @@ PLATE_QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature")
 
 # continuation steps in the natural curvature from the flat plate: every level follows the same
 # path, so the ladder stays on one branch (Newton from the flat plate straight to the natural
-# curvature reached other unstable symmetric states at h/L 0.03); more steps where Newton fails
+# curvature reached other unstable symmetric states at h/L 0.03); more steps where Newton fails. Two
+# steps reach the states four did (the thin-limit values unchanged) with fewer Hessians (Newton and
+# stability) on the coarsest mesh: 15, 30, 38, 66 against 25, 41, 50, 81 at h/L 0.07, 0.05, 0.03, 0.02
 _CONTINUATION = (2, 16)
 # amplitude of a branch switch, in units of the plate's half-width
 _SWITCH_AMPLITUDE = 0.05
