@@ -15,7 +15,7 @@ def add_design(subparsers) -> argparse.ArgumentParser:
         description="Set the free variables of BASE_SCENE so that the plate takes the target curvature: the "
                     "Ritz bilayer inverted first, then Gauss-Newton steps on 3D solves with adjoint "
                     "sensitivities, until the 3D curvature meets the target within --tol, error bar included. "
-                    "Prints the design, its stability, the robustness of kappa_1 to +-5 %% in each modulus and "
+                    "Prints the design, its stability, the robustness of kappa_1 to +-5 % in each modulus and "
                     "to the bath; an infeasible target ends with exit code 2 and the reason.")
     p.add_argument("scene", metavar="BASE_SCENE", help="a scene TOML file or a built-in name (appendix_b)")
     p.add_argument("--kappa-1", required=True, metavar="K1",
