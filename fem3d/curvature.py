@@ -492,21 +492,19 @@ def held_patch_curvature(problem: "SwellingProblem", u: NDArray[np.float64], rad
     return replace(curv, patch_radius=tuple(float(r) for r in radius))
 
 
-def curvature_tensor_derivative(problem: "SwellingProblem", u: NDArray[np.float64], curvature: SurfaceCurvature,
+def curvature_tensor_derivative(problem: "SwellingProblem", u: NDArray[np.float64], radius: tuple[float, float],
                                 X0: float = 0.0, Y0: float = 0.0, degree: int = 6,
                                 samples: int = 13) -> NDArray[np.float64]:
-    """Derivative of ``(kappa_xx, kappa_yy, kappa_xy)`` of :func:`fit_curvature` (material surface) with
-    respect to the full DOF vector ``u``, shape (3, ndofs), nondimensional.
+    """Derivative of ``(kappa_xx, kappa_yy, kappa_xy)`` of :func:`held_patch_curvature` with respect to the
+    full DOF vector ``u``, shape (3, ndofs), nondimensional.
 
-    The patch is held at the one the fit chose (``curvature.patch_radius``, nondimensional); the fit
-    is then linear in the samples (:func:`_patch_weights`), the samples affine in ``u``
+    On the patch of half-widths ``radius`` (nondimensional: the one a fit chose, its ``patch_radius``)
+    the fit is linear in the samples (:func:`_patch_weights`), the samples affine in ``u``
     (:func:`~fem3d.fields.deformed_points_map`), and only the tensor's algebra in the fitted
     derivatives is nonlinear: its 15 partial derivatives by central differences.
     """
-    if curvature.patch_radius is None:
-        raise ParameterError("curvature", "a curvature without a fit patch", "a fit_curvature result")
     pm = problem.plate_mesh
-    gx, gy, _ = _patch_grid((X0, Y0), curvature.patch_radius, pm.half_extent, samples, pm.planform)
+    gx, gy, _ = _patch_grid((X0, Y0), radius, pm.half_extent, samples, pm.planform)
     X, Y = gx.ravel(), gy.ravel()
     base, M = deformed_points_map(problem, X, Y, np.full_like(X, pm.mid_height))
     W = _patch_weights(gx, gy, (X0, Y0), degree)                                   # (n, 5)

@@ -38,13 +38,19 @@ def deformed_points(problem: "SwellingProblem", u: NDArray[np.float64], X: NDArr
     -------
     ndarray, shape (n, 3)
     """
-    pm = problem.plate_mesh
-    sx = np.where(X < 0, -1.0, 1.0) if pm.quarter else np.ones_like(X)
-    sy = np.where(Y < 0, -1.0, 1.0) if pm.quarter else np.ones_like(Y)
+    sx, sy = _reflections(problem, X, Y)
     disp = field_at(problem, u.reshape(-1, 3), X * sx, Y * sy, np.asarray(Z, dtype=float))
     disp[:, 0] *= sx
     disp[:, 1] *= sy
     return np.column_stack([X, Y, Z]) + disp
+
+
+def _reflections(problem, X, Y):
+    """The signs ``(sx, sy)`` that take material points into a quarter model's quadrant (all 1 on a full one);
+    the same signs take the displacement components ``u_x``, ``u_y`` back out of it."""
+    if not problem.plate_mesh.quarter:
+        return np.ones_like(X), np.ones_like(Y)
+    return np.where(X < 0, -1.0, 1.0), np.where(Y < 0, -1.0, 1.0)
 
 
 _GRIDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -54,9 +60,7 @@ def deformed_points_map(problem: "SwellingProblem", X: NDArray[np.float64], Y: N
                         Z: NDArray[np.float64]) -> tuple[NDArray[np.float64], sparse.csr_matrix]:
     """:func:`deformed_points` as the affine map of the displacement it is: ``(P, M)`` with
     ``deformed_points(problem, u, X, Y, Z) = P + (M @ u).reshape(n, 3)``; ``M`` has shape (3 n, ndofs)."""
-    pm = problem.plate_mesh
-    sx = np.where(X < 0, -1.0, 1.0) if pm.quarter else np.ones_like(X)
-    sy = np.where(Y < 0, -1.0, 1.0) if pm.quarter else np.ones_like(Y)
+    sx, sy = _reflections(problem, X, Y)
     E = interpolation_matrix(problem, X * sx, Y * sy, np.asarray(Z, dtype=float))
     signs = np.column_stack([sx, sy, np.ones_like(X)]).ravel()
     M = sparse.diags(signs) @ sparse.kron(E, sparse.identity(3), format="csr")

@@ -143,8 +143,7 @@ def curvature_sensitivities(state: SteadyState, plate: LayeredPlate, bath: Bath,
     _, tangent = problem.residual_and_tangent(u)
     solve = superlu(tangent)
     radius = tuple(fraction * np.asarray(problem.plate_mesh.half_extent))
-    gradient = curvature_tensor_derivative(problem, u, held_patch_curvature(problem, u, radius, samples=FIT_SAMPLES),
-                                           samples=FIT_SAMPLES)
+    gradient = curvature_tensor_derivative(problem, u, radius, samples=FIT_SAMPLES)
     adjoints = np.column_stack([solve(g[problem.free]) for g in gradient])        # (free, 3)
     values = np.array([parameter_value(plate, bath, n) for n in names])
     derivatives = np.empty((3, len(names)))

@@ -34,7 +34,7 @@ def test_the_curvature_tensor_derivative_is_the_directional_difference_of_the_he
     held = held_patch_curvature(problem, u, radius, samples=FIT_SAMPLES)
     # the held fit is the state's own measure (its patch was not adapted on this dome)
     assert held.kappa_1 * (1 / problem.plate_mesh.length_scale) == pytest.approx(state.curvature.kappa_1, rel=1e-12)
-    gradient = curvature_tensor_derivative(problem, u, held, samples=FIT_SAMPLES)
+    gradient = curvature_tensor_derivative(problem, u, radius, samples=FIT_SAMPLES)
     v = np.zeros_like(u)
     v[problem.free] = np.random.default_rng(1).standard_normal(problem.free.size)
     step = 1e-6

@@ -104,7 +104,6 @@ class KoiterPlate:
         self._grad_local = self._grad[self._function]                       # (L, 2, nel, nqp)
         self._hess_local = self._hess[self._function]                       # (L, 2, 2, nel, nqp)
         self._unit = _E[self._component][:, :, None, None]                  # (L, 3, 1, 1)
-        self._dg = self._grad_local[:, :, None] * self._unit[:, None]       # (L, 2, 3, nel, nqp)
         # what depends on the mesh alone (the Hessian's sparsity, each class's constraints), found once
         # and shared with every copy of another section (a continuation makes one per step)
         self._mesh_cache: dict = {}
@@ -163,20 +162,23 @@ class KoiterPlate:
         sec = self.section
         force = self._s * voigt_times(sec.stretching, strain)
         moment = self._s ** 3 * voigt_times(sec.bending, bend)
-        c, grad, dg = self._component, self._grad_local, self._dg
+        c, grad = self._component, self._grad_local
         de = np.stack([grad[:, 0] * g[0][c], grad[:, 1] * g[1][c],
                        grad[:, 1] * g[0][c] + grad[:, 0] * g[1][c]], axis=1)
-        # dm = dg_1 x g_2 + g_1 x dg_2 with dg_a = grad_a psi e_c: three cross products, not one per DOF
-        units = _E[:, :, None, None]
-        dm = grad[:, 0][:, None] * _cross(units, g[1])[c] + grad[:, 1][:, None] * _cross(g[0], units)[c]
+        dm = self._tangent_cross(0, g[1]) - self._tangent_cross(1, g[0])   # dg_1 x g_2 + g_1 x dg_2
         n_dm = _dot(n, dm)
         p_dm = (dm - n * n_dm[:, None]) / jac
         # c_ab = P phi_ab / J: the normal's variation seen by b_ab
         c_ab = (second - n * b[:, :, None]) / jac
         db = self._hess_local * n[c][:, None, None] + np.einsum("abkeq,Lkeq->Labeq", c_ab, dm)
         dk = np.stack([db[:, 0, 0], db[:, 1, 1], 2 * db[:, 0, 1]], axis=1)
-        return dict(g=g, second=second, jac=jac, n=n, b=b, force=force, moment=moment, dg=dg, de=de, dm=dm,
+        return dict(g=g, second=second, jac=jac, n=n, b=b, force=force, moment=moment, de=de, dm=dm,
                     n_dm=n_dm, p_dm=p_dm, dk=dk)
+
+    def _tangent_cross(self, a: int, vector):
+        """``dg_a x vector`` for every local DOF (L, 3, nel, nqp): ``dg_a = d psi/d x_a e_c`` of DOF ``L``
+        (component ``c``), so three cross products ``e_c x vector`` serve every DOF."""
+        return self._grad_local[:, a][:, None] * _cross(_E[:, :, None, None], vector)[self._component]
 
     def residual(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """Gradient of :meth:`energy` (N, or N m for derivative DOFs)."""
@@ -197,13 +199,14 @@ class KoiterPlate:
         beta = _dot(phi_hat, n)
         c_vec = (phi_hat - n * beta) / jac
         # C . d2m with d2m = dg1_L x dg2_K + dg1_K x dg2_L
-        w2 = _cross(v["dg"][:, 1], c_vec)
+        w2 = self._tangent_cross(1, c_vec)
         # the Hessian is Q + Q^T, Q = sum over the terms of left_L . right_K: the symmetric products
         # (stretching, bending, the normal's curvature term) at half weight, the others whole; one
         # batched product over all of them instead of one einsum per term: 42 ms against 92 at 2,082 DOFs
         left = (self._s * np.einsum("ab,Lbeq->Laeq", sec.stretching / 2, v["de"]),
                 self._s ** 3 * np.einsum("ab,Lbeq->Laeq", sec.bending / 2, v["dk"]),
-                -v["dm"] * (beta / (2 * jac)), mu, v["dg"][:, 0], -(_dot(c_vec, v["dm"]) / jac)[:, None])
+                -v["dm"] * (beta / (2 * jac)), mu, self._grad_local[:, 0][:, None] * self._unit,
+                -(_dot(c_vec, v["dm"]) / jac)[:, None])
         right = (v["de"], v["dk"], v["p_dm"], v["p_dm"], w2, v["n_dm"][:, None])
         nel, size = dx.shape[0], left[0].shape[0]
         k = np.empty((nel, size, size))
