@@ -15,7 +15,7 @@ import math
 import os
 import time
 
-from fem3d.parameters import PARAMETERS, check_parameter, with_parameter
+from fem3d.parameters import PARAMETERS, check_parameter, parameter_unit, with_parameter
 from platetheory.errors import ParameterError
 from platetheory.files import writable_directory
 
@@ -36,8 +36,7 @@ MESH_CHECKS = ("auto", "finer", "coarser", "none")
 def _check(scene, parameter, bounds, tolerance, intervals, mesh_check, figure):
     if not isinstance(scene, Scene):
         raise ParameterError("scene", scene, "a comparison.scene.Scene (comparison.load_scene reads one)")
-    if parameter not in PARAMETERS:
-        raise ParameterError("parameter", parameter, f"one of {', '.join(PARAMETERS)}")
+    parameter_unit(parameter)
     try:
         lo, hi = (float(v) for v in bounds)
     except (TypeError, ValueError):

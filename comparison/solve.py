@@ -373,7 +373,8 @@ def _seeded_branch(scene, tol, mesh, eps, switch_modes, progress):
 
 def solve_scene(scene: Scene, *, tolerance: float | None = None, symmetry: str | None = None,
                 imperfection: float = 0.0, switch_modes: str = "lowest",
-                progress: Callable[[Any], None] | None = None) -> SceneSolution:
+                progress: Callable[[Any], None] | None = None,
+                start: Callable[[Any], Any] | None = None) -> SceneSolution:
     """Solve ``scene`` in 3D with error bars and compare it with every reduced model.
 
     Parameters
@@ -398,6 +399,11 @@ def solve_scene(scene: Scene, *, tolerance: float | None = None, symmetry: str |
     progress : callable, optional
         Called with :class:`fem3d.newton.NewtonProgress` and :class:`fem3d.accuracy.StageProgress`
         records as the solves go on.
+    start : callable, optional
+        A warm start: the displacement (m), shape (n, 3), at dry material points (m), shape (n, 3), of a
+        neighbouring state (:meth:`fem3d.SteadyState.displacement_at`, or
+        :func:`fem3d.bifurcation.dilated_start` of it for a plate of other dimensions). Every mesh starts
+        from it, and the seed is applied only if the state reached is unstable.
 
     Returns
     -------
@@ -424,10 +430,10 @@ def solve_scene(scene: Scene, *, tolerance: float | None = None, symmetry: str |
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        on, start, branch = mesh, {}, None
-        if eps > 0:
-            on, start, branch = _seeded_branch(scene, tol, mesh, eps, switch_modes, progress)
-        accurate = _accurate(scene, tol, on, progress, start)
+        on, first, branch = mesh, {} if start is None else {"start": start}, None
+        if eps > 0 and start is None:
+            on, first, branch = _seeded_branch(scene, tol, mesh, eps, switch_modes, progress)
+        accurate = _accurate(scene, tol, on, progress, first)
         if eps > 0 and not accurate.state.stable:
             # Stable on the first mesh (or switched there) but unstable on the refined one: switch there.
             switch = _switch(scene, accurate.state, eps, switch_modes, progress)

@@ -81,11 +81,12 @@ from .mesh import MeshOptions
 from .meshcheck import check_direction, check_level, in_plane_error, mesh_check as relocate
 from .meshcheck import thickness_error as thickness_part
 from .newton import ConvergenceError
-from .parameters import PARAMETERS, check_parameter, parameter_value, with_parameter  # re-exported: public here too
+from .parameters import (LAYER_PARAMETERS, PARAMETERS, check_parameter, parameter_unit,  # re-exported: public here
+                         parameter_value, with_parameter)
 from .solve import SteadyState, solve_steady_state
 from .stability import REFLECTION_CLASSES
 
-__all__ = ["PARAMETERS", "BifurcationResult", "CriticalPoint", "BranchPoint", "Branch", "check_parameter",
+__all__ = ["PARAMETERS", "LAYER_PARAMETERS", "parameter_unit", "BifurcationResult", "CriticalPoint", "BranchPoint", "Branch", "check_parameter",
            "with_parameter", "parameter_value", "dilated_start", "mode_shape", "locate_bifurcations",
            "follow_bifurcated_branches"]
 

@@ -32,7 +32,7 @@ from platetheory.models import Bath, LayeredPlate
 from .assembly import SwellingProblem
 from .curvature import curvature_tensor_derivative, held_patch_curvature
 from .linsolve import superlu
-from .mesh import plate_mesh
+from .mesh import plate_mesh, quarter_is_exact
 from .options import MeshOptions
 from .parameters import check_parameter, parameter_value, with_parameter
 from .state import FIT_SAMPLES, SteadyState
@@ -40,7 +40,7 @@ from .state import FIT_SAMPLES, SteadyState
 __all__ = ["CurvatureSensitivity", "curvature_sensitivities", "RELATIVE_STEP"]
 
 #: Central-difference step of the partial derivatives at fixed ``u``, relative to the parameter's value
-#: (to ``R T`` for the chemical potential, whose value may be 0): the residual is smooth in every
+#: (to ``R T`` for the chemical potential and to 90 degrees for the fibre angle, whose values may be 0): the residual is smooth in every
 #: parameter, so the truncation error (step squared, 1e-10) and the roundoff (1e-16 over the step,
 #: 1e-11) are far below the agreement with whole-solve differences the tests check (2e-5).
 RELATIVE_STEP = 1e-5
@@ -148,10 +148,15 @@ def curvature_sensitivities(state: SteadyState, plate: LayeredPlate, bath: Bath,
     values = np.array([parameter_value(plate, bath, n) for n in names])
     derivatives = np.empty((3, len(names)))
     for j, (name, value) in enumerate(zip(names, values)):
-        delta = RELATIVE_STEP * (bath.molar_thermal_energy if name == "chemical_potential" else abs(value))
+        scale = {"chemical_potential": bath.molar_thermal_energy, "fibre_angle": 90.0}.get(name, abs(value))
+        delta = RELATIVE_STEP * scale
         sides = []
         for sign in (1.0, -1.0):
             p, b = with_parameter(plate, bath, name, value + sign * delta)
+            if problem.plate_mesh.quarter and not quarter_is_exact(p):
+                raise ParameterError(name, value, "a change that keeps the state's quarter symmetry (a fibre "
+                                                  "turned off the axes breaks it: solve the full plate, symmetry "
+                                                  "'full')")
             pm = plate_mesh(p, mesh)
             if pm.mesh.p.shape != problem.plate_mesh.mesh.p.shape or pm.length_scale != ell:
                 raise ParameterError(name, value, "a parameter whose change keeps the mesh and its length scale")

@@ -20,7 +20,7 @@ import fem3d.bifurcation as bifurcation
 from fem3d.bifurcation import dilated_start, follow_bifurcated_branches, locate_bifurcations
 from fem3d.branches import switch_branch
 from fem3d.crossings import count_crossings, separate_crossings
-from fem3d.parameters import with_parameter
+from fem3d.parameters import parameter_value, with_parameter
 from platetheory.errors import ParameterError
 from platetheory.models import Bath, GelLayer, LayeredPlate
 
@@ -168,6 +168,23 @@ def test_with_parameter_maps_the_scene():
     assert [x.fibre_stiffness for x in p.layers] == [0.0, 3.0]
 
 
+def test_layer_parameters_and_the_fibre_angle_map_the_scene():
+    plate, bath = TRILAYER, Bath()
+    p = with_parameter(plate, bath, "chi_3", 0.55)[0]
+    assert [x.chi for x in p.layers] == [0.4, 0.4, 0.55] and parameter_value(p, bath, "chi_3") == 0.55
+    p = with_parameter(plate, bath, "shear_modulus_2", 4e6)[0]
+    assert [x.shear_modulus for x in p.layers] == [1e7, 4e6, 7e6]
+    crossed = LayeredPlate((GelLayer(1e7, 0.4, 0.5, (1.0, 0.0, 0.0), 2.0), GelLayer(7e6, 0.4, 0.5, (0.0, 1.0, 0.0), 2.0)))
+    assert parameter_value(crossed, bath, "fibre_angle") == 0.0
+    turned = with_parameter(crossed, bath, "fibre_angle", 30.0)[0]
+    # the lowest fibred layer is turned to 30 degrees and the other keeps its right angle to it
+    np.testing.assert_allclose([x.fibre_direction for x in turned.layers],
+                               [(math.sqrt(3) / 2, 0.5, 0.0), (-0.5, math.sqrt(3) / 2, 0.0)], atol=1e-15)
+    assert parameter_value(turned, bath, "fibre_angle") == pytest.approx(30.0, abs=1e-12)
+    # along an axis the turned fibres are exactly on it, so the quarter model still applies
+    assert with_parameter(turned, bath, "fibre_angle", 90.0)[0].layers[0].fibre_direction == (0.0, 1.0, 0.0)
+
+
 TRILAYER = LayeredPlate((GelLayer(1e7, 0.4, 0.3), GelLayer(5e6, 0.4, 0.3), GelLayer(7e6, 0.4, 0.4)))
 
 
@@ -180,6 +197,12 @@ TRILAYER = LayeredPlate((GelLayer(1e7, 0.4, 0.3), GelLayer(5e6, 0.4, 0.3), GelLa
     (paper_plate(1e7, 0.7), "aspect_ratio", 0.01, "aspect_ratio"),
     (paper_plate(1e7, 0.7), "bottom_modulus", 2e10, "bottom_modulus"),
     (paper_plate(1e7, 0.7), "alpha", math.nan, "alpha"),
+    (TRILAYER, "chi_4", 0.5, "chi_1 to chi_3"),
+    (TRILAYER, "chi_2", 2.0, "chi_2"),
+    (paper_plate(1e7, 0.7), "fibre_angle", 10.0, "in-plane fibres"),
+    (LayeredPlate((GelLayer(1e7, 0.4, 0.5, (0.0, 0.0, 1.0), 2.0), GelLayer(7e6, 0.4, 0.5))), "fibre_angle", 10.0,
+     "plate's plane"),
+    (paper_plate(1e5, 0.7, fibres=("top",)), "fibre_angle", 200.0, "fibre_angle"),
 ])
 def test_with_parameter_errors_name_the_parameter(plate, name, value, match):
     with pytest.raises(ParameterError, match=match):

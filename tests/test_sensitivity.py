@@ -44,21 +44,47 @@ def test_the_curvature_tensor_derivative_is_the_directional_difference_of_the_he
     np.testing.assert_allclose(gradient[:2] @ v, fd, rtol=1e-7)
 
 
-@pytest.mark.parametrize("name", ["alpha", "thickness", "aspect_ratio", "chemical_potential"])
-def test_adjoint_sensitivities_are_the_finite_differences_of_whole_solves(dome, name):
-    plate, bath, state = dome
-    s = curvature_sensitivities(state, plate, bath, MESH, (name,))
+@pytest.fixture(scope="module")
+def oblique():
+    """Top fibres at 30 degrees: no mirror symmetry, the full plate, a curvature tensor with all three parts."""
+    plate, bath = bilayer(1e6, 0.7, 0.6, 7e-4, top_fibres=(np.cos(np.pi / 6), 0.5, 0.0), fibre_stiffness=2.0), Bath()
+    return plate, bath, solve_steady_state(plate, bath, MESH, stability=False)
+
+
+def _check_against_whole_solves(scene, name, mesh=MESH):
+    plate, bath, state = scene
+    s = curvature_sensitivities(state, plate, bath, mesh, (name,))
     assert s.adjoint_solves == 3 and s.values[0] == parameter_value(plate, bath, name)
     np.testing.assert_allclose(s.curvature, _tensor(state), rtol=1e-12, atol=1e-9)
     value = s.values[0]
-    delta = 1e-4 * (bath.molar_thermal_energy if name == "chemical_potential" else value)
+    delta = 1e-4 * {"chemical_potential": bath.molar_thermal_energy, "fibre_angle": 90.0}.get(name, value)
     ends = []
     for sign in (1, -1):
         p, b = with_parameter(plate, bath, name, value + sign * delta)
-        ends.append(_tensor(solve_steady_state(p, b, MESH, stability=False, start=state.displacement_at, xtol=1e-12)))
+        ends.append(_tensor(solve_steady_state(p, b, mesh, stability=False, start=state.displacement_at, xtol=1e-12)))
     fd = (ends[0] - ends[1]) / (2 * delta)
-    # measured: 1e-8 relative (4.8e-6 for the chemical potential, whose solves end at a larger roundoff)
+    # measured: 6e-9 to 1.2e-7 relative (4.5e-6 for the chemical potential, whose solves end at a larger roundoff)
     assert np.abs(s.of(name) - fd).max() <= 2e-5 * np.abs(fd).max()
+    return s
+
+
+@pytest.mark.parametrize("name", ["alpha", "beta", "thickness", "aspect_ratio", "bottom_modulus", "chemical_potential",
+                                  "chi_1", "chi_2", "shear_modulus_2"])
+def test_adjoint_sensitivities_are_the_finite_differences_of_whole_solves(dome, name):
+    _check_against_whole_solves(dome, name)
+
+
+@pytest.mark.parametrize("name", ["fibre_angle", "fibre_stiffness"])
+def test_fibre_sensitivities_are_the_finite_differences_of_whole_solves(oblique, name):
+    s = _check_against_whole_solves(oblique, name)
+    assert abs(s.of(name)[2]) > 1e-3 * abs(s.of(name)).max()          # the twist part is there, and checked
+
+
+def test_a_fibre_turned_off_the_axes_of_a_quarter_model_is_refused():
+    plate, bath = bilayer(1e6, 0.7, 0.6, 7e-4, top_fibres=(1.0, 0.0, 0.0), fibre_stiffness=2.0), Bath()
+    state = solve_steady_state(plate, bath, MESH, stability=False)
+    with pytest.raises(ParameterError, match="fibre_angle.*quarter symmetry"):
+        curvature_sensitivities(state, plate, bath, MESH, ("fibre_angle",))
 
 
 def test_a_dome_changes_its_principal_curvatures_alike_and_a_longer_plate_unequally(dome):

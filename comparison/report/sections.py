@@ -18,6 +18,7 @@ from .. import audit, rows as row_io, tables
 from ..atlas.page import atlas_section
 from ..paper import K_REFERENCE, K_REFERENCE_UNCERTAINTY
 from .answers import answers_section, audit_totals_section
+from .designs import designs_section
 from .context import ReportContext, Section
 from .markup import code, details, paragraph, percent, with_percent
 from .method import accuracy, mesh_sentence, method_section, quick_accuracy
@@ -137,8 +138,8 @@ def files_section(context) -> Section:
 
 SECTIONS: list[Callable[[ReportContext], Section | None]] = [
     answers_section, audit_totals_section, summary_section, atlas_report_section, method_section, figures_section,
-    disagreements_section, audit_section, work_precision_section, all_rows_section, fem_results_section,
-    files_section]
+    disagreements_section, audit_section, work_precision_section, designs_section, all_rows_section,
+    fem_results_section, files_section]
 """The page's sections in order: functions ``section(context) -> Section or None`` (None: left out).
 
 The first is the page's lead (what a reader sees without scrolling): the question and the answer."""
