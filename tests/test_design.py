@@ -1,12 +1,16 @@
 """Inverse design (comparison.design in comparison.inverse, gelsheets design): reduced first, 3D Gauss-Newton,
 refusals."""
 
+import pathlib
+
 import pytest
 
 from comparison.inverse import CurvatureTarget, FreeVariable, InfeasibleDesign, reduced_design
 from comparison.scene import load_scene
 from platetheory.errors import ParameterError
 from tests.conftest import run_cli, run_cli_json
+
+ROOT = pathlib.Path(__file__).parent.parent
 
 
 def test_the_reduced_design_inverts_the_ritz_plate_on_the_stable_side():
@@ -160,3 +164,36 @@ def test_a_three_layer_dome_and_a_roll_at_45_degrees_are_designed_in_3d(name):
     tol = target.tolerance * abs(target.kappa_1)
     assert r.met and r.stable and not r.self_contact
     assert all(abs(k - w) + e <= tol for k, w, e in zip(r.steps[-1].kappa, target.values(), r.steps[-1].errors))
+
+
+def _documented_designs():
+    """Each ``gelsheets design`` command of docs/design.md's worked examples, as (scene, target, free)."""
+    import re
+    import shlex
+
+    text = (ROOT / "docs" / "design.md").read_text()
+    commands = [c for block in re.findall(r"```console\n(.*?)```", text, flags=re.S)
+                for c in block.replace("\\\n", " ").splitlines() if c.startswith("gelsheets design")]
+    out = []
+    for command in commands:
+        words = shlex.split(command)[2:]
+        options = dict(zip(words[1::2], words[2::2]))
+        frees = [w for flag, w in zip(words[1::2], words[2::2]) if flag == "--free"]
+        direction = options.get("--direction", "x")
+        target = CurvatureTarget(float(options["--kappa-1"]),
+                                 float(options["--kappa-2"]) if "--kappa-2" in options else None,
+                                 direction if direction in ("x", "y") else float(direction))
+        free = tuple(FreeVariable(n, *map(float, b.split(":"))) for n, b in (f.split("=") for f in frees))
+        out.append((words[0], target, free))
+    return out
+
+
+def test_the_documented_designs_have_their_base_scenes_and_reduced_designs():
+    from comparison.inverse.problem import check_design
+
+    designs = _documented_designs()
+    assert len(designs) == 9                     # the first block's dome and the eight worked examples
+    for path, target, free in designs:
+        scene = load_scene(str(ROOT / path) if path.endswith(".toml") else path)
+        r = reduced_design(scene, target, check_design(scene, target, free))
+        assert r.kappa_1 == pytest.approx(target.kappa_1, rel=target.tolerance), path

@@ -11,7 +11,7 @@ import json
 import os
 
 from .context import Section
-from .markup import code, paragraph
+from .markup import code, paragraph, with_percent
 
 __all__ = ["DesignRow", "design_rows", "designs_section", "DESIGN_DIRECTORY"]
 
@@ -52,7 +52,15 @@ def _row(name: str, r: dict) -> DesignRow:
     direction = t["direction"] if isinstance(t["direction"], str) else f"{t['direction']:g} deg"
     target = f"{t['kappa_1']:g}" + ("" if t["kappa_2"] is None else f" / {t['kappa_2']:g}") + f" along {direction}"
     achieved = ", ".join(f"{q} {k:.5g} +- {e:.2g}" for q, k, e in zip(r["matched"], r["kappa"], r["kappa_error"]))
-    note = "not searched" if margin is None else margin["message"]
+    if margin is None:
+        note = "not searched"
+    elif margin["margin"] is None:
+        note = "none: the fibres choose the roll"
+    elif margin["critical"] is None:
+        lo, hi = margin["searched"]
+        note = f"no crossing of the symmetric branch in {margin['parameter']} {lo:.4g}-{hi:.4g}: at least this"
+    else:
+        note = f"{margin['parameter']} {margin['critical']:.5g} +- {margin['error']:.2g} (3D critical point)"
     return DesignRow(name, os.path.basename(str(r["scene"])), target,
                      f"{_values(r['reduced']['values'])} ({r['reduced']['model']})", _values(r["values"]), achieved,
                      bool(r["met"]), bool(r["stable"]), bool(r["self_contact"]),
@@ -96,8 +104,9 @@ def designs_section(context) -> Section:
                      "Gauss-Newton steps on 3D solves with adjoint sensitivities (steps: 3D solves). achieved: the "
                      "curvatures matched (along/across the target's direction and the twist between them on a plate "
                      "with a preferred direction, else the principal ones), 1/m. margin: relative distance of the "
-                     "design from the 3D threshold along its most sensitive free variable. Shaded: the target is "
+                     "design from the 3D threshold along its most sensitive free variable, in percent. Shaded: the target is "
                      "not met, or the design is unstable or touches itself.")
-    table = row_io.to_html(rows, flagged=lambda r: not (r.met and r.stable and not r.self_contact))
+    table = row_io.to_html(with_percent(rows, ("margin",)),
+                           flagged=lambda r: not (r.met and r.stable and not r.self_contact))
     return Section("Designs: target curvatures and the plates that take them", text + table + how + skipped,
                    "designs")
