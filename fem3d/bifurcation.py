@@ -81,12 +81,12 @@ from .mesh import MeshOptions
 from .meshcheck import check_direction, check_level, in_plane_error, mesh_check as relocate
 from .meshcheck import thickness_error as thickness_part
 from .newton import ConvergenceError
-from .parameters import (LAYER_PARAMETERS, PARAMETERS, check_parameter, parameter_unit,  # re-exported: public here
-                         parameter_value, with_parameter)
+from .parameters import (LAYER_PARAMETERS, PARAMETERS, axial_angle, check_parameter,  # re-exported: public here
+                         parameter_unit, parameter_value, with_parameter)
 from .solve import SteadyState, solve_steady_state
 from .stability import REFLECTION_CLASSES
 
-__all__ = ["PARAMETERS", "LAYER_PARAMETERS", "parameter_unit", "BifurcationResult", "CriticalPoint", "BranchPoint", "Branch", "check_parameter",
+__all__ = ["PARAMETERS", "LAYER_PARAMETERS", "parameter_unit", "axial_angle", "BifurcationResult", "CriticalPoint", "BranchPoint", "Branch", "check_parameter",
            "with_parameter", "parameter_value", "dilated_start", "mode_shape", "locate_bifurcations",
            "follow_bifurcated_branches"]
 

@@ -16,7 +16,7 @@ from platetheory.errors import ParameterError
 from platetheory.models import Bath, LayeredPlate, check_real
 
 __all__ = ["PARAMETERS", "LAYER_PARAMETERS", "check_parameter", "with_parameter", "parameter_value",
-           "parameter_unit"]
+           "parameter_unit", "axial_angle"]
 
 #: Scene parameters a bifurcation can be searched in, with their units. ``NAME_<i>`` stands for one
 #: parameter per layer (:data:`LAYER_PARAMETERS`), ``i`` its place from the bottom: ``chi_2`` is the
@@ -64,10 +64,19 @@ def _fibred(plate: LayeredPlate) -> list[int]:
     return [i for i, layer in enumerate(plate.layers) if layer.fibre_direction is not None]
 
 
-def _fibre_angle(direction: tuple) -> float:
-    """The in-plane fibre direction's angle from x (degrees, in (-90, 90]: ``e`` and ``-e`` are one fibre)."""
-    angle = math.degrees(math.atan2(direction[1], direction[0]))
+def axial_angle(degrees: float) -> float:
+    """The angle of a line (an axis: ``e`` and ``-e`` are one) in (-90, 90] degrees.
+
+    >>> axial_angle(135.0), axial_angle(-90.0), axial_angle(270.0)
+    (-45.0, 90.0, 90.0)
+    """
+    angle = math.fmod(degrees, 180.0)
     return angle - 180.0 if angle > 90.0 else angle + 180.0 if angle <= -90.0 else angle
+
+
+def _fibre_angle(direction: tuple) -> float:
+    """The in-plane fibre direction's angle from x (degrees, in (-90, 90])."""
+    return axial_angle(math.degrees(math.atan2(direction[1], direction[0])))
 
 
 def check_parameter(plate: LayeredPlate, name: str) -> None:

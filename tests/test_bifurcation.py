@@ -174,7 +174,8 @@ def test_layer_parameters_and_the_fibre_angle_map_the_scene():
     assert [x.chi for x in p.layers] == [0.4, 0.4, 0.55] and parameter_value(p, bath, "chi_3") == 0.55
     p = with_parameter(plate, bath, "shear_modulus_2", 4e6)[0]
     assert [x.shear_modulus for x in p.layers] == [1e7, 4e6, 7e6]
-    crossed = LayeredPlate((GelLayer(1e7, 0.4, 0.5, (1.0, 0.0, 0.0), 2.0), GelLayer(7e6, 0.4, 0.5, (0.0, 1.0, 0.0), 2.0)))
+    crossed = LayeredPlate((GelLayer(1e7, 0.4, 0.5, (1.0, 0.0, 0.0), 2.0),
+                            GelLayer(7e6, 0.4, 0.5, (0.0, 1.0, 0.0), 2.0)))
     assert parameter_value(crossed, bath, "fibre_angle") == 0.0
     turned = with_parameter(crossed, bath, "fibre_angle", 30.0)[0]
     # the lowest fibred layer is turned to 30 degrees and the other keeps its right angle to it

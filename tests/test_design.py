@@ -71,7 +71,8 @@ def test_an_infeasible_target_is_refused_with_its_reason(args, reason):
 
 
 def test_design_input_errors_name_the_option():
-    for free, name in (("alpha", "--free"), ("alpha=0.9:0.5", "free.alpha"), ("chi=0.3:0.5", "free"), ("chi_3=0.3:0.5", "chi_3"),
+    for free, name in (("alpha", "--free"), ("alpha=0.9:0.5", "free.alpha"), ("chi=0.3:0.5", "free"),
+                       ("chi_3=0.3:0.5", "chi_3"),
                        ("fibre_stiffness=1:10", "fibre_stiffness")):
         run = run_cli("design", "appendix_b", "--kappa-1", "-30", "--free", free)
         assert run.returncode == 2 and name in run.stderr, run.stderr

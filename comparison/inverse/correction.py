@@ -7,14 +7,15 @@ from dataclasses import replace
 
 import numpy as np
 
+from fem3d.parameters import axial_angle
 from platetheory.errors import ParameterError, SolverError
 
 from .problem import (CurvatureTarget, Design, DesignStep, InfeasibleDesign, RobustnessRow, ThresholdMargin,
                       check_design, fibred, oriented, with_values)
 from .reduced import reduced_design
 
-__all__ = ["design", "CENTRED", "MAX_ITERATIONS", "MAX_RELATIVE_STEP", "ROBUSTNESS_CHANGE", "POTENTIAL_CHANGE", "IMPERFECTION",
-           "MARGIN_ELEMENTS_PER_SIDE"]
+__all__ = ["design", "CENTRED", "MAX_ITERATIONS", "MAX_RELATIVE_STEP", "ROBUSTNESS_CHANGE", "POTENTIAL_CHANGE",
+           "IMPERFECTION", "MARGIN_ELEMENTS_PER_SIDE"]
 
 MAX_ITERATIONS = 8
 """Gauss-Newton steps in 3D before the design is given up (with the history)."""
@@ -52,8 +53,7 @@ def _major_angle(tensor) -> float:
     kxx, kyy, kxy = tensor
     values, vectors = np.linalg.eigh(np.array([[kxx, kxy], [kxy, kyy]]))
     v = vectors[:, int(np.argmax(np.abs(values)))]
-    angle = round(math.degrees(math.atan2(v[1], v[0])), 9)       # -89.999999999 is the y axis, 90
-    return angle - 180.0 if angle > 90.0 else angle + 180.0 if angle <= -90.0 else angle
+    return axial_angle(round(math.degrees(math.atan2(v[1], v[0])), 9))     # -89.999999999 is the y axis, 90
 
 
 class _Matched:

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fem3d.parameters import PARAMETERS, check_parameter, with_parameter
+from fem3d.parameters import PARAMETERS, axial_angle, check_parameter, parameter_unit, with_parameter
 from platetheory.errors import NoSolutionError, ParameterError
 
 from ..scene import Scene
@@ -31,12 +31,6 @@ class InfeasibleDesign(NoSolutionError):
     def __init__(self, reason: str):
         super().__init__(f"infeasible target: {reason}")
         self.reason = reason
-
-
-def _axial(angle: float) -> float:
-    """An angle of a line (degrees) in (-90, 90]."""
-    angle = math.fmod(angle, 180.0)
-    return angle - 180.0 if angle > 90.0 else angle + 180.0 if angle <= -90.0 else angle
 
 
 @dataclass(frozen=True)
@@ -81,7 +75,7 @@ class CurvatureTarget:
     @property
     def angle(self) -> float:
         """The direction of ``kappa_1`` from x (degrees, in (-90, 90])."""
-        return AXES[self.direction] if isinstance(self.direction, str) else _axial(float(self.direction))
+        return AXES[self.direction] if isinstance(self.direction, str) else axial_angle(float(self.direction))
 
     @property
     def on_axis(self) -> bool:
@@ -106,8 +100,6 @@ class FreeVariable:
     hi: float
 
     def __post_init__(self):
-        from fem3d.parameters import parameter_unit
-
         try:
             parameter_unit(self.name)
         except ParameterError:

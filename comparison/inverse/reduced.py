@@ -20,13 +20,14 @@ import time
 
 import numpy as np
 
+from fem3d.parameters import axial_angle
 from platetheory.curvature import drained_moduli, natural_curvature, strip_curvature
 from platetheory.errors import NoSolutionError, ParameterError
 from platetheory.ritz import pitchfork_curvature, ritz_curvatures, stretching_coefficient
 from platetheory.swelling import fibre_free_swelling
 
 from ..tables import RITZ_CURVATURE_MODEL, ritz_pitchfork, ritz_state
-from .problem import CurvatureTarget, InfeasibleDesign, ReducedDesign, _axial, fibred, with_values
+from .problem import CurvatureTarget, InfeasibleDesign, ReducedDesign, fibred, with_values
 
 __all__ = ["reduced_design", "reduced_curvatures", "REDUCED_MARGIN", "FIBRE_MODEL", "RITZ_MODEL"]
 
@@ -71,7 +72,7 @@ def fibre_angle(plate) -> float:
     ParameterError
         Named ``fibre_direction``: fibres out of the plane, or not parallel in every layer.
     """
-    angles = {round(_axial(math.degrees(math.atan2(x.fibre_direction[1], x.fibre_direction[0]))), 9)
+    angles = {round(axial_angle(math.degrees(math.atan2(x.fibre_direction[1], x.fibre_direction[0]))), 9)
               for x in plate.layers if x.has_fibres}
     if len(angles) != 1 or any(x.fibre_direction[2] != 0 for x in plate.layers if x.has_fibres):
         raise ParameterError("fibre_direction", [x.fibre_direction for x in plate.layers if x.has_fibres],
@@ -134,8 +135,8 @@ def reduced_curvatures(scene, angle: float) -> tuple[float, float, float, float 
         along, across, kappa_o, pitchfork, branch = _ritz(scene)
         return along, across, kappa_o, pitchfork, branch, RITZ_MODEL
     par, perp, fibres, along = _fibre_strip(scene)
-    roll, big = (fibres, par) if along else (_axial(fibres + 90.0), perp)
-    if abs(_axial(roll - angle)) > 1e-6:
+    roll, big = (fibres, par) if along else (axial_angle(fibres + 90.0), perp)
+    if abs(axial_angle(roll - angle)) > 1e-6:
         raise InfeasibleDesign(f"the fibres at {fibres:g} degrees roll the plate along {roll:g} degrees (the "
                                f"directional strip: {par:.4g} 1/m along them, {perp:.4g} across), not along "
                                f"{angle:g}: free fibre_angle, or ask for {roll:g} degrees")
@@ -147,7 +148,7 @@ def _fibre_direction(scene, target: CurvatureTarget, free: tuple) -> dict:
     if not (fibred(scene.plate) and "fibre_angle" in [f.name for f in free]):
         return {}
     *_, along = _fibre_strip(scene)
-    wanted = target.angle if along else _axial(target.angle + 90.0)
+    wanted = target.angle if along else axial_angle(target.angle + 90.0)
     bounds = next(f for f in free if f.name == "fibre_angle")
     for candidate in (wanted, wanted - 180.0, wanted + 180.0):
         if bounds.lo <= candidate <= bounds.hi:
@@ -209,10 +210,12 @@ def reduced_design(scene, target: CurvatureTarget, free: tuple) -> ReducedDesign
     miss = np.abs(reached - wanted).max() / abs(target.kappa_1)
     near_pitchfork = pitchfork is not None and (branch != "sphere" or 1 - kappa_o / pitchfork < REDUCED_MARGIN)
     if miss > target.tolerance and target.dome and near_pitchfork:
+        closest = ", ".join(f"{k} {v:.4g}" for k, v in values.items())
         raise InfeasibleDesign(f"a dome of {target.kappa_1:g} 1/m is beyond what the plate holds before it rolls: "
-                               f"the deepest Ritz dome within the bounds is {reached[0]:.4g} 1/m, where its natural "
-                               f"curvature meets the pitchfork ({pitchfork:.4g} 1/m) and past which the plate rolls; "
-                               "ask for a shallower dome, or free the thickness")
+                               f"the closest Ritz plate within the bounds ({closest}) "
+                               f"has its natural curvature {kappa_o:.4g} 1/m at or past the pitchfork {pitchfork:.4g} "
+                               f"1/m and takes {reached[0]:.4g} / {reached[-1]:.4g} 1/m ({branch} branch); ask for a "
+                               "shallower dome, or free the thickness")
     if miss > target.tolerance:
         at_bound = [f"{f.name} at its {'lower' if z < 0.5 else 'upper'} bound {f.lo if z < 0.5 else f.hi:g}"
                     for f, z in zip(fitted, best if best is not None else ()) if min(z, 1 - z) < 1e-6]

@@ -104,8 +104,8 @@ def designs_section(context) -> Section:
                      "Gauss-Newton steps on 3D solves with adjoint sensitivities (steps: 3D solves). achieved: the "
                      "curvatures matched (along/across the target's direction and the twist between them on a plate "
                      "with a preferred direction, else the principal ones), 1/m. margin: relative distance of the "
-                     "design from the 3D threshold along its most sensitive free variable, in percent. Shaded: the target is "
-                     "not met, or the design is unstable or touches itself.")
+                     "design from the 3D threshold along its most sensitive free variable, in percent. Shaded: the "
+                     "target is not met, or the design is unstable or touches itself.")
     table = row_io.to_html(with_percent(rows, ("margin",)),
                            flagged=lambda r: not (r.met and r.stable and not r.self_contact))
     return Section("Designs: target curvatures and the plates that take them", text + table + how + skipped,
