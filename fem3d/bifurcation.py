@@ -82,13 +82,14 @@ from .meshcheck import check_direction, check_level, in_plane_error, mesh_check 
 from .meshcheck import thickness_error as thickness_part
 from .newton import ConvergenceError
 from .parameters import (LAYER_PARAMETERS, PARAMETERS, axial_angle, check_parameter,  # re-exported: public here
-                         parameter_unit, parameter_value, with_parameter)
+                         fibre_direction_angle, parameter_unit, parameter_value, with_parameter)
 from .solve import SteadyState, solve_steady_state
 from .stability import REFLECTION_CLASSES
 
-__all__ = ["PARAMETERS", "LAYER_PARAMETERS", "parameter_unit", "axial_angle", "BifurcationResult", "CriticalPoint", "BranchPoint", "Branch", "check_parameter",
-           "with_parameter", "parameter_value", "dilated_start", "mode_shape", "locate_bifurcations",
-           "follow_bifurcated_branches"]
+__all__ = ["PARAMETERS", "LAYER_PARAMETERS", "parameter_unit", "axial_angle", "fibre_direction_angle",
+           "BifurcationResult", "CriticalPoint",
+           "BranchPoint", "Branch", "check_parameter", "with_parameter", "parameter_value", "dilated_start",
+           "neighbour_start", "mode_shape", "locate_bifurcations", "follow_bifurcated_branches"]
 
 #: Stations of the continuation across the range (intervals).
 DEFAULT_INTERVALS = 6
@@ -304,8 +305,12 @@ def dilated_start(state: SteadyState, scale: ArrayLike) -> Callable[[ArrayLike],
     return lambda points: state.displacement_at(np.asarray(points, dtype=float) / D) * D
 
 
-def _dims(plate):
-    return np.array([plate.length, plate.width, plate.thickness])
+def neighbour_start(state: SteadyState, plate: LayeredPlate,
+                    neighbour: LayeredPlate) -> Callable[[ArrayLike], NDArray[np.float64]]:
+    """Warm start for ``neighbour`` from ``state`` of ``plate``: :func:`dilated_start` by the ratios of their
+    sides and thicknesses (a neighbouring station of a sweep, a step of a design)."""
+    dims = [np.array([p.length, p.width, p.thickness]) for p in (plate, neighbour)]
+    return dilated_start(state, dims[1] / dims[0])
 
 
 def mode_shape(state: SteadyState, mode_class: str, index: int = 0) -> tuple[str, dict[str, float]]:
@@ -376,7 +381,7 @@ class _Tracker:
         old, _ = with_parameter(self.plate, self.bath, self.parameter, origin.value)
         new, _ = with_parameter(self.plate, self.bath, self.parameter, value)
         try:
-            state = self._solve(value, dilated_start(origin.state, _dims(new) / _dims(old)), mesh)
+            state = self._solve(value, neighbour_start(origin.state, old, new), mesh)
         except (ConvergenceError, ParameterError) as exc:
             if isinstance(exc, ParameterError) and exc.name != "start" or depth >= MAX_STEP_HALVINGS:
                 raise

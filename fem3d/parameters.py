@@ -16,7 +16,7 @@ from platetheory.errors import ParameterError
 from platetheory.models import Bath, LayeredPlate, check_real
 
 __all__ = ["PARAMETERS", "LAYER_PARAMETERS", "check_parameter", "with_parameter", "parameter_value",
-           "parameter_unit", "axial_angle"]
+           "parameter_unit", "axial_angle", "fibre_direction_angle"]
 
 #: Scene parameters a bifurcation can be searched in, with their units. ``NAME_<i>`` stands for one
 #: parameter per layer (:data:`LAYER_PARAMETERS`), ``i`` its place from the bottom: ``chi_2`` is the
@@ -74,8 +74,12 @@ def axial_angle(degrees: float) -> float:
     return angle - 180.0 if angle > 90.0 else angle + 180.0 if angle <= -90.0 else angle
 
 
-def _fibre_angle(direction: tuple) -> float:
-    """The in-plane fibre direction's angle from x (degrees, in (-90, 90])."""
+def fibre_direction_angle(direction: tuple) -> float:
+    """The angle from x of an in-plane fibre direction (degrees, in (-90, 90]).
+
+    >>> fibre_direction_angle((-1.0, -1.0, 0.0))
+    45.0
+    """
     return axial_angle(math.degrees(math.atan2(direction[1], direction[0])))
 
 
@@ -116,7 +120,7 @@ def parameter_value(plate: LayeredPlate, bath: Bath, name: str) -> float:
     if layer is not None:
         return float(getattr(plate.layers[layer[1]], layer[0]))
     if name == "fibre_angle":
-        return _fibre_angle(plate.layers[_fibred(plate)[0]].fibre_direction)
+        return fibre_direction_angle(plate.layers[_fibred(plate)[0]].fibre_direction)
     if name == "alpha":
         return float(plate.alpha)
     if name == "beta":

@@ -114,6 +114,8 @@ def _margin_text(m) -> str:
 
 def design_text(r: dict) -> str:
     """Human-readable form of a :func:`run_design` result."""
+    from comparison.inverse.problem import matched_text
+
     t = r["target"]
     direction = t["direction"] if isinstance(t["direction"], str) else f"{t['direction']:g} degrees"
     target = f"kappa_1 {t['kappa_1']:g} 1/m along {direction}" + (
@@ -127,7 +129,7 @@ def design_text(r: dict) -> str:
     lines = [f"target      {target}, within {t['tolerance']:g} (error bar included)",
              f"reduced     {reduced}: {rd['model']} {rd['kappa_1']:.4g} / {rd['kappa_2']:.4g} 1/m, {threshold}"]
     for i, s in enumerate(r["steps"], 1):
-        kappa = ", ".join(f"{q} {k:.5g} +- {e:.2g}" for q, k, e in zip(r["matched"], s["kappa"], s["kappa_error"]))
+        kappa = matched_text(r["matched"], s["kappa"], s["kappa_error"])
         lines.append(f"3D step {i:<3} {', '.join(f'{k} {v:.6g}' for k, v in s['values'].items())}: {kappa} 1/m, "
                      f"larger at {s['angle']:.3g} deg ({s['dofs']:,} DOFs, {s['wall_time_s']:.1f} s)"
                      f"{'  met' if s['met'] else ''}")

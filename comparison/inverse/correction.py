@@ -96,16 +96,19 @@ class _Matched:
                            * abs(self.target.kappa_1)))
 
 
+def _layer_inputs(plate) -> list:
+    """``(parameter, symbol, value)`` of each layer's modulus and Flory parameter, bottom first."""
+    return [row for i, layer in enumerate(plate.layers, 1)
+            for row in ((f"shear_modulus_{i}", f"G_{i}", layer.shear_modulus), (f"chi_{i}", f"chi_{i}", layer.chi))]
+
+
 def _robustness(sensitivity, scene) -> tuple:
     """``kappa_1`` (larger magnitude) for +-5 % in each layer's modulus and Flory parameter, and a poorer bath."""
     plate, bath = scene.plate, scene.bath
     rows = []
-    for i, layer in enumerate(plate.layers, 1):
-        for name, symbol, value in ((f"shear_modulus_{i}", f"G_{i}", layer.shear_modulus),
-                                    (f"chi_{i}", f"chi_{i}", layer.chi)):
-            d = sensitivity.principal(name)[0]
-            rows += [RobustnessRow(f"{symbol} {s:+.0%}", s * value * d)
-                     for s in (ROBUSTNESS_CHANGE, -ROBUSTNESS_CHANGE)]
+    for name, symbol, value in _layer_inputs(plate):
+        d = sensitivity.principal(name)[0]
+        rows += [RobustnessRow(f"{symbol} {s:+.0%}", s * value * d) for s in (ROBUSTNESS_CHANGE, -ROBUSTNESS_CHANGE)]
     if bath.chemical_potential - POTENTIAL_CHANGE * bath.molar_thermal_energy < 0:
         # downwards only: a bath above mu_e = 0 (pure solvent) has no unique swollen state
         change = -POTENTIAL_CHANGE * bath.molar_thermal_energy
@@ -115,8 +118,7 @@ def _robustness(sensitivity, scene) -> tuple:
 
 
 def _robust_names(plate) -> tuple:
-    return tuple(f"{p}_{i}" for i in range(1, len(plate.layers) + 1) for p in ("shear_modulus", "chi")) + (
-        "chemical_potential",)
+    return tuple(name for name, _, _ in _layer_inputs(plate)) + ("chemical_potential",)
 
 
 def _threshold_margin(scene, dome: bool, free: tuple, values: dict, jacobian: np.ndarray,
@@ -150,8 +152,7 @@ def _threshold_margin(scene, dome: bool, free: tuple, values: dict, jacobian: np
     if not result.critical:
         return ThresholdMargin(variable.name, value, searched, None, None, abs(bound - value) / abs(value),
                                "no 3D crossing between the design and the bound (the margin is at least the "
-                               "distance to the bound; a rectangle's roll along its long side grows out of the dome "
-                               "without a threshold)", time.perf_counter() - t0)
+                               "distance to the bound)", time.perf_counter() - t0)
     # the dome's first loss of stability from the end where it is stable: the design's end for a dome,
     # the bound for a roll (past that crossing, towards the design, the dome is what the plate leaves)
     stable_end = value if dome else bound
@@ -166,16 +167,14 @@ def _threshold_margin(scene, dome: bool, free: tuple, values: dict, jacobian: np
 def _warm(scene, previous) -> tuple:
     """``(scene, start)`` of a correction step: the first refined from the scene's own mesh, each later one
     from the mesh the previous step ended on and started from its state, dilated to the new plate's sides and
-    thickness (:func:`fem3d.bifurcation.dilated_start`): a step changes the plate by a few percent, so the
+    thickness (:func:`fem3d.bifurcation.neighbour_start`): a step changes the plate by a few percent, so the
     ladder and the continuation from the flat plate need not be climbed again."""
     if previous is None:
         return replace(scene, explicit_mesh=False), None
-    from fem3d.bifurcation import dilated_start
+    from fem3d.bifurcation import neighbour_start
 
     plate, state = previous
-    scale = [new / old for new, old in zip((scene.plate.length, scene.plate.width, scene.plate.thickness),
-                                           (plate.length, plate.width, plate.thickness))]
-    return replace(scene, mesh=state.mesh_options, explicit_mesh=False), dilated_start(state, scale)
+    return replace(scene, mesh=state.mesh_options, explicit_mesh=False), neighbour_start(state, plate, scene.plate)
 
 
 def _step(jacobian, residual, free, values) -> dict:

@@ -260,6 +260,12 @@ class Design:
         return dict(self.steps[-1].values)
 
 
+def matched_text(names, values, errors) -> str:
+    """The matched curvatures of a 3D step with their bars, as printed and tabled (1/m): ``"kappa_1 -29.997 +-
+    0.0041, kappa_2 ..."``."""
+    return ", ".join(f"{q} {k:.5g} +- {e:.2g}" for q, k, e in zip(names, values, errors))
+
+
 def with_values(scene: Scene, values: dict) -> Scene:
     """``scene`` with each free variable set (:func:`fem3d.parameters.with_parameter`)."""
     plate, bath = scene.plate, scene.bath

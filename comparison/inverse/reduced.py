@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from fem3d.parameters import axial_angle
+from fem3d.parameters import axial_angle, fibre_direction_angle
 from platetheory.curvature import drained_moduli, natural_curvature, strip_curvature
 from platetheory.errors import NoSolutionError, ParameterError
 from platetheory.ritz import pitchfork_curvature, ritz_curvatures, stretching_coefficient
@@ -72,8 +72,7 @@ def fibre_angle(plate) -> float:
     ParameterError
         Named ``fibre_direction``: fibres out of the plane, or not parallel in every layer.
     """
-    angles = {round(axial_angle(math.degrees(math.atan2(x.fibre_direction[1], x.fibre_direction[0]))), 9)
-              for x in plate.layers if x.has_fibres}
+    angles = {round(fibre_direction_angle(x.fibre_direction), 9) for x in plate.layers if x.has_fibres}
     if len(angles) != 1 or any(x.fibre_direction[2] != 0 for x in plate.layers if x.has_fibres):
         raise ParameterError("fibre_direction", [x.fibre_direction for x in plate.layers if x.has_fibres],
                              "in-plane fibres parallel in every reinforced layer (the reduced model of fibres "

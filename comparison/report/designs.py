@@ -10,6 +10,7 @@ import glob
 import json
 import os
 
+from ..inverse.problem import matched_text
 from .context import Section
 from .markup import code, paragraph, with_percent
 
@@ -51,7 +52,7 @@ def _row(name: str, r: dict) -> DesignRow:
     t, last, margin = r["target"], r["steps"][-1], r["margin"]
     direction = t["direction"] if isinstance(t["direction"], str) else f"{t['direction']:g} deg"
     target = f"{t['kappa_1']:g}" + ("" if t["kappa_2"] is None else f" / {t['kappa_2']:g}") + f" along {direction}"
-    achieved = ", ".join(f"{q} {k:.5g} +- {e:.2g}" for q, k, e in zip(r["matched"], r["kappa"], r["kappa_error"]))
+    achieved = matched_text(r["matched"], r["kappa"], r["kappa_error"])
     if margin is None:
         note = "not searched"
     elif margin["margin"] is None:
