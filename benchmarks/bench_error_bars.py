@@ -6,7 +6,8 @@ elements per side, two more elements per layer) gives the "truth". The table pri
 the bar, the true error and the effectivity index (bar / true error: >= 1 means the bar holds;
 the target is [1, 5], or a bar of at most 0.1 % of the value where the error is below that), and
 the cost. The appendix-B case is also compared with the independent high-order value, which is
-the better truth: the reference solve shares the centre fit's bias.
+the better truth: the reference solve shares the centre fit's bias; a case in :data:`REFERENCES` is
+compared with its stored limit instead of a fine solve.
 
 Usage: ``python benchmarks/bench_error_bars.py [--tol 0.01] [--cases B,T] [--stress] [--json FILE]``
 (``--stress``: a representative part of the stress box, with its baths)
@@ -44,6 +45,17 @@ STRESS_CASES = {
     "stress: beta 0.05": (bilayer(1e7, 0.5, 0.05, 7e-4), Bath()),
 }
 QUANTITIES = ("kappa_1", "kappa_2", "gaussian_curvature")
+#: Truths that no fine solve of the chosen element gives in reasonable time: on the contrast stiff plate the
+#: mixed element converges slowly through the thickness (24 per side, 1-3 per layer: kappa_1 -42.67504,
+#: -42.66341, -42.65701 1/m; its 48 x 3 solve had not finished after 30 min), the displacement element slowly
+#: in-plane (locking, 4 per layer: -42.6366, -42.6394, -42.6428 at 16, 24, 32 per side) but fast through the
+#: thickness (24 per side, 2-5 per layer: -42.6987, -42.6394, -42.6374). The limit of both, with its
+#: uncertainty: the 32 x 4 displacement solve plus the 4 -> 5 change at 24 per side, +- the larger of that
+#: change and the 24 -> 32 one.
+REFERENCES = {
+    "stress: contrast stiff (G_b 1e9, alpha 0.05)": {"kappa_1": (-42.6408, 0.0034), "kappa_2": (-42.6408, 0.0034),
+                                                     "gaussian_curvature": (1818.24, 0.29)},
+}
 
 
 def run_case(name, plate, tol, max_dofs, bath=Bath()):
@@ -53,17 +65,21 @@ def run_case(name, plate, tol, max_dofs, bath=Bath()):
         accurate = solve_to_tolerance(plate, bath, tolerance=tol, max_dofs=max_dofs, stability=False)
     cost = time.perf_counter() - t0
     n, m = accurate.state.elements_per_side, accurate.state.elements_per_layer
-    n_ref = next(k for k in IN_PLANE_LEVELS if k >= 2 * n)
     t1 = time.perf_counter()
-    ref = solve_steady_state(plate, bath, mesh=MeshOptions(n_ref, m + 2), stability=False)
+    if name in REFERENCES:
+        truths, reference_mesh = {q: v for q, (v, _) in REFERENCES[name].items()}, "stored limit"
+    else:
+        n_ref = next(k for k in IN_PLANE_LEVELS if k >= 2 * n)
+        ref = solve_steady_state(plate, bath, mesh=MeshOptions(n_ref, m + 2), stability=False)
+        truths, reference_mesh = {q: getattr(ref, q) for q in QUANTITIES}, f"{n_ref}x{m + 2}"
     rows = []
     for q in QUANTITIES:
-        value, bar, truth = getattr(accurate.state, q), accurate.estimate.errors[q], getattr(ref, q)
+        value, bar, truth = getattr(accurate.state, q), accurate.estimate.errors[q], truths[q]
         err = abs(value - truth)
         rows.append({"case": name, "quantity": q, "value": value, "error_bar": bar, "reference": truth,
                      "true_error": err, "ratio": bar / err if err > 0 else float("inf"),
-                     "bar_percent": 100 * bar / abs(value),
-                     "mesh": f"{n}x{m}", "reference_mesh": f"{n_ref}x{m + 2}", "met": accurate.met,
+                     "bar_percent": 100 * bar / abs(value), "formulation": accurate.state.formulation,
+                     "mesh": f"{n}x{m}", "reference_mesh": reference_mesh, "met": accurate.met,
                      "cost_s": cost, "reference_s": time.perf_counter() - t1})
     return rows
 
@@ -87,7 +103,8 @@ def main(argv=None):
             rows.append(r)
             print_row(r["case"], r["quantity"], f"{r['value']:.6g}", f"{r['error_bar']:.3g}",
                       f"{r['bar_percent']:.3f}", f"{r['reference']:.6g}",
-                      f"{r['true_error']:.3g}", f"{r['ratio']:.3g}", r["mesh"], r["reference_mesh"], r["met"],
+                      f"{r['true_error']:.3g}", f"{r['ratio']:.3g}", f"{r['mesh']} {r['formulation']}",
+                      r["reference_mesh"], r["met"],
                       f"{r['cost_s']:.1f}")
         if name.startswith("appendix-B"):
             K = rows[-1]

@@ -74,6 +74,7 @@ _PLATE_KEYS = ("length", "width", "thickness")
 _LAYER_KEYS = ("thickness_fraction", "shear_modulus", "chi", "fibre_direction", "fibre_stiffness")
 _MESH_KEYS = ("elements_per_side", "elements_per_layer", "element", "symmetry", "formulation")
 _MESH_COUNTS = ("elements_per_side", "elements_per_layer")
+_DEFAULT_FORMULATION = MeshOptions().formulation
 _TOP_KEYS = ("bath", "plate", "layer", "mesh")
 
 
@@ -418,10 +419,10 @@ def scene_to_dict(scene: Scene) -> dict:
             entry["fibre_direction"] = _ray(layer.fibre_direction)
             entry["fibre_stiffness"] = layer.fibre_stiffness
         layers.append(entry)
-    # The formulation is written only when chosen, so the scenes (and hashes) before it stay valid.
+    # The formulation is written only when not the default, so the scenes (and hashes) before it stay valid.
     mesh = {key: getattr(scene.mesh, key) for key in _MESH_KEYS
             if (key not in _MESH_COUNTS or scene.explicit_mesh) and (key != "formulation" or
-                                                                    scene.mesh.formulation != "displacement")}
+                                                                    scene.mesh.formulation != _DEFAULT_FORMULATION)}
     if scene.tolerance is not None:
         mesh["tolerance"] = scene.tolerance
     plate = scene.plate

@@ -19,7 +19,7 @@ distinct state found is reported with its stability and energy on that mesh (``b
 
 The reduced predictions are compared with the FEM values and their error bars: a verdict the bars
 do not decide is "unresolved" (:mod:`comparison.tables`). A reported mesh coarser than the
-asymptotic range (:data:`fem3d.accuracy.ASYMPTOTIC_LEVEL` per side), or a curvature whose relative
+asymptotic range (the first level of :func:`fem3d.accuracy.in_plane_levels`), or a curvature whose relative
 error bar exceeds :data:`comparison.tables.RESOLVING_BAR`, is warned about.
 
 Every input is checked before anything is solved, and :mod:`fem3d`'s solver is
@@ -314,13 +314,13 @@ def _options(scene, tolerance, symmetry, imperfection):
 def _warn_weak_evidence(accurate, width):
     """Warn when the error bars of ``accurate`` decide little: a mesh below the asymptotic range, or a
     curvature's relative bar (:meth:`fem3d.accuracy.ErrorEstimate.relative`) above RESOLVING_BAR."""
-    from fem3d.accuracy import ASYMPTOTIC_LEVEL
+    from fem3d.accuracy import in_plane_levels
 
     from .tables import RESOLVING_BAR
 
-    n = accurate.state.elements_per_side
-    if n < ASYMPTOTIC_LEVEL:
-        warnings.warn(f"the reported mesh has {n} elements per side, below the {ASYMPTOTIC_LEVEL} of the asymptotic "
+    n, coarsest = accurate.state.elements_per_side, in_plane_levels(accurate.state.formulation)[0]
+    if n < coarsest:
+        warnings.warn(f"the reported mesh has {n} elements per side, below the {coarsest} of the asymptotic "
                       "range (fem3d.accuracy): its error bars, and the reduced verdicts they decide, may "
                       "understate the error; give at least that many, or a tolerance instead of element counts",
                       stacklevel=3)
@@ -355,10 +355,12 @@ def _seeded_branch(scene, tol, mesh, eps, switch_modes, progress):
     import dataclasses
 
     from fem3d import solve_steady_state
-    from fem3d.accuracy import MIN_THREE_LEVEL
+    from fem3d.accuracy import in_plane_levels
+    from fem3d.mixed import formulation_for
 
+    three_level = in_plane_levels(formulation_for(scene.plate, scene.bath, mesh.formulation))[2]
     first = mesh if tol is None else dataclasses.replace(
-        mesh, elements_per_side=max(mesh.elements_per_side, MIN_THREE_LEVEL))
+        mesh, elements_per_side=max(mesh.elements_per_side, three_level))
     seed = solve_steady_state(scene.plate, scene.bath, first, stability=True, progress=progress)
     if seed.stable:
         return first, {"start": seed.displacement_at}, None

@@ -46,7 +46,7 @@ from .scene import Scene, scene_from_dict, scene_hash, scene_to_dict
 __all__ = ["CACHE_VERSION", "SOLVER_OPTIONS", "SYMMETRIES", "SweepPoint", "point_to_dict",
            "solve_point", "point_key", "run_sweep", "executor_for", "check_jobs", "CLUSTER_HINT"]
 
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 """Version of the meaning of a cached result; bump it when a solver change alters results."""
 
 SOLVER_OPTIONS = types.MappingProxyType({"bent_start": True, "continuation": True, "stability": True, "maxiter": 60})

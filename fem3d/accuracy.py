@@ -41,10 +41,14 @@ elements per layer) the estimate is
   in-plane mesh it bounds the rest of that drift, first order in the in-plane mesh;
   where it shrinks, the change at ``n1`` already bounds the finer meshes' and ``g`` is
   not added;
+- the mixed element (:mod:`fem3d.mixed`) has its own ladder, :data:`MIXED_LEVELS` (from 12 per side:
+  at 8 it is not yet in the asymptotic range), and its thickness change falls with the in-plane mesh,
+  so its thickness probes are on the two finest levels: the order at ``n1``, the change at ``n``;
 - ``e_fit``: the extraction error of the centre fit, the change between the
   fits of degree 6 and 8 on the reported state (a mesh does not reduce it).
 
-Every probe is warm-started from the first solve (:meth:`SteadyState.displacement_at`),
+Every probe is warm-started from the nearest solved mesh (:meth:`SteadyState.displacement_at`,
+dilated by one of :data:`START_LIFTS` where the interpolated state has ``J <= 1`` somewhere),
 so all levels stay on the branch that solve found. The validation against fine
 solves (effectivity index: bar over true error) is in ``docs/accuracy.md`` and
 ``benchmarks/bench_error_bars.py``.
@@ -55,6 +59,8 @@ from dataclasses import dataclass, field
 import time
 from typing import Any
 import warnings
+
+import numpy as np
 
 from platetheory.convergence import (MAX_ORDER, MIN_ORDER, NOT_ASYMPTOTIC_SAFETY, SAFETY, Convergence,
                                      at_roundoff, error_without_order, observed_order, three_level_error,
@@ -69,9 +75,9 @@ from .options import check_tolerance
 from .solve import FIT_SAMPLES, NEWTON_XTOL, SteadyState, solve_steady_state
 from .start import InadmissibleStartError
 
-__all__ = ["IN_PLANE_LEVELS", "ASYMPTOTIC_LEVEL", "SAFETY", "ErrorEstimate", "AccurateState", "AccuracyWarning",
-           "StageProgress", "Convergence", "observed_order", "three_level_error", "two_level_error",
-           "estimate_error", "solve_to_tolerance", "ESTIMATED_QUANTITIES"]
+__all__ = ["IN_PLANE_LEVELS", "MIXED_LEVELS", "in_plane_levels", "ASYMPTOTIC_LEVEL", "START_LIFTS", "SAFETY",
+           "ErrorEstimate", "AccurateState", "AccuracyWarning", "StageProgress", "Convergence", "observed_order",
+           "three_level_error", "two_level_error", "estimate_error", "solve_to_tolerance", "ESTIMATED_QUANTITIES"]
 
 #: Elements per side of the in-plane ladder (ratios 1.5 and 4/3, even so that quarter models nest;
 #: every other level nests: 8, 16, 32, 64 and 12, 24, 48, 96).
@@ -83,6 +89,12 @@ ASYMPTOTIC_LEVEL = IN_PLANE_LEVELS[0]
 MIN_ESTIMATED_LEVEL = IN_PLANE_LEVELS[1]
 #: Smallest mesh with a three-level in-plane estimate (two levels in the asymptotic range below it).
 MIN_THREE_LEVEL = IN_PLANE_LEVELS[2]
+#: In-plane ladder of the mixed element (:mod:`fem3d.mixed`): its asymptotic range starts at 12 per side,
+#: so its first three-level mesh is 24. Measured on G_b 1e9, alpha 0.7 (kappa_1, 1/m): 8, 12, 16, 24, 32 per
+#: side -0.884910, -0.884695, -0.884499, -0.884472, -0.8844714, changes that shrink slower than first order
+#: from 8 to 16 and by a factor 7 then 40 above; its thickness changes at 8 per side (3.1e-4) are ten times
+#: those at 16, where the displacement element's barely depend on the in-plane mesh.
+MIXED_LEVELS = IN_PLANE_LEVELS[1:]
 #: In-plane order cap of the displacement element where a layer is nearly incompressible (effective
 #: Poisson ratio above :data:`fem3d.mixed.MIXED_POISSON_RATIO`): locking lowers the order as the mesh
 #: is refined. Measured on G_b 1e9, alpha 0.05 at 2 per layer: orders 4.0, 2.7, 2.0, 1.6 from the
@@ -236,14 +248,38 @@ def _fit_error(state):
             "gaussian_curvature": abs(c6.gaussian - c8.gaussian)}
 
 
-def _level_below(n):
-    below = [k for k in IN_PLANE_LEVELS if k < n]
-    return below[-1] if below else None
+def in_plane_levels(formulation: str) -> tuple[int, ...]:
+    """The in-plane ladder of an element formulation (``"displacement"`` or ``"mixed"``, as solved):
+    :data:`IN_PLANE_LEVELS`, or :data:`MIXED_LEVELS` for the mixed element. Its first level is the
+    coarsest in the asymptotic range, its third the first mesh with a three-level estimate.
+
+    >>> in_plane_levels("displacement")[:3], in_plane_levels("mixed")[:3]
+    ((8, 12, 16), (12, 16, 24))
+    """
+    if formulation not in ("displacement", "mixed"):
+        raise ParameterError("formulation", formulation, "'displacement' or 'mixed' (as solved)")
+    return MIXED_LEVELS if formulation == "mixed" else IN_PLANE_LEVELS
 
 
-def _level_above(n):
-    above = [k for k in IN_PLANE_LEVELS if k > n]
+def _level_above(n, levels):
+    above = [k for k in levels if k > n]
     return above[0] if above else None
+
+
+#: Uniform dilations ``x -> (1 + lift) x`` tried, in turn, on a probe's warm start that has ``J <= 1``
+#: somewhere (for the mixed element: the projected ``J``): interpolated to another mesh, a nearly dry
+#: stiff layer's state dips below 1 between the nodes (the mixed state of G_b 1e9, alpha 0.05 on 16 x 1,
+#: on 16 x 2: projected ``J`` 0.973). ``J`` grows by ``(1 + lift)^3`` everywhere, a change of shape Newton
+#: removes in 5-7 iterations where a cold start took 21-26 (measured, mixed element, 12-24 per side).
+START_LIFTS = (1e-3, 1e-2, 3e-2, 1e-1)
+
+
+def _lifted(displacement_at, lift):
+    """``displacement_at`` with the deformed positions dilated by ``1 + lift`` about the origin
+    (the symmetry planes' intersection, so a quarter model's symmetry is kept)."""
+    if lift == 0.0:
+        return displacement_at
+    return lambda points: (np.asarray(points) + displacement_at(points)) * (1.0 + lift) - np.asarray(points)
 
 
 class _Ladder:
@@ -257,9 +293,10 @@ class _Ladder:
 
     def __init__(self, plate, bath, mesh, solve_kwargs):
         self.plate, self.bath, self.mesh, self.kwargs = plate, bath, mesh, solve_kwargs
+        self.formulation = formulation_for(plate, bath, mesh.formulation)
+        self.levels = in_plane_levels(self.formulation)
         # the displacement element on a nearly incompressible layer (fem3d.mixed)
-        self.locking = formulation_for(plate, bath, mesh.formulation) == "displacement" \
-            and formulation_for(plate, bath) == "mixed"
+        self.locking = self.formulation == "displacement" and formulation_for(plate, bath) == "mixed"
         self.states, self.latest, self.log = {}, None, []
 
     def _nearest(self, n, m):
@@ -288,14 +325,16 @@ class _Ladder:
             near = self._nearest(n, m)
             if near is not None:
                 warm = {k: v for k, v in kwargs.items() if k not in ("imperfection", "start")}
-                try:
-                    xtol = NEWTON_XTOL if role == "reported" else PROBE_XTOL
-                    state = solve_steady_state(self.plate, self.bath, mesh, stability=stability,
-                                               start=near.displacement_at, xtol=xtol, **warm)
-                except InadmissibleStartError:
-                    # A stiff layer's J - 1 is so small that the interpolated state dips
-                    # to J <= 1 between this mesh's quadrature points: start as the first level did.
-                    pass
+                xtol = NEWTON_XTOL if role == "reported" else PROBE_XTOL
+                for lift in (0.0,) + START_LIFTS:
+                    try:
+                        state = solve_steady_state(self.plate, self.bath, mesh, stability=stability,
+                                                   start=_lifted(near.displacement_at, lift), xtol=xtol, **warm)
+                        break
+                    except InadmissibleStartError:
+                        # A stiff layer's J - 1 is so small that the interpolated state dips to
+                        # J <= 1 between this mesh's quadrature points: dilate it, else start cold.
+                        continue
             if state is None:
                 state = solve_steady_state(self.plate, self.bath, mesh, stability=stability, **kwargs)
         if self.latest is None or role == "reported":
@@ -309,24 +348,27 @@ class _Ladder:
 def _in_plane(ladder, n, m, fine):
     """``({q: Convergence}, (n0, n1))`` of the solve ``(n, m)``: the in-plane part, and the in-plane
     levels of the thickness probes (the order's and the change's)."""
-    below = [k for k in IN_PLANE_LEVELS if k < n]
+    levels = ladder.levels
+    below = [k for k in levels if k < n]
     v = _values(fine)
-    if n >= MIN_THREE_LEVEL:
+    if n >= levels[2]:
         n0, n1 = below[-2:]
         v0, v1 = (_values(ladder.get(k, m, "in-plane probe")) for k in (n0, n1))
-        # The thickness probes stay on the two coarsest levels whatever n: the thickness error hardly
-        # depends on n, the drift term bounds what does, and a refinement in-plane then costs one solve.
+        # The displacement element's thickness probes stay on the two coarsest levels whatever n: its
+        # thickness error hardly depends on n, the drift term bounds what does, and a refinement in-plane
+        # then costs one solve. The mixed element's thickness change falls with n (G_b 1e9, alpha 0.05,
+        # 1 -> 2 per layer: 0.052, 0.027, 0.012 1/m at 12, 16, 24 per side): its probes are the finest two.
         cap = LOCKING_MAX_ORDER if ladder.locking else MAX_ORDER
         return ({q: three_level_error((v0[q], v1[q], v[q]), (n0, n1, n), max_order=cap) for q in ESTIMATED_QUANTITIES},
-                IN_PLANE_LEVELS[:2])
-    if n >= MIN_ESTIMATED_LEVEL:
+                (n1, n) if ladder.formulation == "mixed" else levels[:2])
+    if n >= levels[1]:
         n1 = below[-1]
         v1 = _values(ladder.get(n1, m, "in-plane probe"))
         return {q: Convergence(two_level_error(v[q] - v1[q], n / n1), None, "two-level")
                 for q in ESTIMATED_QUANTITIES}, (n1, n)
     # Below the asymptotic range the probe is the next finer level, and the reported (coarser)
     # value's error is d / (1 - rho): COARSE_SAFETY covers rho <= 2/3, first order at ratio 1.5.
-    vf = _values(ladder.get(_level_above(n), m, "in-plane probe"))
+    vf = _values(ladder.get(_level_above(n, levels), m, "in-plane probe"))
     return {q: Convergence(COARSE_SAFETY * abs(v[q] - vf[q]), None, "coarse") for q in ESTIMATED_QUANTITIES}, (n, n)
 
 
@@ -381,9 +423,10 @@ def estimate_error(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptions =
 
     Costs five extra solves, warm-started from the first: the two next coarser in-plane
     levels, one and two more elements per layer on the coarsest of them, and one more
-    on the other (module docstring). A mesh of 12 or 14 per side has one coarser level in the asymptotic range
-    (a two-level bound); a mesh coarser than :data:`MIN_ESTIMATED_LEVEL` per side is probed
-    on the next finer level instead, with the safety factor :data:`COARSE_SAFETY`.
+    on the other (the mixed element: on the finer of them, and on ``mesh``; module docstring).
+    A mesh with one coarser level of the asymptotic range below it (12 to 15 per side, mixed: 16 to 23)
+    gets a two-level bound; a coarser mesh is probed on the next finer level instead, with the
+    safety factor :data:`COARSE_SAFETY`.
 
     Parameters
     ----------
@@ -415,8 +458,9 @@ def solve_to_tolerance(plate: LayeredPlate, bath: Bath = Bath(), tolerance: floa
                        **solve_kwargs: Any) -> AccurateState:
     """Refine until the estimated relative error of the principal curvatures is below ``tolerance``.
 
-    Starts on ``mesh``, or on :data:`MIN_THREE_LEVEL` per side if it is coarser (the first
-    mesh with a three-level in-plane estimate; 1 per layer by default); after each
+    Starts on ``mesh``, or on the third level of :func:`in_plane_levels` if it is coarser (the
+    first mesh with a three-level in-plane estimate: 16 per side, the mixed element 24; 1 per layer
+    by default); after each
     estimate refines in-plane (next level of :data:`IN_PLANE_LEVELS`) or through the
     thickness (one more element per layer), whichever part of the estimate
     dominates, and only what the estimate asks for; when both are asked for and do not fit
@@ -448,7 +492,7 @@ def solve_to_tolerance(plate: LayeredPlate, bath: Bath = Bath(), tolerance: floa
     ladder = _Ladder(plate, bath, mesh, solve_kwargs)
     n, m = mesh.elements_per_side, mesh.elements_per_layer
     assert n is not None and m is not None  # MeshOptions fills in its defaults
-    n = max(n, MIN_THREE_LEVEL)
+    n = max(n, ladder.levels[2])
     history, reason = [], ""
     previous = None
     while True:
@@ -484,7 +528,7 @@ def solve_to_tolerance(plate: LayeredPlate, bath: Bath = Bath(), tolerance: floa
                           "does not reduce it")
                 break
             refine_h, refine_z = e_h >= e_z, e_z > e_h
-        n_next = _level_above(n) if refine_h else n
+        n_next = _level_above(n, ladder.levels) if refine_h else n
         m_next = m + 1 if refine_z else m
         fits = lambda nn, mm: nn is not None and _estimated_dofs(ladder.states[(n, m)], n, m, nn, mm) <= max_dofs  # noqa: E731
         if not fits(n_next, m_next) and refine_h and refine_z:

@@ -36,6 +36,7 @@ A homogeneous state is exact (``Pi`` keeps constants, so ``F_bar = F``). The ene
 exceeds :data:`MIXED_POISSON_RATIO`.
 """
 
+import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -214,5 +215,8 @@ def formulation_for(plate: "LayeredPlate", bath: "Bath", requested: str = "auto"
     """
     if requested != "auto":
         return requested
-    nu = effective_poisson_ratio([x.shear_modulus for x in plate.layers], [x.chi for x in plate.layers], bath)
+    # A bath above the pure solvent's potential has no unique free swelling (eq. 2.7): the choice is made
+    # at the pure solvent's, which a finite-difference step of a sensitivity about it crosses.
+    pure = dataclasses.replace(bath, chemical_potential=min(bath.chemical_potential, 0.0))
+    nu = effective_poisson_ratio([x.shear_modulus for x in plate.layers], [x.chi for x in plate.layers], pure)
     return "mixed" if np.max(nu) > MIXED_POISSON_RATIO else "displacement"

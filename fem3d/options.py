@@ -5,7 +5,7 @@ parsed and validated (:mod:`comparison.scene`) without loading the solver.
 :mod:`fem3d.mesh` builds the mesh these options describe.
 
 >>> MeshOptions()
-MeshOptions(elements_per_side=12, elements_per_layer=1, element='hex2', symmetry='auto', formulation='displacement')
+MeshOptions(elements_per_side=12, elements_per_layer=1, element='hex2', symmetry='auto', formulation='auto')
 >>> check_imperfection("imperfection", 2)
 Traceback (most recent call last):
 ...
@@ -72,14 +72,12 @@ class MeshOptions:
     symmetry : {"auto", "quarter", "full"}
         ``"auto"`` uses a quarter model exactly when it is exact (every fibre
         along x or y, or no fibres); ``"quarter"`` raises if it is not exact.
-    formulation : {"displacement", "auto", "mixed"}
+    formulation : {"auto", "displacement", "mixed"}
         The element's treatment of the volume: ``"mixed"`` evaluates the energy on the
         element-wise linear projection of ``J`` (F-bar, a condensed P1-disc pressure) against
         volumetric locking; ``"auto"`` takes it where a layer is nearly incompressible about its
-        swollen state (:func:`fem3d.mixed.formulation_for`). The default stays
-        ``"displacement"`` until the error estimate's thickness part is sharp for the mixed
-        element: on G_b 1e9, alpha 0.05 its thickness probes at 8 per side did not settle and the
-        tolerance loop refined to 5 elements per layer.
+        swollen state (:func:`fem3d.mixed.formulation_for`, a layer's effective Poisson ratio above
+        0.4: ``G`` above about 8e7 Pa), the default.
 
     Notes
     -----
@@ -109,7 +107,7 @@ class MeshOptions:
     elements_per_layer: int | None = None
     element: str = "hex2"
     symmetry: str = "auto"
-    formulation: str = "displacement"
+    formulation: str = "auto"
 
     def __post_init__(self):
         for name, default in (("elements_per_side", DEFAULT_ELEMENTS_PER_SIDE),

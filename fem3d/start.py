@@ -21,7 +21,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from platetheory.errors import ParameterError
+from platetheory.errors import ParameterError, SolverError
 from platetheory.models import Bath, LayeredPlate
 from platetheory.swelling import fibre_free_swelling, free_swelling_stretch
 
@@ -31,11 +31,14 @@ from .continuation import start_curvatures
 __all__ = ["InadmissibleStartError"]
 
 
-class InadmissibleStartError(ParameterError):
+class InadmissibleStartError(ParameterError, SolverError):
     """A warm start whose field, on this mesh, has ``J <= 1`` somewhere (infinite energy).
 
-    Bad input when the caller gave the start; a solver that interpolates a state of its own
-    (a finer probe, a finer layer mesh) catches it and starts cold instead.
+    Bad input when the caller gave the start (a :class:`~platetheory.errors.ParameterError`); a
+    solver that interpolates a state of its own (a finer probe, a finer layer mesh) catches it and
+    dilates the start or starts cold instead. One that escapes from a start the toolkit built is a
+    failed solve (a :class:`~platetheory.errors.SolverError`): the command line, which takes no
+    start, ends with exit code 1 for it, not with the bad-input code.
     """
 
 

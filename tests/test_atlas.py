@@ -311,7 +311,6 @@ def test_build_atlas_rejects_an_unknown_map(tmp_path):
 def test_real_cell_past_the_bifurcation_switches_to_a_stable_roll():
     """G_b 1e7 square at alpha 0.5 (8 per side): the dome is a saddle there; the cell reaches a stable roll."""
     from comparison.scene import Scene
-    from comparison.scene import Scene
     from comparison.sweep import SweepPoint, point_to_dict
     from fem3d.options import MeshOptions
 
@@ -366,8 +365,7 @@ def test_locate_bifurcations_rejects_bad_classes_before_solving(classes):
 
 def test_rolls_of_a_mirror_symmetric_plate_are_one_class():
     from comparison.scene import Scene
-    from comparison.scene import Scene
-    from comparison.sweep import SweepPoint, point_to_dict
+    from comparison.sweep import SweepPoint
 
     entry = {"fem": {"shape_class": "roll along y", "stable": True, "kappa_1": -2.0, "kappa_2": -90.0, "energy": -1.0,
                      "switched": True}, "error": None}
@@ -381,8 +379,7 @@ def test_rolls_of_a_mirror_symmetric_plate_are_one_class():
 
 def test_a_cell_without_a_stable_state_is_marked_so():
     from comparison.scene import Scene
-    from comparison.scene import Scene
-    from comparison.sweep import SweepPoint, point_to_dict
+    from comparison.sweep import SweepPoint
 
     point = SweepPoint("t", {"x": 0.5, "y": 0.03}, Scene(paper_plate(1e7, 0.5, slenderness=0.03)))
     entry = {"fem": {"shape_class": "dome", "stable": False, "kappa_1": -33.7, "kappa_2": -33.7, "energy": -1.0,

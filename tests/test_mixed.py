@@ -121,7 +121,7 @@ def test_scene_files_choose_the_formulation():
     from comparison.scene import load_scene
 
     scene = load_scene("appendix_b")
-    assert scene.mesh.formulation == "displacement" and "formulation" not in scene_to_dict(scene)["mesh"]
+    assert scene.mesh.formulation == "auto" and "formulation" not in scene_to_dict(scene)["mesh"]
     data = scene_to_dict(scene)
     data["mesh"]["formulation"] = "mixed"
     mixed = scene_from_dict(data)
@@ -139,6 +139,67 @@ def test_the_in_plane_order_of_a_locking_displacement_element_is_capped():
     free, capped = three_level_error(values, levels), three_level_error(values, levels, max_order=LOCKING_MAX_ORDER)
     assert capped.error / free.error == pytest.approx(((4 / 3) ** 4 - 1) / ((4 / 3) ** 2 - 1), rel=1e-9)
     stiff, soft = bilayer(1e9, 0.05, 0.6, 7e-4), bilayer(1e7, 0.7, 0.6, 7e-4)
-    assert _Ladder(stiff, Bath(), MeshOptions(), {}).locking
-    assert not _Ladder(stiff, Bath(), MeshOptions(formulation="mixed"), {}).locking
+    assert _Ladder(stiff, Bath(), MeshOptions(formulation="displacement"), {}).locking
+    assert not _Ladder(stiff, Bath(), MeshOptions(), {}).locking  # "auto": the mixed element
     assert not _Ladder(soft, Bath(), MeshOptions(), {}).locking
+
+
+class _RecordingLadder:
+    """A ladder whose states are an exact power law in both directions, recording what is solved."""
+
+    def __init__(self, formulation):
+        from fem3d.accuracy import in_plane_levels
+
+        self.formulation, self.levels, self.locking, self.solved = formulation, in_plane_levels(formulation), False, []
+
+    def get(self, n, m, role, stability=False):
+        from types import SimpleNamespace
+
+        from fem3d.accuracy import ESTIMATED_QUANTITIES
+
+        self.solved.append((n, m))
+        value = 1.0 + n**-2.0 + 0.1 * m**-2.0
+        return SimpleNamespace(elements_per_side=n, **{q: value for q in ESTIMATED_QUANTITIES})
+
+
+@pytest.mark.parametrize("formulation, in_plane, thickness", [
+    ("displacement", [(12, 1), (16, 1)], [(8, 1), (8, 2), (8, 3), (12, 2)]),
+    ("mixed", [(12, 1), (16, 1)], [(16, 2), (16, 3), (24, 2)])])
+def test_the_mixed_element_is_probed_in_its_own_asymptotic_range(formulation, in_plane, thickness):
+    # 24 x 1: the displacement element's thickness probes are on the two coarsest levels (8, 12), the
+    # mixed element's on the two finest (16 and the reported 24), where its thickness change is measured.
+    from fem3d.accuracy import _in_plane, _through_thickness
+
+    ladder = _RecordingLadder(formulation)
+    fine = ladder.get(24, 1, "reported")
+    h, (n0, n1) = _in_plane(ladder, 24, 1, fine)
+    z = _through_thickness(ladder, n0, n1, 1, fine)
+    assert ladder.solved[1:3] == in_plane and set(ladder.solved) == {(24, 1), *in_plane, *thickness}
+    # the power law is exact: each part is its true error times the safety factor 1.25
+    assert h["kappa_1"].error == pytest.approx(1.25 * 24.0**-2, rel=1e-9)
+    assert z["kappa_1"].error == pytest.approx(1.25 * 0.1, rel=1e-9) and z["kappa_1"].order == pytest.approx(2.0)
+
+
+def test_the_ladders_of_the_two_elements():
+    from fem3d.accuracy import IN_PLANE_LEVELS, in_plane_levels
+
+    assert in_plane_levels("displacement") == IN_PLANE_LEVELS and in_plane_levels("mixed")[:3] == (12, 16, 24)
+    with pytest.raises(ParameterError, match="formulation"):
+        in_plane_levels("auto")  # a ladder is of the element solved, "auto" resolved
+
+
+def test_a_mixed_probe_starts_warm_from_the_dilated_state():
+    # G_b 1e9, alpha 0.05: the mixed state on 16 x 1, interpolated to 16 x 2, has a projected J of 0.97
+    # somewhere (its pointwise J strays from the projected one); dilated by 1 %, it starts Newton 5-7
+    # iterations from the probe's state, where a cold start (displacement element first) took 21-26.
+    import numpy as np
+
+    from fem3d.accuracy import START_LIFTS, _lifted, estimate_error
+
+    points = np.array([[1e-3, 2e-3, 3e-4]])
+    lifted = _lifted(lambda p: 0.5 * np.asarray(p), 1e-2)(points)
+    assert np.allclose(points + lifted, 1.5 * points * 1.01, rtol=1e-14) and 1e-2 in START_LIFTS
+    r = estimate_error(bilayer(1e9, 0.05, 0.5, 7e-4), Bath(), MeshOptions(16), stability=False)
+    probes = [m for m in r.estimate.meshes if m["role"] != "reported"]
+    assert r.state.formulation == "mixed" and len(probes) == 4
+    assert all(m["newton_iterations"] <= 10 for m in probes), probes

@@ -154,6 +154,7 @@ class StandInResult:
     volume_ratio_bottom: float = 1.9
     deformed_aspect_ratio: float = 1.0
     element: str = "hex2"
+    formulation: str = "displacement"
     vtu_error: bool = False
 
     def to_dict(self):
@@ -290,6 +291,22 @@ def test_convergence_error_is_one_line(good_scene, stand_in, capsys):
     stand_in.result = None
     assert gelsheets(["solve", good_scene]) == 1       # a failed solve, not bad input
     assert "residual history" in one_error_line(capsys)
+
+
+def test_a_start_the_solver_built_itself_is_a_failed_solve_not_bad_input(good_scene, stand_in, capsys,
+                                                                        monkeypatch):
+    # The command line takes no start: an inadmissible one is the solver's own (a probe's warm start
+    # it could neither dilate nor replace), and ends with the failed-solve code 1.
+    import fem3d.accuracy
+    from fem3d.start import InadmissibleStartError
+
+    def refuse(*args, **kwargs):
+        raise InadmissibleStartError("start", "method", "a displacement field with J > 1 everywhere")
+
+    monkeypatch.setattr(fem3d.accuracy, "solve_to_tolerance", refuse)
+    monkeypatch.setattr(fem3d.accuracy, "estimate_error", refuse)
+    assert gelsheets(["solve", good_scene]) == 1
+    assert "J > 1 everywhere" in one_error_line(capsys)
 
 
 @pytest.mark.parametrize("tol", ["0", "1", "x", "nan"])

@@ -66,11 +66,14 @@ def _one_line(message) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``gelsheets``; return the exit code (0, :data:`EXIT_BAD_INPUT` or :data:`EXIT_FAILED`)."""
-    from platetheory.errors import GelsheetsError, NoSolutionError, ParameterError
+    from platetheory.errors import GelsheetsError, NoSolutionError, ParameterError, SolverError
 
     try:
         args = build_parser().parse_args(argv)
         result = args.run(args)
+    except SolverError as exc:  # first: a failed solve is never reported as bad input
+        print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_FAILED
     except (CliError, ParameterError, NoSolutionError) as exc:
         print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
