@@ -5,13 +5,22 @@ Times are the solver's own (no interpreter start-up), the median of
 ``--repeat`` runs; the stability analysis is timed separately. Every SuperLU
 row also prints the estimated error of ``fem3d.accuracy.estimate_error`` (two
 probe solves, not timed) beside the true error against the independent
-reference: the estimate must not be below it. Run on a quiet machine:
+reference: the estimate must not be below it. ``--user`` prints instead what a user waits for:
+``gelsheets solve appendix_b --tol T --json`` in a fresh process per run, error bars and the
+four-class stability included, at the tolerances of a work-precision comparison (1 % and 0.1 %):
+the mesh the tolerance loop chose, K with its bar and its true error, the command's own
+``wall_time_s`` and the whole process's time (interpreter start-up and imports included), the
+medians of ``--repeat`` runs. Run on a quiet machine:
 
-    python benchmarks/bench_appendix_b.py [--repeat 3] [--json out.json]
+    python benchmarks/bench_appendix_b.py [--repeat 3] [--json out.json] [--user]
 """
 
 import argparse
+import json
 import statistics
+import subprocess
+import sys
+import time
 
 from comparison.paper import K_REFERENCE, K_REFERENCE_UNCERTAINTY, appendix_b_plate
 from fem3d import MeshOptions, solve_steady_state
@@ -39,6 +48,35 @@ def run(n, nz, element, linear_solver, repeat, stability):
                                  .estimate.errors["gaussian_curvature"] if linear_solver == "superlu" else None)}
 
 
+def user_run(tolerance, repeat):
+    """``gelsheets solve appendix_b --tol tolerance --json`` ``repeat`` times, each in a new process."""
+    runs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = subprocess.run([sys.executable, "-m", "comparison.cli", "solve", "appendix_b", "--tol", str(tolerance),
+                              "--json", "--quiet"], check=True, capture_output=True, text=True).stdout
+        runs.append((time.perf_counter() - t0, json.loads(out)))
+    whole = statistics.median(t for t, _ in runs)
+    d = runs[0][1]
+    K, bar = d["gaussian_curvature"], d["gaussian_curvature_error"]
+    return {"tolerance": tolerance, "mesh": f"{d['elements_per_side']}x{d['elements_per_layer']}", "dofs": d["dofs"],
+            "K": K, "K_error_bar": bar, "K_true_error": abs(K - K_REFERENCE), "stable": d["stable"],
+            "wall_time_s": statistics.median(r["wall_time_s"] for _, r in runs), "whole_process_s": whole}
+
+
+def user_main(repeat, path):
+    print(f"gelsheets solve appendix_b --tol T (error bars and four-class stability included; K reference "
+          f"{K_REFERENCE} +- {K_REFERENCE_UNCERTAINTY}); medians of {repeat} runs\n")
+    print_header("tol", "mesh", "DOFs", "K 1/m^2", "bar", "true error", "true error %", "stable", "wall_time_s",
+                 "whole process s")
+    rows = [user_run(tol, repeat) for tol in (1e-2, 1e-3)]
+    for r in rows:
+        print_row(r["tolerance"], r["mesh"], r["dofs"], f"{r['K']:.3f}", f"{r['K_error_bar']:.3g}",
+                  f"{r['K_true_error']:.3g}", f"{100 * r['K_true_error'] / K_REFERENCE:.3f}", r["stable"],
+                  f"{r['wall_time_s']:.2f}", f"{r['whole_process_s']:.2f}")
+    write_json(path, rows)
+
+
 def _percent(error, value):
     return "" if error is None else f"{100 * error / abs(value):.3f} %"
 
@@ -48,7 +86,11 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--json", help="also write the rows to this file")
     ap.add_argument("--solvers", default="superlu,pardiso", help="comma-separated linear solvers to compare")
+    ap.add_argument("--user", action="store_true", help="time the command a user runs instead (see above)")
     args = ap.parse_args()
+    if args.user:
+        user_main(args.repeat, args.json)
+        return
     solvers = args.solvers.split(",")
     rows = [run(n, nz, el, "superlu", args.repeat, True) for n, nz, el in LADDER]
     for s in solvers:

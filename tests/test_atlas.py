@@ -184,7 +184,9 @@ def fake_cell(point_dict):
     cls = "dome" if p["x"] > 0.5 + 0.2 * t else "roll along x"
     return {**{k: point_dict[k] for k in ("study", "params", "scene", "options")}, "error": None,
             "fem": {"shape_class": cls, "stable": True, "kappa_1": -40.0, "kappa_2": -40.0, "energy": -1.0,
-                    "switched": cls != "dome"}}
+                    "switched": cls != "dome",
+                    "stable_states": [{"mode_class": "SS", "sign": s, "energy": e, "shape_class": cls}
+                                      for s, e in ((1, -1.0), (-1, -0.9))]}}
 
 
 def fake_boundary(point_dict):
@@ -219,6 +221,12 @@ def test_build_atlas_with_fake_solvers_is_cached_and_resumable(tmp_path):
     # the refinement added nodes next to the synthetic boundary only
     assert 12 < len(m.cells) < 35
     assert {c["shape_class"] for c in m.cells} == {"dome", "roll along x"}
+    # every stable state found, with its energy: the symmetric dome itself, or both rolls the switch reached
+    for c in m.cells:
+        energies = [s["energy"] for s in c["stable_states"]]
+        assert energies == ([-1.0] if c["shape_class"] == "dome" else [-1.0, -0.9])
+    counts = atlas.stable_state_counts(r.maps)["ar-1e7"]
+    assert counts["none"] == 0 and counts["one"] + counts["several"] == len(m.cells) and counts["several"] > 0
     square = next(st for st in m.stations if st.y == 1.0)
     assert square.first["value"] == 0.7 and square.unfolded is None
     narrow = next(st for st in m.stations if st.y == 0.5)
@@ -368,7 +376,7 @@ def test_rolls_of_a_mirror_symmetric_plate_are_one_class():
     from comparison.sweep import SweepPoint
 
     entry = {"fem": {"shape_class": "roll along y", "stable": True, "kappa_1": -2.0, "kappa_2": -90.0, "energy": -1.0,
-                     "switched": True}, "error": None}
+                     "switched": True, "stable_states": []}, "error": None}
     square, narrow = (SweepPoint("t", {"x": 0.5, "y": 1.0}, Scene(paper_plate(1e7, 0.5, aspect_ratio=ar)))
                       for ar in (1.0, 0.6))
     fibred = SweepPoint("t", {"x": 0.5, "y": 1.0}, Scene(paper_plate(1e5, 0.5, fibres=("top",))))
@@ -383,8 +391,9 @@ def test_a_cell_without_a_stable_state_is_marked_so():
 
     point = SweepPoint("t", {"x": 0.5, "y": 0.03}, Scene(paper_plate(1e7, 0.5, slenderness=0.03)))
     entry = {"fem": {"shape_class": "dome", "stable": False, "kappa_1": -33.7, "kappa_2": -33.7, "energy": -1.0,
-                     "switched": True}, "error": None}
+                     "switched": True, "stable_states": []}, "error": None}
     cell = atlas_build._cell(point, entry)
     assert cell["shape_class"] == atlas.NO_STABLE_STATE and cell["state_class"] == "dome"
+    assert cell["stable_states"] == []
     contact = {"fem": {**entry["fem"], "shape_class": "self-contact"}, "error": None}
     assert atlas_build._cell(point, contact)["shape_class"] == "self-contact"

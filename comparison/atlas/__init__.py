@@ -38,7 +38,7 @@ from .grid import AdaptiveGrid
 from .cells import solve_cell, solve_boundary, solve_plate_boundary
 from .reduced import MaterialTable, material_table, REDUCED_PARAMETERS, reduced_critical_values, diagram_overlays
 from .results import (BoundaryStation, AtlasMap, ScalingFit, fit_through_origin, scaling_points, scaling_fits,
-                      critical_table, AtlasResult, PLATE_MODEL)
+                      critical_table, stable_state_counts, AtlasResult, PLATE_MODEL)
 from .build import HeadlineRow, headline_rows, build_atlas
 
 __all__ = ["ATLAS_VERSION", "SHAPE_CLASSES", "NO_STABLE_STATE", "DIAGONAL_ANGLE_DEG", "RITZ_DISK_CONSTANT",
@@ -47,4 +47,4 @@ __all__ = ["ATLAS_VERSION", "SHAPE_CLASSES", "NO_STABLE_STATE", "DIAGONAL_ANGLE_
            "MaterialTable",
            "material_table", "REDUCED_PARAMETERS", "reduced_critical_values", "diagram_overlays", "BoundaryStation",
            "AtlasMap", "ScalingFit", "fit_through_origin", "scaling_points", "scaling_fits", "critical_table",
-           "HeadlineRow", "headline_rows", "AtlasResult", "PLATE_MODEL", "build_atlas"]
+           "stable_state_counts", "HeadlineRow", "headline_rows", "AtlasResult", "PLATE_MODEL", "build_atlas"]

@@ -44,9 +44,18 @@ def _cell(point, entry):
     base = {"x": point.params["x"], "y": point.params["y"]}
     if fem is None:
         return {**base, "shape_class": "failed", "state_class": None, "stable": None, "kappa_1": None,
-                "kappa_2": None, "energy": None, "switched": None, "error": entry["error"]["message"]}
+                "kappa_2": None, "energy": None, "switched": None, "stable_states": [],
+                "error": entry["error"]["message"]}
     cell = {**base, **{k: fem[k] for k in ("shape_class", "stable", "kappa_1", "kappa_2", "energy", "switched")},
             "error": None}
+    # Every stable state found, with its energy: those the switch reached, or the symmetric state itself.
+    if fem["switched"]:
+        cell["stable_states"] = fem["stable_states"]
+    elif fem["stable"]:
+        cell["stable_states"] = [{"mode_class": None, "sign": 0, "energy": fem["energy"],
+                                  "shape_class": fem["shape_class"]}]
+    else:
+        cell["stable_states"] = []
     # the two rolls of a mirror-symmetric plate are mirror images of equal energy: one class
     if cell["shape_class"] == "roll along y" and point.scene.plate.xy_symmetric:
         cell["shape_class"] = "roll along x"

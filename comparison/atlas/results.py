@@ -13,7 +13,7 @@ from .config import RITZ_DISK_CONSTANT, AtlasConfig, MapSpec
 from .reduced import reduced_critical_values
 
 __all__ = ["BoundaryStation", "AtlasMap", "ScalingFit", "fit_through_origin", "scaling_points", "scaling_fits",
-           "critical_table", "AtlasResult", "PLATE_MODEL"]
+           "critical_table", "stable_state_counts", "AtlasResult", "PLATE_MODEL"]
 
 # ---------------------------------------------------------------- results
 @dataclass
@@ -87,8 +87,10 @@ class AtlasMap:
     spec : MapSpec
     cells : list of dict
         Every classified node: ``{"x", "y", "shape_class", "state_class", "stable", "kappa_1", "kappa_2",
-        "energy", "switched", "error"}`` (``shape_class`` :data:`NO_STABLE_STATE` when the best state
-        reached is unstable; ``state_class`` its geometric class).
+        "energy", "switched", "stable_states", "error"}`` (``shape_class`` :data:`NO_STABLE_STATE` when
+        the best state reached is unstable; ``state_class`` its geometric class; ``stable_states`` every
+        stable state found, ``{"mode_class", "sign", "energy", "shape_class"}``, lowest energy first:
+        the symmetric state where it is stable, else those the switch reached).
     leaves : list of dict
         The final cells ``{"x0", "x1", "y0", "y1", "mixed"}``.
     stations : list of BoundaryStation
@@ -111,6 +113,24 @@ class AtlasMap:
                 "x_range": [s.x.lo, s.x.hi], "y_range": [s.y.lo, s.y.hi], "y_log": s.y.log, "cells": self.cells,
                 "leaves": self.leaves, "stations": [st.to_dict() for st in self.stations],
                 "thresholds": self.thresholds, "solves": self.solves}
+
+
+def stable_state_counts(maps) -> dict:
+    """``{map name: {"none": n0, "one": n1, "several": n2}}``: the cells of each map with cells by the
+    number of stable states found there (``AtlasMap.cells[i]["stable_states"]``).
+
+    >>> from types import SimpleNamespace as N
+    >>> cells = [{"stable_states": []}, {"stable_states": [{}]}, {"stable_states": [{}, {}]}]
+    >>> stable_state_counts([N(spec=N(name="ar-1e7"), cells=cells), N(spec=N(name="hl-disk-1e7"), cells=[])])
+    {'ar-1e7': {'none': 1, 'one': 1, 'several': 1}}
+    """
+    out = {}
+    for m in maps:
+        if m.cells:
+            found = [len(c["stable_states"]) for c in m.cells]
+            out[m.spec.name] = {"none": found.count(0), "one": found.count(1),
+                                "several": sum(n > 1 for n in found)}
+    return out
 
 
 @dataclass(frozen=True)

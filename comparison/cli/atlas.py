@@ -33,13 +33,14 @@ def run_atlas(args: argparse.Namespace) -> dict:
     for name in args.maps or ():
         if name not in _MAPS:
             raise ParameterError("--map", name, f"one of {', '.join(_MAPS)}")
-    from ..atlas import build_atlas, headline_rows
+    from ..atlas import build_atlas, headline_rows, stable_state_counts
 
     with as_options({**SWEEP_FLAGS, "maps": "--map"}):
         r = build_atlas(args.out, quick=args.quick, jobs=args.jobs, scheduler=args.scheduler,
                         cache_dir=args.cache_dir, maps=args.maps)
     return {"out": args.out, "files": r.files, "solves": r.solves, "wall_time_s": r.wall_time_s,
-            "critical": headline_rows(r.critical), "scaling": [f.to_dict() for f in r.scaling]}
+            "critical": headline_rows(r.critical), "scaling": [f.to_dict() for f in r.scaling],
+            "stable_states": stable_state_counts(r.maps)}
 
 
 def atlas_text(r: dict) -> str:
@@ -50,6 +51,9 @@ def atlas_text(r: dict) -> str:
         reduced = "no root" if row["reduced"] is None else f"{row['reduced']:.4f} ({100 * row['rel_diff']:+.1f} %)"
         lines.append(f"{row['family']:<16} {row['station']:<22} 3D {row['mode_class']} {row['fem']:.4f} "
                      f"+- {row['fem_error']:.1g}  {row['prediction']:<24} {reduced}")
+    for name, n in r["stable_states"].items():
+        lines.append(f"stable states  {name}: {n['one']} cells with one, {n['several']} with two or more, "
+                     f"{n['none']} with none (each cell's states and energies: atlas.json, cells)")
     for f in r["scaling"]:
         extra = ", with unfolded" if f["includes_unfolded"] else ""
         lines.append(f"scaling     kappa_bar = C eps^2 ({f['variable']}{extra}): "
