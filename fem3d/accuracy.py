@@ -87,13 +87,11 @@ IN_PLANE_LEVELS = (8, 12, 16, 24, 32, 48, 64, 96)
 ASYMPTOTIC_LEVEL = IN_PLANE_LEVELS[0]
 #: Smallest mesh with an in-plane estimate from coarser levels (one level in the asymptotic range below it).
 MIN_ESTIMATED_LEVEL = IN_PLANE_LEVELS[1]
-#: Smallest mesh with a three-level in-plane estimate (two levels in the asymptotic range below it).
-MIN_THREE_LEVEL = IN_PLANE_LEVELS[2]
 #: In-plane ladder of the mixed element (:mod:`fem3d.mixed`): its asymptotic range starts at 12 per side,
 #: so its first three-level mesh is 24. Measured on G_b 1e9, alpha 0.7 (kappa_1, 1/m): 8, 12, 16, 24, 32 per
 #: side -0.884910, -0.884695, -0.884499, -0.884472, -0.8844714, changes that shrink slower than first order
-#: from 8 to 16 and by a factor 7 then 40 above; its thickness changes at 8 per side (3.1e-4) are ten times
-#: those at 16, where the displacement element's barely depend on the in-plane mesh.
+#: from 8 to 16 and by a factor 7 then 40 above; its thickness change at 8 per side (3.1e-4) is thirty times
+#: that at 16, where the displacement element's barely depends on the in-plane mesh.
 MIXED_LEVELS = IN_PLANE_LEVELS[1:]
 #: In-plane order cap of the displacement element where a layer is nearly incompressible (effective
 #: Poisson ratio above :data:`fem3d.mixed.MIXED_POISSON_RATIO`): locking lowers the order as the mesh

@@ -36,8 +36,7 @@ A homogeneous state is exact (``Pi`` keeps constants, so ``F_bar = F``). The ene
 exceeds :data:`MIXED_POISSON_RATIO`.
 """
 
-import dataclasses
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -205,8 +204,10 @@ def fbar_derivatives(material: Material, F: NDArray[np.float64], projection: Dil
 
 
 def formulation_for(plate: "LayeredPlate", bath: "Bath", requested: str = "auto") -> str:
-    """``requested`` unless it is ``"auto"``; then ``"mixed"`` where a layer's effective Poisson ratio exceeds :data:`MIXED_POISSON_RATIO`, else
-    ``"displacement"`` (the mixed element costs a denser element matrix and buys nothing there).
+    """``requested`` unless it is ``"auto"``; then ``"mixed"`` where a layer's effective Poisson ratio
+    exceeds :data:`MIXED_POISSON_RATIO`, else ``"displacement"`` (the mixed element costs a denser
+    element matrix and buys nothing there). ``"auto"`` is :attr:`fem3d.options.MeshOptions.formulation`'s
+    default.
 
     >>> from platetheory import bilayer
     >>> from platetheory.models import Bath
@@ -217,6 +218,6 @@ def formulation_for(plate: "LayeredPlate", bath: "Bath", requested: str = "auto"
         return requested
     # A bath above the pure solvent's potential has no unique free swelling (eq. 2.7): the choice is made
     # at the pure solvent's, which a finite-difference step of a sensitivity about it crosses.
-    pure = dataclasses.replace(bath, chemical_potential=min(bath.chemical_potential, 0.0))
+    pure = replace(bath, chemical_potential=min(bath.chemical_potential, 0.0))
     nu = effective_poisson_ratio([x.shear_modulus for x in plate.layers], [x.chi for x in plate.layers], pure)
     return "mixed" if np.max(nu) > MIXED_POISSON_RATIO else "displacement"

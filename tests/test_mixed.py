@@ -97,6 +97,8 @@ def test_the_mixed_formulation_is_chosen_for_nearly_incompressible_layers():
     assert effective_poisson_ratio(3e7) < MIXED_POISSON_RATIO < effective_poisson_ratio(1e8)
     assert formulation_for(bilayer(1e9, 0.05, 0.6, 7e-4), Bath()) == "mixed"
     assert formulation_for(bilayer(1e7, 0.7, 0.6, 7e-4), Bath()) == "displacement"
+    # above the pure solvent's potential free swelling is not unique: the choice is the pure solvent's
+    assert formulation_for(bilayer(1e9, 0.05, 0.6, 7e-4), Bath(chemical_potential=0.5)) == "mixed"
     with pytest.raises(ValueError, match="formulation"):
         SwellingProblem(plate_mesh(STIFF, SMALL), STIFF, Bath(), "hex2", "hybrid")
 
