@@ -227,6 +227,13 @@ def test_build_atlas_with_fake_solvers_is_cached_and_resumable(tmp_path):
         assert energies == ([-1.0] if c["shape_class"] == "dome" else [-1.0, -0.9])
     counts = atlas.stable_state_counts(r.maps)["ar-1e7"]
     assert counts["none"] == 0 and counts["one"] + counts["several"] == len(m.cells) and counts["several"] > 0
+    # what gelsheets atlas prints and writes with --json (the text once indexed the typed rows as dicts)
+    from comparison.cli.atlas import atlas_summary, atlas_text
+
+    summary = atlas_summary(r, str(out))
+    text = atlas_text(json.loads(json.dumps(summary)))
+    assert f"stable states  ar-1e7: {counts['one']} cells with one, {counts['several']} with two or more" in text
+    assert "aspect ratio L1/L2 1   3D SS 0.7000 +- 0.003" in text
     square = next(st for st in m.stations if st.y == 1.0)
     assert square.first["value"] == 0.7 and square.unfolded is None
     narrow = next(st for st in m.stations if st.y == 0.5)

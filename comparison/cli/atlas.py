@@ -4,7 +4,7 @@ import argparse
 
 from .common import SWEEP_FLAGS, add_sweep_command, as_options
 
-__all__ = ["add_atlas", "run_atlas", "atlas_text"]
+__all__ = ["add_atlas", "run_atlas", "atlas_summary", "atlas_text"]
 
 #: Mirrors the names of :func:`comparison.atlas.atlas_maps`, so that the parser loads no finite-element code.
 _MAPS = ("ar-1e5", "hl-1e5", "ar-1e7", "hl-1e7", "fibre-T", "fibre-B", "fibre-TB", "hl-disk-1e7", "ar-ellipse-1e7")
@@ -33,13 +33,22 @@ def run_atlas(args: argparse.Namespace) -> dict:
     for name in args.maps or ():
         if name not in _MAPS:
             raise ParameterError("--map", name, f"one of {', '.join(_MAPS)}")
-    from ..atlas import build_atlas, headline_rows, stable_state_counts
+    from ..atlas import build_atlas
 
     with as_options({**SWEEP_FLAGS, "maps": "--map"}):
         r = build_atlas(args.out, quick=args.quick, jobs=args.jobs, scheduler=args.scheduler,
                         cache_dir=args.cache_dir, maps=args.maps)
-    return {"out": args.out, "files": r.files, "solves": r.solves, "wall_time_s": r.wall_time_s,
-            "critical": headline_rows(r.critical), "scaling": [f.to_dict() for f in r.scaling],
+    return atlas_summary(r, args.out)
+
+
+def atlas_summary(r, out: str) -> dict:
+    """The command's result, plain data (for ``--json`` and :func:`atlas_text`), of an
+    :class:`~comparison.atlas.AtlasResult` written to ``out``."""
+    from .. import rows
+    from ..atlas import headline_rows, stable_state_counts
+
+    return {"out": out, "files": r.files, "solves": r.solves, "wall_time_s": r.wall_time_s,
+            "critical": rows.to_dicts(headline_rows(r.critical)), "scaling": [f.to_dict() for f in r.scaling],
             "stable_states": stable_state_counts(r.maps)}
 
 
