@@ -60,8 +60,6 @@ import time
 from typing import Any
 import warnings
 
-import numpy as np
-
 from platetheory.convergence import (MAX_ORDER, MIN_ORDER, NOT_ASYMPTOTIC_SAFETY, SAFETY, Convergence,
                                      at_roundoff, error_without_order, observed_order, three_level_error,
                                      two_level_error)
@@ -265,19 +263,12 @@ def _level_above(n, levels):
 
 
 #: Uniform dilations ``x -> (1 + lift) x`` tried, in turn, on a probe's warm start that has ``J <= 1``
-#: somewhere (for the mixed element: the projected ``J``): interpolated to another mesh, a nearly dry
-#: stiff layer's state dips below 1 between the nodes (the mixed state of G_b 1e9, alpha 0.05 on 16 x 1,
-#: on 16 x 2: projected ``J`` 0.973). ``J`` grows by ``(1 + lift)^3`` everywhere, a change of shape Newton
-#: removes in 5-7 iterations where a cold start took 21-26 (measured, mixed element, 12-24 per side).
+#: somewhere (for the mixed element: the projected ``J``; :func:`fem3d.solve_steady_state`'s
+#: ``start_lifts``): interpolated to another mesh, a nearly dry stiff layer's state dips below 1 between
+#: the nodes (the mixed state of G_b 1e9, alpha 0.05 on 16 x 1, on 16 x 2: projected ``J`` 0.973). ``J``
+#: grows by ``(1 + lift)^3`` everywhere, a change of shape Newton removes in 4-8 iterations where a cold
+#: start took 21-26 (measured, mixed element, 12-24 per side).
 START_LIFTS = (1e-3, 1e-2, 3e-2, 1e-1)
-
-
-def _lifted(displacement_at, lift):
-    """``displacement_at`` with the deformed positions dilated by ``1 + lift`` about the origin
-    (the symmetry planes' intersection, so a quarter model's symmetry is kept)."""
-    if lift == 0.0:
-        return displacement_at
-    return lambda points: (np.asarray(points) + displacement_at(points)) * (1.0 + lift) - np.asarray(points)
 
 
 class _Ladder:
@@ -324,15 +315,14 @@ class _Ladder:
             if near is not None:
                 warm = {k: v for k, v in kwargs.items() if k not in ("imperfection", "start")}
                 xtol = NEWTON_XTOL if role == "reported" else PROBE_XTOL
-                for lift in (0.0,) + START_LIFTS:
-                    try:
-                        state = solve_steady_state(self.plate, self.bath, mesh, stability=stability,
-                                                   start=_lifted(near.displacement_at, lift), xtol=xtol, **warm)
-                        break
-                    except InadmissibleStartError:
-                        # A stiff layer's J - 1 is so small that the interpolated state dips to
-                        # J <= 1 between this mesh's quadrature points: dilate it, else start cold.
-                        continue
+                try:
+                    state = solve_steady_state(self.plate, self.bath, mesh, stability=stability,
+                                               start=near.displacement_at, start_lifts=START_LIFTS, xtol=xtol,
+                                               **warm)
+                except InadmissibleStartError:
+                    # A stiff layer's J - 1 is so small that the interpolated state dips to J <= 1
+                    # between this mesh's quadrature points, beyond every lift: start cold.
+                    pass
             if state is None:
                 state = solve_steady_state(self.plate, self.bath, mesh, stability=stability, **kwargs)
         if self.latest is None or role == "reported":

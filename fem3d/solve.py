@@ -190,7 +190,7 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
                        start: Callable[[NDArray[np.float64]], ArrayLike] | None = None,
                        escape_saddles: bool | None = None,
                        progress: Callable[[NewtonProgress], object] | None = None,
-                       xtol: float = NEWTON_XTOL) -> SteadyState:
+                       xtol: float = NEWTON_XTOL, start_lifts: tuple[float, ...] = ()) -> SteadyState:
     """Steady swollen state of ``plate`` in ``bath`` by 3D finite elements.
 
     Parameters
@@ -235,6 +235,10 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
         Newton's step tolerance (nondimensional, units of ``L2``), in [1e-14, 1e-3]; the default
         :data:`NEWTON_XTOL`. Newton converges quadratically, so the state's remaining error is of
         order ``xtol^2``: an error-bar probe takes :data:`fem3d.accuracy.PROBE_XTOL`.
+    start_lifts : tuple of float
+        Uniform dilations ``x -> (1 + lift) x`` tried in turn on a ``start`` with ``J <= 1``
+        somewhere before it is refused (for a start the solver interpolated itself:
+        :data:`fem3d.accuracy.START_LIFTS`); default none, a given start is taken as it is.
 
     Returns
     -------
@@ -269,7 +273,7 @@ def solve_steady_state(plate: LayeredPlate, bath: Bath = Bath(), mesh: MeshOptio
     newton = _Newton(plate, bath, imperfection, bool(bent_start), continuation, linear_solver, maxiter, escape,
                      progress, xtol)
     if start is not None:
-        res = newton.solve(problem, _warm_start(problem, start))
+        res = newton.solve(problem, _warm_start(problem, start, start_lifts))
     elif (mesh.elements_per_layer > 1 or formulation == "mixed") and bent_start:
         res = newton.through_the_thickness(problem, mesh)
     else:

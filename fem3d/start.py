@@ -10,7 +10,8 @@
 * :func:`_admissible_start`: the bent start with ``J`` raised in layers where the
   discrete start comes near ``J = 1`` between the nodes.
 * :func:`_warm_start`: a given displacement field at the mesh nodes, refused unless
-  finite with ``J > 1`` everywhere (:class:`InadmissibleStartError`).
+  finite with ``J > 1`` everywhere (:class:`InadmissibleStartError`), or dilated until it is
+  by the lifts a solver that interpolated it asks for.
 
 The three starts return the free DOFs (nondimensional) of a :class:`fem3d.assembly.SwellingProblem`;
 :func:`fem3d.solve.solve_steady_state` chooses among them (``bent_start``, ``start``).
@@ -218,15 +219,23 @@ def _admissible_start(problem: SwellingProblem, plate: LayeredPlate, bath: Bath,
 
 
 
-def _warm_start(problem: SwellingProblem, start: Callable[[NDArray[np.float64]], ArrayLike]) -> NDArray[np.float64]:
-    """Free DOFs of ``start``'s displacement at the mesh nodes (nondimensional)."""
+def _warm_start(problem: SwellingProblem, start: Callable[[NDArray[np.float64]], ArrayLike],
+                lifts: tuple[float, ...] = ()) -> NDArray[np.float64]:
+    """Free DOFs of ``start``'s displacement at the mesh nodes (nondimensional).
+
+    Where the field has ``J <= 1`` somewhere, the deformed positions are dilated about the origin
+    (the symmetry planes' intersection, so a quarter model's symmetry is kept) by ``1 + lift`` for
+    each of ``lifts`` in turn, ``J`` growing by ``(1 + lift)^3`` everywhere; the first admissible one is
+    the start. Without ``lifts`` (a start the caller gave) the field is taken as it is or refused.
+    """
     ell = problem.plate_mesh.length_scale
     u = np.asarray(start(problem.basis.doflocs.T * ell), dtype=float) / ell
     if u.shape != (problem.nnodes, 3) or not np.all(np.isfinite(u)):
         raise ParameterError("start", type(start).__name__, "a callable returning finite displacements, shape (n, 3)")
     X = problem.basis.doflocs
-    x0 = (problem.rigidly_supported(X + u.T) - X).T.ravel()[problem.free]
-    if not np.isfinite(problem.energy(problem.full_vector(x0))):
-        raise InadmissibleStartError("start", type(start).__name__, "a displacement field with J > 1 everywhere")
-    return x0
+    for lift in (0.0, *lifts):
+        x0 = (problem.rigidly_supported((X + u.T) * (1.0 + lift)) - X).T.ravel()[problem.free]
+        if np.isfinite(problem.energy(problem.full_vector(x0))):
+            return x0
+    raise InadmissibleStartError("start", type(start).__name__, "a displacement field with J > 1 everywhere")
 

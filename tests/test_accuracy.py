@@ -171,25 +171,26 @@ def test_a_mesh_below_the_asymptotic_range_is_probed_finer_and_still_covered():
     assert abs(accurate.state.gaussian_curvature - K_REFERENCE) <= accurate.estimate.errors["gaussian_curvature"]
 
 
-def test_probes_of_a_stiff_gel_start_cold_when_the_warm_start_is_inadmissible(monkeypatch):
+def test_probes_of_a_stiff_gel_are_dilated_or_start_cold_when_the_warm_start_is_inadmissible(monkeypatch):
     # At G_b 1e9 the bottom layer swells by J - 1 ~ 1e-4: the reported state, interpolated onto a
     # probe mesh, dips to J <= 1 between its quadrature points. That is the solver's own start, not
-    # the user's input: the probe is solved cold instead of failing as bad input.
+    # the user's input: the probe's start is dilated (START_LIFTS), or the probe solved cold, instead
+    # of failing as bad input.
     import fem3d.accuracy as accuracy
     from fem3d.start import InadmissibleStartError
 
     refused, solve = [], accuracy.solve_steady_state
 
     def spy(plate, bath, mesh, **kwargs):
-        try:
-            return solve(plate, bath, mesh, **kwargs)
+        try:  # the warm start as it is, undilated
+            return solve(plate, bath, mesh, **{**kwargs, "start_lifts": ()})
         except InadmissibleStartError:
             refused.append((mesh.elements_per_side, mesh.elements_per_layer))
-            raise
+        return solve(plate, bath, mesh, **kwargs)
 
     monkeypatch.setattr(accuracy, "solve_steady_state", spy)
     r = estimate_error(bilayer(1e9, 0.05, 0.6, 7e-4), mesh=MeshOptions(elements_per_side=6, formulation="displacement"))
-    assert refused[:2] == [(8, 1), (6, 2)]                  # the probes, then solved cold
+    assert refused[:2] == [(8, 1), (6, 2)]                  # the probes, then dilated or solved cold
     assert [(m["elements_per_side"], m["elements_per_layer"]) for m in r.estimate.meshes] == [(6, 1), (8, 1), (6, 2),
                                                                                                (6, 3)]
     # the probes found the same dome (same branch): the bar is a small fraction of the value

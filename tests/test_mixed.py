@@ -194,13 +194,18 @@ def test_a_mixed_probe_starts_warm_from_the_dilated_state():
     # G_b 1e9, alpha 0.05: the mixed state on 16 x 1, interpolated to 16 x 2, has a projected J of 0.97
     # somewhere (its pointwise J strays from the projected one); dilated by 1 %, it starts Newton 5-7
     # iterations from the probe's state, where a cold start (displacement element first) took 21-26.
-    import numpy as np
+    from fem3d.accuracy import START_LIFTS, estimate_error
+    from fem3d.start import InadmissibleStartError, _warm_start
 
-    from fem3d.accuracy import START_LIFTS, _lifted, estimate_error
-
-    points = np.array([[1e-3, 2e-3, 3e-4]])
-    lifted = _lifted(lambda p: 0.5 * np.asarray(p), 1e-2)(points)
-    assert np.allclose(points + lifted, 1.5 * points * 1.01, rtol=1e-14) and 1e-2 in START_LIFTS
+    # the dilation: the deformed positions (here the dry ones, J = 1: refused as they are) times 1 + lift
+    problem = SwellingProblem(plate_mesh(STIFF, SMALL), STIFF, Bath(), "hex2", "mixed")
+    dry = lambda points: 0.0 * np.asarray(points)  # noqa: E731
+    with pytest.raises(InadmissibleStartError):
+        _warm_start(problem, dry)
+    x0 = _warm_start(problem, dry, (1e-2,))
+    X = problem.basis.doflocs
+    assert np.allclose(x0, (1e-2 * X).T.ravel()[problem.free], rtol=1e-14)
+    assert 1e-2 in START_LIFTS
     r = estimate_error(bilayer(1e9, 0.05, 0.5, 7e-4), Bath(), MeshOptions(16), stability=False)
     probes = [m for m in r.estimate.meshes if m["role"] != "reported"]
     assert r.state.formulation == "mixed" and len(probes) == 4
